@@ -31,6 +31,40 @@ def _format_pose(pose: np.ndarray) -> str:
 
 
 def demo(args: argparse.Namespace) -> int:
+    """One seeded condition-5 episode of the full method, headless: outcome, animation, trajectory plot."""
+    from seqspa.demo import run_demo
+
+    frame_size = None if args.no_animation else ((240, 180) if args.test else (480, 360))
+    output = run_demo(
+        args.out,
+        condition=args.condition,
+        object_name=args.object,
+        seed=args.seed,
+        method=args.method,
+        measured=args.measured,
+        frame_size=frame_size,
+        frame_rate_hz=4.0 if args.test else 10.0,
+    )
+    r = output.result
+    outcome = "SUCCESS" if r.success else f"FAILURE ({r.failure})"
+    print(f"seqspa demo: condition {r.condition}, {r.object_name}, seed {r.seed}, method {r.method}")
+    print(f"outcome: {outcome}: {r.detail}")
+    if r.grasp_time_s is not None:
+        print(f"dynamic grasping time: {r.grasp_time_s:.2f} s (first motion to gripper closed)")
+    times_ms = 1e3 * np.asarray(r.planning_times_s)
+    if times_ms.size:
+        print(
+            f"plans: {r.n_plans} calls, {r.n_feasible_plans} feasible; planning wall time per call "
+            f"median {np.median(times_ms):.2f} ms, max {times_ms.max():.2f} ms"
+        )
+    print(f"minimum clearance to obstacles: {100 * r.min_clearance_m:.1f} cm; episode ended at {r.end_time_s:.2f} s")
+    if output.animation is not None:
+        print(f"animation: {output.animation}")
+    print(f"trajectory plot: {output.figure}")
+    return 0 if r.success else 1
+
+
+def kinematics(args: argparse.Namespace) -> int:
     """Robot kinematics on the defaults: FK of home, IK of a pregrasp, a picture of the result."""
     import seqspa
     from seqspa.sim.render import render_robot, save_png
@@ -219,10 +253,24 @@ def _add_grasps_commands(commands) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="seqspa", description="Real-time dynamic grasping.")
     commands = parser.add_subparsers(dest="command", required=True)
-    demo_parser = commands.add_parser("demo", help="run the demo on its defaults (prints, writes a picture)")
-    demo_parser.add_argument("--out", default="demo.png", help="picture file (PNG)")
-    demo_parser.add_argument("--test", action="store_true", help="small and quick, for the test suite")
+    demo_parser = commands.add_parser(
+        "demo", help="one seeded condition-5 episode, headless: prints the outcome, writes a GIF and a plot"
+    )
+    demo_parser.add_argument("--out", default="demo", help="output directory (default ./demo)")
+    demo_parser.add_argument("--condition", type=int, default=5, choices=range(1, 8), help="working condition")
+    demo_parser.add_argument("--object", default="mustard_bottle", help="target object name")
+    demo_parser.add_argument("--seed", type=int, default=0, help="episode seed")
+    demo_parser.add_argument("--method", default="full", help="method name (full, one_grasp, ...)")
+    demo_parser.add_argument(
+        "--measured", action="store_true", help="charge measured planning wall time (default: fixed 5 ms)"
+    )
+    demo_parser.add_argument("--no-animation", action="store_true", help="skip the GIF (faster)")
+    demo_parser.add_argument("--test", action="store_true", help="small, few-frame animation (test suite)")
     demo_parser.set_defaults(handler=demo)
+    kin_parser = commands.add_parser("kinematics", help="FK of home, IK of a pregrasp, a picture")
+    kin_parser.add_argument("--out", default="kinematics.png", help="picture file (PNG)")
+    kin_parser.add_argument("--test", action="store_true", help="small picture, for the test suite")
+    kin_parser.set_defaults(handler=kinematics)
     urdf_parser = commands.add_parser("urdf", help="path of the combined robot URDF")
     urdf_parser.add_argument("--out", default=None, help="copy it to this file")
     urdf_parser.set_defaults(handler=urdf)

@@ -7,9 +7,9 @@ import numpy as np
 from seqspa.cli import main
 
 
-def test_demo_prints_fk_and_ik_and_writes_a_picture(tmp_path, capsys):
-    out = tmp_path / "demo.png"
-    assert main(["demo", "--test", "--out", str(out)]) == 0
+def test_kinematics_prints_fk_and_ik_and_writes_a_picture(tmp_path, capsys):
+    out = tmp_path / "kinematics.png"
+    assert main(["kinematics", "--test", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "FK(home)" in printed
     assert "IK: 8 solutions" in printed

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from seqspa.framework.episode import FAILURE_CAUSES, STAGES, EpisodeResult, EpisodeSettings, run_episode
 from seqspa.framework.methods import METHODS, MethodConfig, get_method
+from seqspa.framework.trace import EpisodeTrace, PlanRecord, TraceSample
 
 __all__ = [
     "FAILURE_CAUSES",
@@ -11,7 +12,10 @@ __all__ = [
     "STAGES",
     "EpisodeResult",
     "EpisodeSettings",
+    "EpisodeTrace",
     "MethodConfig",
+    "PlanRecord",
+    "TraceSample",
     "get_method",
     "run_episode",
 ]

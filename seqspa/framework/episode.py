@@ -68,6 +68,7 @@ from numpy.typing import NDArray
 
 from seqspa.control.tracking import CartesianTracker, TrackingSettings, min_jerk_ramp, min_jerk_ramp_rate
 from seqspa.framework.methods import MethodConfig, get_method
+from seqspa.framework.trace import EpisodeTrace
 from seqspa.sim.conditions import BELT_END_X_M, BELT_WIDTH_M, EpisodeSpec
 
 _LOG = logging.getLogger("seqspa")
@@ -329,6 +330,7 @@ def run_episode(
     method: str | MethodConfig = "full",
     seed: int | None = None,
     settings: EpisodeSettings | None = None,
+    trace: EpisodeTrace | None = None,
 ) -> EpisodeResult:
     """Run one episode of ``method`` on ``spec`` in a headless pybullet world.
 
@@ -337,6 +339,7 @@ def run_episode(
         method: a name of :data:`seqspa.framework.methods.METHODS` or a :class:`MethodConfig`.
         seed: the camera-noise seed (default: ``spec.seed``; common random numbers across methods).
         settings: harness settings (``charge_planning_time="fixed"`` for reproducible runs).
+        trace: an :class:`~seqspa.framework.trace.EpisodeTrace` to fill (samples, plans, pictures).
 
     Returns:
         The :class:`EpisodeResult`.
@@ -350,15 +353,17 @@ def run_episode(
     with World(spec, robot=_robot()) as world:
         camera = Camera(seed=seed)
         world.attach_camera(camera)
-        loop = _Loop(spec, config, settings, world, camera, seed)
+        loop = _Loop(spec, config, settings, world, camera, seed, trace)
         return loop.run()
 
 
 class _Loop:
     """The state machine of one episode (see the module docstring)."""
 
-    def __init__(self, spec, config: MethodConfig, settings: EpisodeSettings, world, camera, seed: int):
-        self.spec, self.config, self.settings = spec, config, settings
+    def __init__(
+        self, spec, config: MethodConfig, settings: EpisodeSettings, world, camera, seed: int, trace=None
+    ):
+        self.spec, self.config, self.settings, self.trace = spec, config, settings, trace
         self.world, self.camera, self.seed = world, camera, seed
         self.robot = _robot()
         self.deterministic = settings.charge_planning_time == "fixed"
@@ -786,3 +791,5 @@ class _Loop:
             self._advance_stage(t)
             self.stage_times[self.stage] += self.h
             world.step(self.h)
+            if self.trace is not None:
+                self.trace.record(self, world.time)

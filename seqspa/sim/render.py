@@ -50,17 +50,27 @@ def render_robot(
             physicsClientId=client,
         )
         pybullet.createMultiBody(0, -1, floor, [0, 0, -0.006], physicsClientId=client)
-        width, height = size
-        view = pybullet.computeViewMatrix(list(eye), list(target), [0, 0, 1], physicsClientId=client)
-        projection = pybullet.computeProjectionMatrixFOV(
-            45, width / height, 0.05, 6.0, physicsClientId=client
-        )
-        _, _, rgba, _, _ = pybullet.getCameraImage(
-            width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER, physicsClientId=client
-        )
-        return np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3]
+        return render_view(client, size, eye, target)
     finally:
         pybullet.disconnect(client)
+
+
+def render_view(
+    client: int,
+    size: tuple[int, int] = (800, 600),
+    eye: ArrayLike = (1.3, -1.1, 0.9),
+    target: ArrayLike = (0.25, 0.0, 0.2),
+) -> NDArray[np.uint8]:
+    """An RGB image (height, width, 3) of pybullet client ``client`` seen from ``eye`` (m) towards
+    ``target`` (m), 45 deg vertical field of view, CPU TinyRenderer (headless)."""
+    pybullet = import_pybullet()
+    width, height = size
+    view = pybullet.computeViewMatrix(list(eye), list(target), [0, 0, 1], physicsClientId=client)
+    projection = pybullet.computeProjectionMatrixFOV(45, width / height, 0.05, 6.0, physicsClientId=client)
+    _, _, rgba, _, _ = pybullet.getCameraImage(
+        width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER, physicsClientId=client
+    )
+    return np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3]
 
 
 def save_png(image: NDArray[np.uint8], path: str | Path, title: str = "") -> Path:

@@ -1,0 +1,179 @@
+"""The optional full trace of one episode: what happened, sampled at a fixed rate, replayable.
+
+Pass an :class:`EpisodeTrace` to :func:`seqspa.framework.run_episode`; the loop calls
+:meth:`EpisodeTrace.record` after every physics step and the trace keeps a sample every
+``1 / rate_hz`` s of simulated time: the stage, the measured and commanded joints, the TCP, the
+target's true and predicted positions and every obstacle's true position. Each delivered plan is kept
+as a :class:`PlanRecord` (its trajectory sampled at the same rate and the target path it was planned
+for). With ``frame_size`` set, a headless camera picture of the world is taken at ``frame_rate_hz``
+(pybullet's CPU TinyRenderer), for the demo's animation.
+
+Samples are plain numbers, so :meth:`EpisodeTrace.to_dict` is JSON-ready and a trace can be replayed
+(robot joints and body positions over time) without the simulator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["EpisodeTrace", "PlanRecord", "TraceSample"]
+
+
+@dataclass(frozen=True)
+class TraceSample:
+    """The world and the loop at one instant (SI units, world frame).
+
+    Attributes:
+        t: simulated time, s.
+        stage: the execution stage (:data:`seqspa.framework.episode.STAGES`).
+        q: (6,) measured arm joints, rad.  q_cmd: (6,) commanded joints, rad.
+        tcp: (3,) TCP position, m.
+        target: (3,) the target's true position, m.
+        target_predicted: (3,) where the loop believes the target is at t (its prediction or latest
+            observation moved on), m; None before the first observation.
+        obstacles: name -> (3,) true box-centre position, m.
+    """
+
+    t: float
+    stage: str
+    q: NDArray[np.float64]
+    q_cmd: NDArray[np.float64]
+    tcp: NDArray[np.float64]
+    target: NDArray[np.float64]
+    target_predicted: NDArray[np.float64] | None
+    obstacles: dict[str, NDArray[np.float64]]
+
+
+@dataclass(frozen=True)
+class PlanRecord:
+    """One delivered plan.
+
+    Attributes:
+        delivered_s: when the arm started following it, s.
+        pregrasp_index: the chosen pregrasp (index into the object's pregrasps).
+        times_s: (k,) sample times of the trajectory, s.  q: (k, 6) its joints there, rad.
+        predicted_target: (k, 3) the target path the plan was made for, at times_s, m.
+    """
+
+    delivered_s: float
+    pregrasp_index: int
+    times_s: NDArray[np.float64]
+    q: NDArray[np.float64]
+    predicted_target: NDArray[np.float64]
+
+
+@dataclass
+class EpisodeTrace:
+    """A recorder for :func:`~seqspa.framework.run_episode` (see the module docstring).
+
+    Args:
+        rate_hz: sample rate of :attr:`samples` and of the plans' trajectories, Hz.
+        frame_size: (width, height) of camera pictures in pixels, or None for no pictures.
+        frame_rate_hz: picture rate, Hz.
+        eye, look_at: camera position and look-at point, m, world frame.
+    """
+
+    rate_hz: float = 30.0
+    frame_size: tuple[int, int] | None = None
+    frame_rate_hz: float = 10.0
+    eye: tuple[float, float, float] = (0.15, 1.75, 1.05)
+    look_at: tuple[float, float, float] = (-0.15, 0.3, 0.15)
+    samples: list[TraceSample] = field(default_factory=list)
+    plans: list[PlanRecord] = field(default_factory=list)
+    frames: list[NDArray[np.uint8]] = field(default_factory=list)
+    frame_times_s: list[float] = field(default_factory=list)
+    _next_sample_s: float = 0.0
+    _next_frame_s: float = 0.0
+    _last_plan: Any = None
+
+    def __post_init__(self) -> None:
+        if not self.rate_hz > 0.0 or not self.frame_rate_hz > 0.0:
+            raise ValueError("EpisodeTrace rates must be > 0 Hz")
+        if self.frame_size is not None and (min(self.frame_size) < 16 or max(self.frame_size) > 4096):
+            raise ValueError(f"EpisodeTrace.frame_size must be 16..4096 pixels, got {self.frame_size}")
+
+    def record(self, loop: Any, t: float) -> None:
+        """Called by the episode loop after the step at t (s); samples when due."""
+        if loop.plan is not None and loop.plan is not self._last_plan:
+            self._last_plan = loop.plan
+            self.plans.append(self._plan_record(loop.plan, t))
+        if t >= self._next_sample_s - 1e-9:
+            self._next_sample_s = t + 1.0 / self.rate_hz
+            self.samples.append(self._sample(loop, t))
+        if self.frame_size is not None and t >= self._next_frame_s - 1e-9:
+            from seqspa.sim.render import render_view
+
+            self._next_frame_s = t + 1.0 / self.frame_rate_hz
+            self.frames.append(render_view(loop.world.client, self.frame_size, self.eye, self.look_at))
+            self.frame_times_s.append(t)
+
+    def _plan_record(self, plan: Any, t: float) -> PlanRecord:
+        trajectory = plan.trajectory
+        times = np.arange(max(t, trajectory.t_end - trajectory.duration), trajectory.t_end, 1.0 / self.rate_hz)
+        times = np.append(times, trajectory.t_end)
+        q = np.array([trajectory.sample(float(s))[0] for s in times])
+        predicted = np.asarray(plan.target_motion.position(times), dtype=np.float64).reshape(-1, 3)
+        return PlanRecord(t, int(plan.pregrasp_index), times, q, predicted)
+
+    def _sample(self, loop: Any, t: float) -> TraceSample:
+        world, perception = loop.world, loop.perception
+        q, _ = world.arm_state()
+        predicted = None
+        if "target" in perception.latest:
+            predicted = np.asarray(perception.target_pose(t)[:3, 3], dtype=np.float64)
+        states = world.true_states()
+        return TraceSample(
+            t=t,
+            stage=loop.stage,
+            q=q,
+            q_cmd=np.asarray(loop.q_cmd, dtype=np.float64).copy(),
+            tcp=world.tcp_pose()[:3, 3].copy(),
+            target=states["target"].position.copy(),
+            target_predicted=predicted,
+            obstacles={name: s.position.copy() for name, s in states.items() if name != "target"},
+        )
+
+    def times(self) -> NDArray[np.float64]:
+        """(n,) sample times, s."""
+        return np.array([s.t for s in self.samples])
+
+    def joints(self) -> NDArray[np.float64]:
+        """(n, 6) measured joints at the sample times, rad."""
+        return np.array([s.q for s in self.samples]).reshape(-1, 6)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict of the samples and plans (pictures are left out)."""
+
+        def vec(a: NDArray[np.float64] | None) -> list[float] | None:
+            return None if a is None else [float(x) for x in np.ravel(a)]
+
+        return {
+            "rate_hz": self.rate_hz,
+            "samples": [
+                {
+                    "t": s.t,
+                    "stage": s.stage,
+                    "q": vec(s.q),
+                    "q_cmd": vec(s.q_cmd),
+                    "tcp": vec(s.tcp),
+                    "target": vec(s.target),
+                    "target_predicted": vec(s.target_predicted),
+                    "obstacles": {k: vec(v) for k, v in s.obstacles.items()},
+                }
+                for s in self.samples
+            ],
+            "plans": [
+                {
+                    "delivered_s": p.delivered_s,
+                    "pregrasp_index": p.pregrasp_index,
+                    "times_s": vec(p.times_s),
+                    "q": [vec(row) for row in p.q],
+                    "predicted_target": [vec(row) for row in p.predicted_target],
+                }
+                for p in self.plans
+            ],
+        }
