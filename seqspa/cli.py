@@ -1,4 +1,4 @@
-"""The ``seqspa`` command line: ``seqspa demo``, ``seqspa urdf``, ``seqspa grasps ...``."""
+"""The ``seqspa`` command line: ``seqspa demo``, ``urdf``, ``grasps ...``, ``bench run|report``."""
 
 from __future__ import annotations
 
@@ -57,7 +57,10 @@ def demo(args: argparse.Namespace) -> int:
             f"plans: {r.n_plans} calls, {r.n_feasible_plans} feasible; planning wall time per call "
             f"median {np.median(times_ms):.2f} ms, max {times_ms.max():.2f} ms"
         )
-    print(f"minimum clearance to obstacles: {100 * r.min_clearance_m:.1f} cm; episode ended at {r.end_time_s:.2f} s")
+    print(
+        f"minimum clearance to obstacles: {100 * r.min_clearance_m:.1f} cm; "
+        f"episode ended at {r.end_time_s:.2f} s"
+    )
     if output.animation is not None:
         print(f"animation: {output.animation}")
     print(f"trajectory plot: {output.figure}")
@@ -250,6 +253,108 @@ def _add_grasps_commands(commands) -> None:
     download.set_defaults(handler=grasps_download_ycb)
 
 
+def _parse_conditions(text: str) -> list[int]:
+    """``1-7``, ``1,3,5`` or a mix (``1-3,7``) as a list of condition numbers."""
+    conditions: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        if "-" in part:
+            low, _, high = part.partition("-")
+            conditions += range(int(low), int(high) + 1)
+        elif part:
+            conditions.append(int(part))
+    return conditions
+
+
+def _split(text: str) -> list[str]:
+    return [item.strip() for item in text.split(",") if item.strip()]
+
+
+def bench_run(args: argparse.Namespace) -> int:
+    """Run or resume a campaign: one JSON line per episode in --out/episodes.jsonl."""
+    import logging
+
+    from seqspa.bench.campaign import CampaignError, run_campaign
+    from seqspa.framework import METHODS, EpisodeSettings
+
+    logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    try:
+        conditions = _parse_conditions(args.conditions)
+    except ValueError:
+        print(
+            f"seqspa bench run: --conditions: expected e.g. 1-7 or 1,3,5, got {args.conditions!r}",
+            file=sys.stderr,
+        )
+        return 2
+    methods = list(METHODS) if args.methods == "all" else _split(args.methods)
+    objects = "all" if args.objects == "all" else _split(args.objects)
+    try:
+        settings = EpisodeSettings(
+            charge_planning_time="fixed" if args.deterministic else "measured", time_limit_s=args.time_limit
+        )
+        summary = run_campaign(
+            conditions,
+            methods,
+            objects,
+            trials=args.trials,
+            seed=args.seed,
+            out_dir=args.out,
+            workers=args.workers,
+            executor=args.executor,
+            settings=settings,
+            progress=not args.no_progress,
+            ray_address=args.ray_address,
+        )
+    except (CampaignError, ValueError) as error:
+        print(f"seqspa bench run: {error}", file=sys.stderr)
+        return 2
+    print(
+        f"{summary.n_run} episodes run ({summary.n_success} successful, {summary.n_errors} errors), "
+        f"{summary.n_skipped} already done, {summary.n_episodes} in the campaign, "
+        f"{summary.wall_time_s:.0f} s -> {Path(args.out) / 'episodes.jsonl'}"
+    )
+    print(f"report: seqspa bench report {args.out}")
+    return 0
+
+
+def bench_report(args: argparse.Namespace) -> int:
+    """Write Table 1 (Markdown, CSV), summary.json and plots into DIR; print the Markdown."""
+    from seqspa.bench.campaign import CampaignError
+    from seqspa.bench.report import make_report
+
+    try:
+        markdown = make_report(args.dir)
+    except CampaignError as error:
+        print(f"seqspa bench report: {error}", file=sys.stderr)
+        return 2
+    print(markdown, end="")
+    return 0
+
+
+def _add_bench_commands(commands) -> None:
+    bench = commands.add_parser("bench", help="experiment campaigns: run, report")
+    sub = bench.add_subparsers(dest="bench_command", required=True)
+    run = sub.add_parser("run", help="run or resume a campaign (parallel, progress bar, resumable)")
+    run.add_argument("--conditions", default="1-7", help="working conditions: 1-7, 1,3,5 or a mix")
+    run.add_argument("--methods", default="all", help="comma-separated method names, or all")
+    run.add_argument("--objects", default="all", help="comma-separated object names, or all")
+    run.add_argument("--trials", type=int, default=40, help="episodes per condition, object and method")
+    run.add_argument("--seed", type=int, default=0, help="campaign seed (episode seeds derive from it)")
+    run.add_argument("--out", required=True, help="campaign folder (episodes.jsonl, campaign.json)")
+    run.add_argument("--workers", type=int, default=None, help="parallel episodes (default: CPU count)")
+    run.add_argument("--executor", choices=("process", "serial", "ray"), default="process")
+    run.add_argument("--ray-address", default=None, help="Ray cluster address (default: a local instance)")
+    run.add_argument(
+        "--deterministic", action="store_true", help="charge a fixed planning time (reproducible rows)"
+    )
+    run.add_argument("--time-limit", type=float, default=None, help="episode time limit, s (default 30)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.set_defaults(handler=bench_run)
+    report = sub.add_parser("report", help="Table 1 (Markdown + CSV), summary.json and plots of a campaign")
+    report.add_argument("dir", help="campaign folder")
+    report.set_defaults(handler=bench_report)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="seqspa", description="Real-time dynamic grasping.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -257,7 +362,9 @@ def main(argv: list[str] | None = None) -> int:
         "demo", help="one seeded condition-5 episode, headless: prints the outcome, writes a GIF and a plot"
     )
     demo_parser.add_argument("--out", default="demo", help="output directory (default ./demo)")
-    demo_parser.add_argument("--condition", type=int, default=5, choices=range(1, 8), help="working condition")
+    demo_parser.add_argument(
+        "--condition", type=int, default=5, choices=range(1, 8), help="working condition"
+    )
     demo_parser.add_argument("--object", default="mustard_bottle", help="target object name")
     demo_parser.add_argument("--seed", type=int, default=0, help="episode seed")
     demo_parser.add_argument("--method", default="full", help="method name (full, one_grasp, ...)")
@@ -275,6 +382,7 @@ def main(argv: list[str] | None = None) -> int:
     urdf_parser.add_argument("--out", default=None, help="copy it to this file")
     urdf_parser.set_defaults(handler=urdf)
     _add_grasps_commands(commands)
+    _add_bench_commands(commands)
     args = parser.parse_args(argv)
     return args.handler(args)
 

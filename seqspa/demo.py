@@ -116,8 +116,14 @@ def plot_trace(trace: EpisodeTrace, path: str | Path, title: str = "") -> Path:
     ax_xy.plot(target[:, 0], target[:, 1], color="tab:green", lw=2, label="target (true)")
     for k, plan in enumerate(trace.plans):
         path_k = plan.predicted_target
-        ax_xy.plot(path_k[:, 0], path_k[:, 1], "--", color="tab:orange", lw=1,
-                   label="target (predicted by each plan)" if k == 0 else None)
+        ax_xy.plot(
+            path_k[:, 0],
+            path_k[:, 1],
+            "--",
+            color="tab:orange",
+            lw=1,
+            label="target (predicted by each plan)" if k == 0 else None,
+        )
         ax_xy.plot(path_k[-1, 0], path_k[-1, 1], "x", color="tab:orange")
     ax_xy.plot(tcp[:, 0], tcp[:, 1], color="tab:blue", lw=1, label="TCP")
     names = sorted({name for s in trace.samples for name in s.obstacles})
@@ -149,7 +155,12 @@ def _shade_stages(axes, trace: EpisodeTrace) -> None:
             continue
         stage = samples[start].stage
         end_t = samples[i].t if i < len(samples) else samples[-1].t
-        axes.axvspan(samples[start].t, end_t, color=_STAGE_COLORS[stage], lw=0,
-                     label=stage if stage not in seen else None)
+        axes.axvspan(
+            samples[start].t,
+            end_t,
+            color=_STAGE_COLORS[stage],
+            lw=0,
+            label=stage if stage not in seen else None,
+        )
         seen.add(stage)
         start = i

@@ -44,9 +44,7 @@ def test_demo_trace_follows_the_episode(demo_run):
     stages = [s.stage for s in trace.samples]
     assert stages[0] == "wait" and "pregrasp" in stages and stages[-1] == "hold"
     # the loop's belief about the target stays near its true position while it follows the plan
-    errors = [
-        np.linalg.norm(s.target_predicted - s.target) for s in trace.samples if s.stage == "pregrasp"
-    ]
+    errors = [np.linalg.norm(s.target_predicted - s.target) for s in trace.samples if s.stage == "pregrasp"]
     assert max(errors) < 0.03
     # each plan's trajectory, as recorded, is the joint path the arm then follows (position control)
     plan = trace.plans[-1]

@@ -110,6 +110,7 @@ class EpisodeSettings:
     max_aborts: int = 3  # tracking aborts back to PREGRASP before the episode stops trying
     retreat_height_m: float = 0.08  # after an abort the TCP rises this much before replanning, m
     retreat_time_s: float = 0.5  # ... in this time, s
+    post_check_step_s: float = 0.05  # time step of the obstacle check of APPROACH..LIFT after a trajectory, s
     time_limit_s: float | None = None  # None: the spec's (30 s)
     tracking: TrackingSettings = field(default_factory=TrackingSettings)
 
@@ -121,6 +122,8 @@ class EpisodeSettings:
             )
         if not self.fixed_planning_time_s >= 0.0:
             raise ValueError("EpisodeSettings.fixed_planning_time_s must be >= 0")
+        if not 1e-3 <= self.post_check_step_s <= 1.0:
+            raise ValueError("EpisodeSettings.post_check_step_s must be in [0.001, 1] s")
 
 
 @dataclass(frozen=True)
@@ -142,7 +145,14 @@ class EpisodeResult:
         min_clearance_m: smallest robot-obstacle box distance seen at the perception ticks, m (capped at
             0.3 m; 0.3 when the episode has no obstacle boxes).
         stage_times_s: simulated time spent in each stage of :data:`STAGES`, s.
-        aborts: tracking aborts back to PREGRASP.
+        aborts: aborts of APPROACH / CLOSE back to PREGRASP (tracking error, or an obstacle predicted
+            to hit the rest of the grasp).
+        obstacle_aborts: those of them caused by an obstacle's prediction.
+        emergency_stops: times the arm braked to rest because its plan was predicted to hit a moving
+            obstacle and the replan found nothing (it then waits for a new plan).
+        rejected_after_trajectory: feasible trajectories not taken because the APPROACH, CLOSE or LIFT
+            after them was predicted to hit an obstacle box.
+        request_times_s: simulated time of every planning request, s.
         first_target_contact: (stage, time s) of the robot's first touch of the target, or None.
         detail: a short human-readable note on the outcome.
     """
@@ -166,11 +176,15 @@ class EpisodeResult:
     aborts: int
     first_target_contact: tuple[str, float] | None = None
     detail: str = ""
+    obstacle_aborts: int = 0
+    emergency_stops: int = 0
+    rejected_after_trajectory: int = 0
+    request_times_s: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict (tuples become lists)."""
         out = dataclasses.asdict(self)
-        for key in ("planning_times_s", "charged_times_s"):
+        for key in ("planning_times_s", "charged_times_s", "request_times_s"):
             out[key] = list(out[key])
         return out
 
@@ -401,6 +415,13 @@ class _Loop:
         self.n_requests = 0
         self.next_plan_due = 0.0  # controller mode: when the next cycle is due, s
         self.first_target_contact: tuple[str, float] | None = None
+        self.request_times: list[float] = []
+        self.collision_predicted = False  # the next request is made because the plan would collide
+        self.pending_for_collision = False  # ... and the pending one was
+        self.brake: tuple[float, NDArray[np.float64], NDArray[np.float64]] | None = None  # t0, q0, qd0
+        self.emergency_stops = 0
+        self.rejected_after_trajectory = 0  # feasible candidates dropped: APPROACH..LIFT would collide
+        self.obstacle_aborts = 0  # aborts of APPROACH / CLOSE because an obstacle would hit the grasp
         self.estimate_s = (
             settings.fixed_planning_time_s if self.deterministic else settings.initial_planning_estimate_s
         )
@@ -436,6 +457,10 @@ class _Loop:
             aborts=self.aborts,
             first_target_contact=self.first_target_contact,
             detail=detail,
+            obstacle_aborts=self.obstacle_aborts,
+            emergency_stops=self.emergency_stops,
+            rejected_after_trajectory=self.rejected_after_trajectory,
+            request_times_s=tuple(self.request_times),
         )
 
     def _never_planned_cause(self) -> str:
@@ -491,7 +516,9 @@ class _Loop:
         from seqspa.robot import OrientedBoxes
 
         self.last_plan_request = t
+        self.pending_for_collision, self.collision_predicted = self.collision_predicted, False
         self.n_requests += 1
+        self.request_times.append(t)
         self.replan_flag = False
         self.error_ticks = 0
         steps = max(1, math.ceil(self.estimate_s / self.h - 1e-9))
@@ -533,16 +560,8 @@ class _Loop:
             result = self.planner.plan(
                 q0, t_start, motion, rotation, np.array([poses[i] for i in group]), obstacles, qd0, qdd0
             )
-            if result.best is not None:
-                chosen = ranked.ranked[group[result.candidates[result.best].pregrasp_index]]
-                plan = _Plan(
-                    trajectory=result.trajectory,
-                    target_motion=motion,
-                    T_OP=chosen.pregrasp.T_OP @ _SYMMETRY if chosen.flipped else chosen.pregrasp.T_OP,
-                    T_OG=chosen.pregrasp.T_OG @ _SYMMETRY if chosen.flipped else chosen.pregrasp.T_OG,
-                    backoff_m=chosen.pregrasp.backoff_m,
-                    pregrasp_index=chosen.index,
-                )
+            plan = self._select(result, [ranked.ranked[i] for i in group], motion, t_start)
+            if plan is not None:
                 break
             if self.config.all_pregrasps or group is groups[-1]:
                 break
@@ -555,6 +574,32 @@ class _Loop:
         else:
             self.n_feasible += 1
         self._charge(t, wall0, plan)
+
+    def _select(self, result, ranked: list, motion, t_start: float) -> _Plan | None:
+        """The fastest feasible candidate whose APPROACH, CLOSE and LIFT stay clear of every observed
+        obstacle box (predicted along their motions); None if there is none."""
+        feasible = sorted(
+            (c for c in result.candidates if c.feasible), key=lambda c: (c.arrival_time, c.pregrasp_index)
+        )
+        boxes = self._box_obstacles(t_start) if self.has_boxes else []
+        for candidate in feasible:
+            chosen = ranked[candidate.pregrasp_index]
+            plan = _Plan(
+                trajectory=candidate.trajectory,
+                target_motion=motion,
+                T_OP=chosen.pregrasp.T_OP @ _SYMMETRY if chosen.flipped else chosen.pregrasp.T_OP,
+                T_OG=chosen.pregrasp.T_OG @ _SYMMETRY if chosen.flipped else chosen.pregrasp.T_OG,
+                backoff_m=chosen.pregrasp.backoff_m,
+                pregrasp_index=chosen.index,
+            )
+            trajectory = candidate.trajectory
+            if boxes:
+                q_end = trajectory.sample(trajectory.t_end)[0]
+                if self._boxes_hit(self._after_trajectory(plan, trajectory.t_end, q_end), boxes):
+                    self.rejected_after_trajectory += 1
+                    continue
+            return plan
+        return None
 
     def _charge(self, t: float, wall0: float, plan: _Plan | None, deliver: bool = True) -> None:
         wall = time.perf_counter() - wall0
@@ -573,13 +618,40 @@ class _Loop:
         """(q, qd, qdd) the arm is commanded to have at time t (s)."""
         if self.stage == "pregrasp" and self.plan is not None:
             return self.plan.trajectory.sample(t)
+        if self.brake is not None:
+            return self._braking_state(t)
         return self.q_cmd.copy(), np.zeros(6), np.zeros(6)
+
+    def _braking_state(self, t: float):
+        """(q, qd, qdd) at t (s) of the stop that began at brake[0]: every joint decelerates at its
+        acceleration limit until it rests."""
+        t0, q0, qd0 = self.brake
+        a = np.asarray(self.robot.spec.acceleration_limit, dtype=np.float64)
+        t_stop = np.abs(qd0) / a
+        tau = np.minimum(max(t - t0, 0.0), t_stop)
+        decel = -np.sign(qd0) * a
+        q = q0 + qd0 * tau + 0.5 * decel * tau**2
+        moving = tau < t_stop
+        return q, np.where(moving, qd0 + decel * tau, 0.0), np.where(moving, decel, 0.0)
+
+    def _stop(self, t: float) -> None:
+        """The plan is predicted to collide and no new plan came: brake along the current command and
+        wait for the next plan (METHOD 10.1's replanning has nothing better to offer)."""
+        q, qd, _ = self.plan.trajectory.sample(t)
+        self.brake = (t, q, qd)
+        self.plan = None
+        self.emergency_stops += 1
+        self.replan_flag = True
+        self._set_stage("wait", t)
 
     def _deliver(self, t: float) -> None:
         _, plan = self.pending
         self.pending = None
         if plan is None:
+            if self.pending_for_collision and self.stage == "pregrasp" and self.plan is not None:
+                self._stop(t)
             return
+        self.brake = None
         self.plan = plan
         if self.first_motion_s is None:
             self.first_motion_s = t
@@ -587,19 +659,24 @@ class _Loop:
             self._set_stage("pregrasp", t)
 
     def _plan_in_collision(self, t: float) -> bool:
-        """Whether a moving obstacle's refitted prediction hits the rest of the plan (+ approach/close)."""
-        from seqspa.planning.obstacles import Obstacle
-
-        moving = self.perception.obstacles(t, kinds=("belt", "external"))
-        if not moving or self.plan is None:
+        """Whether a moving obstacle's refitted prediction hits the rest of the plan: the trajectory
+        (PREGRASP) and the predicted APPROACH, CLOSE and LIFT after it (or their rest, later)."""
+        if self.plan is None:
             return False
-        obstacles = [Obstacle(half, rot, motion) for _, _, half, rot, motion in moving]
+        obstacles = self._box_obstacles(t, kinds=("belt", "external"))
+        if not obstacles:
+            return False
         traj = self.plan.trajectory
-        step = self.config.collision_check_step_s
-        for tc in np.arange(t, traj.t_end + 1e-9, step):
-            q, _, _ = traj.sample(float(tc))
-            if self.planner.in_collision(q, float(tc), obstacles, self.config.collision_check_margin_m):
+        if self.stage == "pregrasp":
+            times = np.arange(t, traj.t_end + 1e-9, self.config.collision_check_step_s)
+            if self._boxes_hit([(float(tc), traj.sample(float(tc))[0]) for tc in times], obstacles):
                 return True
+            q_end = traj.sample(traj.t_end)[0]
+            return self._boxes_hit(self._after_trajectory(self.plan, traj.t_end, q_end), obstacles)
+        if self.stage in ("approach", "close"):  # the Cartesian stages: their rest, from here
+            start = self.stage_start - (self.settings.approach_time_s if self.stage == "close" else 0.0)
+            q_now = self.tracker.q_cmd
+            return self._boxes_hit(self._after_trajectory(self.plan, start, q_now, t_from=t), obstacles)
         return False
 
     # -- perception tick ----------------------------------------------------------------------------
@@ -609,6 +686,10 @@ class _Loop:
             return
         if self.has_boxes:
             self.min_clearance = min(self.min_clearance, self.world.min_clearance())
+        if self.stage in ("approach", "close") and self.has_boxes and self._plan_in_collision(t):
+            self.obstacle_aborts += 1
+            self._abort(t, "an obstacle's prediction hits the rest of the grasp")
+            return
         if self.stage != "pregrasp" or self.plan is None or not self.config.use_prediction:
             return
         for stamp, position in updates:
@@ -618,6 +699,7 @@ class _Loop:
                 self.replan_flag = True
         if not self.replan_flag and self._plan_in_collision(t):
             self.replan_flag = True
+            self.collision_predicted = True
 
     def _needs_plan(self, t: float) -> bool:
         if self.pending is not None or self.stage not in ("wait", "pregrasp"):
@@ -636,39 +718,95 @@ class _Loop:
         return self.plan is None or self.replan_flag
 
     # -- stages -------------------------------------------------------------------------------------
+    def _cartesian_goal(
+        self,
+        stage: str,
+        elapsed: float,
+        X_O: NDArray[np.float64],
+        plan: _Plan,
+        lift_start: NDArray[np.float64] | None,
+    ) -> NDArray[np.float64]:
+        """Desired TCP pose (4, 4) ``elapsed`` s into a Cartesian stage, the target at X_O."""
+        s = self.settings
+        if stage == "approach":
+            local = np.eye(4)
+            local[2, 3] = plan.backoff_m * min_jerk_ramp(elapsed / s.approach_time_s)
+            return X_O @ plan.T_OP @ local
+        if stage == "close":
+            return X_O @ plan.T_OG
+        # lift / hold / retreat: straight up from the pose at the stage's start
+        height, duration = (
+            (s.retreat_height_m, s.retreat_time_s) if stage == "retreat" else (s.lift_height_m, s.lift_time_s)
+        )
+        X_d = lift_start.copy()
+        X_d[2, 3] += height * min_jerk_ramp(elapsed / duration if stage != "hold" else 1.0)
+        return X_d
+
     def _desired(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Desired TCP pose (4, 4) and its twist (6,) for the current Cartesian stage."""
         X_O = self.perception.target_pose(t)
         twist_O = self.perception.target_twist(t)
-        plan = self.plan
-        if self.stage == "approach":
-            s_hat = (t - self.stage_start) / self.settings.approach_time_s
-            depth = plan.backoff_m * min_jerk_ramp(s_hat)
-            local = np.eye(4)
-            local[2, 3] = depth
-            X_d = X_O @ plan.T_OP @ local
+        plan, s, elapsed = self.plan, self.settings, t - self.stage_start
+        X_d = self._cartesian_goal(self.stage, elapsed, X_O, plan, self.lift_start_pose)
+        if self.stage in ("approach", "close"):
             twist = twist_O.copy()
-            rate = plan.backoff_m * min_jerk_ramp_rate(s_hat) / self.settings.approach_time_s
-            twist[:3] += rate * X_d[:3, 2]
-        elif self.stage == "close":
-            X_d = X_O @ plan.T_OG
-            twist = twist_O.copy()
-        else:  # lift / hold / retreat: straight up from the pose at the stage's start
-            s = self.settings
-            height, duration = (
-                (s.retreat_height_m, s.retreat_time_s)
-                if self.stage == "retreat"
-                else (s.lift_height_m, s.lift_time_s)
-            )
-            X_d = self.lift_start_pose.copy()
-            s_hat = (t - self.stage_start) / duration if self.stage != "hold" else 1.0
-            X_d[2, 3] += height * min_jerk_ramp(s_hat)
-            twist = np.zeros(6)
-            twist[2] = height * min_jerk_ramp_rate(s_hat) / duration
+            if self.stage == "approach":
+                rate = plan.backoff_m * min_jerk_ramp_rate(elapsed / s.approach_time_s) / s.approach_time_s
+                twist[:3] += rate * X_d[:3, 2]
+            # the grasp point's velocity includes the target's spin about z
+            twist[:3] += np.cross(twist_O[3:], X_d[:3, 3] - X_O[:3, 3])
             return X_d, twist
-        # the grasp point's velocity includes the target's spin about z
-        twist[:3] += np.cross(twist_O[3:], X_d[:3, 3] - X_O[:3, 3])
+        height, duration = (
+            (s.retreat_height_m, s.retreat_time_s)
+            if self.stage == "retreat"
+            else (s.lift_height_m, s.lift_time_s)
+        )
+        twist = np.zeros(6)
+        s_hat = elapsed / duration if self.stage != "hold" else 1.0
+        twist[2] = height * min_jerk_ramp_rate(s_hat) / duration
         return X_d, twist
+
+    def _after_trajectory(
+        self, plan: _Plan, t_end: float, q_end: NDArray[np.float64], t_from: float | None = None
+    ) -> list[tuple[float, NDArray[np.float64]]]:
+        """Predicted (time s, joints (6,) rad) of APPROACH, CLOSE and LIFT after a trajectory that ends
+        at t_end in q_end: the stages' TCP goals on the target's current prediction, through IK (nearest
+        branch, seeded along the way); from t_from (default t_end), every ``post_check_step_s``."""
+        s = self.settings
+        t_close_end = t_end + s.approach_time_s + s.close_time_s
+        lift_start = self.perception.target_pose(t_close_end) @ plan.T_OG
+        out = []
+        q = q_end
+        t_from = t_end if t_from is None else max(t_from, t_end)
+        for tc in np.arange(t_end, t_close_end + s.lift_time_s + 1e-9, s.post_check_step_s):
+            tc = float(tc)
+            elapsed = tc - t_end
+            if elapsed < s.approach_time_s:
+                stage, into = "approach", elapsed
+            elif tc < t_close_end:
+                stage, into = "close", elapsed - s.approach_time_s
+            else:
+                stage, into = "lift", tc - t_close_end
+            goal = self._cartesian_goal(stage, into, self.perception.target_pose(tc), plan, lift_start)
+            solution = self.robot.ik_nearest(goal, seed=q)
+            if solution is None:
+                continue
+            q = solution
+            if tc >= t_from - 1e-9:
+                out.append((tc, q))
+        return out
+
+    def _boxes_hit(self, configs, obstacles) -> bool:
+        """Whether any (t, q) of configs overlaps an obstacle at t (link OBBs grown by the margin)."""
+        margin = self.config.collision_check_margin_m
+        return any(self.planner.in_collision(q, t, obstacles, margin) for t, q in configs)
+
+    def _box_obstacles(self, t: float, kinds: tuple[str, ...] = ("static", "belt", "external")) -> list:
+        from seqspa.planning.obstacles import Obstacle
+
+        return [
+            Obstacle(half, rot, motion) for _, _, half, rot, motion in self.perception.obstacles(t, kinds)
+        ]
 
     def _at_pregrasp(self, t: float, q: NDArray[np.float64], qd: NDArray[np.float64]) -> bool:
         """No-prediction methods: the TCP is at the current pregrasp, moving with the target."""
@@ -691,6 +829,11 @@ class _Loop:
         """Command the arm for the step that starts at t."""
         world = self.world
         if self.stage == "wait":
+            if self.brake is not None:
+                q, qd, _ = self._braking_state(t)
+                self.q_cmd = q
+                world.command_positions(q, qd)
+                return
             world.command_positions(self.q_cmd)
             return
         if self.stage == "pregrasp":
@@ -712,14 +855,14 @@ class _Loop:
         if self.stage in ("approach", "close"):
             error, _ = self.tracker.pose_error(q_meas, X_d)
             if error > self.config.max_tracking_error_m:
-                self._abort(t, error)
+                self._abort(t, f"tracking error {error:.3f} m")
                 return
         q_cmd, qd_cmd = self.tracker.step(q_meas, X_d, twist, self.h)
         self.q_cmd, self.qd_cmd = q_cmd, qd_cmd
         world.command_positions(q_cmd, qd_cmd)
 
-    def _abort(self, t: float, error: float) -> None:
-        _LOG.debug("tracking error %.3f m at t=%.3f: back to PREGRASP", error, t)
+    def _abort(self, t: float, reason: str) -> None:
+        _LOG.debug("abort at t=%.3f (%s): back to PREGRASP", t, reason)
         self.aborts += 1
         self.world.gripper_open()
         self.plan = None

@@ -113,7 +113,9 @@ class EpisodeTrace:
 
     def _plan_record(self, plan: Any, t: float) -> PlanRecord:
         trajectory = plan.trajectory
-        times = np.arange(max(t, trajectory.t_end - trajectory.duration), trajectory.t_end, 1.0 / self.rate_hz)
+        times = np.arange(
+            max(t, trajectory.t_end - trajectory.duration), trajectory.t_end, 1.0 / self.rate_hz
+        )
         times = np.append(times, trajectory.t_end)
         q = np.array([trajectory.sample(float(s))[0] for s in times])
         predicted = np.asarray(plan.target_motion.position(times), dtype=np.float64).reshape(-1, 3)
