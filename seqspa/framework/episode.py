@@ -557,10 +557,25 @@ class _Loop:
         else:  # one grasp: the best-f pregrasp; on failure the next in rank order (METHOD 12.3)
             groups = [[i] for i in range(len(poses))]
         for group in groups:
-            result = self.planner.plan(
-                q0, t_start, motion, rotation, np.array([poses[i] for i in group]), obstacles, qd0, qdd0
-            )
-            plan = self._select(result, [ranked.ranked[i] for i in group], motion, t_start)
+            remaining = list(group)
+            while remaining:
+                result = self.planner.plan(
+                    q0,
+                    t_start,
+                    motion,
+                    rotation,
+                    np.array([poses[i] for i in remaining]),
+                    obstacles,
+                    qd0,
+                    qdd0,
+                )
+                plan = self._select(result, [ranked.ranked[i] for i in remaining], motion, t_start)
+                if plan is not None:
+                    break
+                # the planner skips candidates a valid one beats; if that one was rejected, their turn
+                remaining = [
+                    remaining[c.pregrasp_index] for c in result.candidates if c.status == "not_planned"
+                ]
             if plan is not None:
                 break
             if self.config.all_pregrasps or group is groups[-1]:
