@@ -208,6 +208,20 @@ def _planner(time_budget_s: float):
 
 
 @cache
+def _ompl_toppra_planner():
+    from baselines import OmplToppraPlanner
+
+    return OmplToppraPlanner(_robot())
+
+
+def _reactive_controller(name: str):
+    """A fresh reactive baseline (it keeps state over an episode)."""
+    from baselines import Pbvs, RuckigReactive
+
+    return RuckigReactive(_robot()) if name == "ruckig" else Pbvs(_robot())
+
+
+@cache
 def _pregrasp_filter(object_name: str):
     from seqspa.grasping import PregraspFilter, load_object, load_pregrasps
 
@@ -382,6 +396,9 @@ class _Loop:
         self.robot = _robot()
         self.deterministic = settings.charge_planning_time == "fixed"
         self.planner = _planner(0.0 if self.deterministic else settings.planner_time_budget_s)
+        # the trajectory planner (a baseline by name); self.planner also serves the collision checks
+        self.trajectory_planner = _ompl_toppra_planner() if config.planner == "ompl_toppra" else self.planner
+        self.controller = None if config.controller is None else _reactive_controller(config.controller)
         self.filter = _pregrasp_filter(spec.object_name)
         self.perception = _Perception(config.use_prediction)
         self.h = world.settings.time_step_s
@@ -545,6 +562,20 @@ class _Loop:
             self._charge(t, wall0, None)
             return
         motion = self.perception.motion("target", t_start)
+        if self.controller is not None:  # a reactive baseline: the goal is the best-ranked pregrasp
+            best = ranked.ranked[0]
+            symmetry = _SYMMETRY if best.flipped else np.eye(4)
+            plan = _Plan(
+                None,
+                motion,
+                best.pregrasp.T_OP @ symmetry,
+                best.pregrasp.T_OG @ symmetry,
+                best.pregrasp.backoff_m,
+                best.index,
+            )
+            self.n_feasible += 1
+            self._charge(t, wall0, plan)
+            return
         rotation = T_WO[:3, :3]
         obstacles = self._planning_obstacles(t_start)
         poses = [r.pregrasp.T_OP @ _SYMMETRY if r.flipped else r.pregrasp.T_OP for r in ranked.ranked]
@@ -632,6 +663,8 @@ class _Loop:
     def _commanded_state(self, t: float):
         """(q, qd, qdd) the arm is commanded to have at time t (s)."""
         if self.stage == "pregrasp" and self.plan is not None:
+            if self.plan.trajectory is None:  # reactive: the last command
+                return self.q_cmd.copy(), self.qd_cmd.copy(), np.zeros(6)
             return self.plan.trajectory.sample(t)
         if self.brake is not None:
             return self._braking_state(t)
@@ -667,6 +700,8 @@ class _Loop:
                 self._stop(t)
             return
         self.brake = None
+        if self.controller is not None and self.stage == "wait":
+            self.controller.reset(*self.world.arm_state())
         self.plan = plan
         if self.first_motion_s is None:
             self.first_motion_s = t
@@ -676,7 +711,7 @@ class _Loop:
     def _plan_in_collision(self, t: float) -> bool:
         """Whether a moving obstacle's refitted prediction hits the rest of the plan: the trajectory
         (PREGRASP) and the predicted APPROACH, CLOSE and LIFT after it (or their rest, later)."""
-        if self.plan is None:
+        if self.plan is None or self.plan.trajectory is None:
             return False
         obstacles = self._box_obstacles(t, kinds=("belt", "external"))
         if not obstacles:
@@ -851,6 +886,9 @@ class _Loop:
                 return
             world.command_positions(self.q_cmd)
             return
+        if self.stage == "pregrasp" and self.plan.trajectory is None:
+            self._react(t)
+            return
         if self.stage == "pregrasp":
             traj = self.plan.trajectory
             q, qd, qdd = traj.sample(t)
@@ -875,6 +913,22 @@ class _Loop:
         q_cmd, qd_cmd = self.tracker.step(q_meas, X_d, twist, self.h)
         self.q_cmd, self.qd_cmd = q_cmd, qd_cmd
         world.command_positions(q_cmd, qd_cmd)
+
+    def _react(self, t: float) -> None:
+        """PREGRASP of a reactive baseline: one controller step toward the moving pregrasp pose."""
+        q_meas, qd_meas = self.world.arm_state()
+        X_O = self.perception.target_pose(t)
+        twist_O = self.perception.target_twist(t)
+        X_goal = X_O @ self.plan.T_OP
+        twist = twist_O.copy()
+        twist[:3] += np.cross(twist_O[3:], X_goal[:3, 3] - X_O[:3, 3])
+        q_cmd, qd_cmd = self.controller.command(t, q_meas, qd_meas, X_goal, twist, self.h)
+        self.q_cmd, self.qd_cmd = np.asarray(q_cmd, dtype=np.float64), np.asarray(qd_cmd, dtype=np.float64)
+        self.world.command_positions(self.q_cmd, self.qd_cmd)
+        if self.controller.at_goal(q_meas, qd_meas, X_goal, twist):
+            self.tracker = CartesianTracker(self.robot, q_meas, self.settings.tracking)
+            self.pending = None
+            self._set_stage("approach", t)
 
     def _abort(self, t: float, reason: str) -> None:
         _LOG.debug("abort at t=%.3f (%s): back to PREGRASP", t, reason)

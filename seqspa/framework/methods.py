@@ -4,7 +4,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["METHODS", "MethodConfig", "get_method"]
+__all__ = [
+    "BASELINE_METHODS",
+    "CONTROLLERS",
+    "METHODS",
+    "PLANNERS",
+    "PAPER_METHODS",
+    "MethodConfig",
+    "get_method",
+]
+
+PLANNERS = ("seqspa", "ompl_toppra")
+"""Trajectory planners a method can use (``ompl_toppra``: :class:`baselines.OmplToppraPlanner`)."""
+CONTROLLERS = ("ruckig", "pbvs")
+"""Reactive baselines (:class:`baselines.RuckigReactive`, :class:`baselines.Pbvs`)."""
 
 
 @dataclass(frozen=True)
@@ -28,8 +41,16 @@ class MethodConfig:
     approach_tolerance_rad: float = 0.0524  # ... and this angle (3 deg), rad
     approach_speed_tolerance_mps: float = 0.05  # ... moving at the target's velocity within this, m/s
     max_tracking_error_m: float = 0.03  # abort APPROACH/TRACK back to PREGRASP above this error, m
+    planner: str = "seqspa"  # "seqspa" (the B-spline optimizer) or "ompl_toppra" (baselines/)
+    controller: str | None = None  # "ruckig" or "pbvs": a reactive baseline drives PREGRASP, no planner
 
     def __post_init__(self) -> None:
+        if self.planner not in PLANNERS:
+            raise ValueError(f"MethodConfig.planner must be one of {PLANNERS}, got {self.planner!r}")
+        if self.controller is not None and self.controller not in CONTROLLERS:
+            raise ValueError(
+                f"MethodConfig.controller must be one of {CONTROLLERS} or None, got {self.controller!r}"
+            )
         if self.control_rate_hz is not None and not self.control_rate_hz > 0.0:
             raise ValueError(f"MethodConfig.control_rate_hz must be > 0 or None, got {self.control_rate_hz}")
         if not self.prediction_error_threshold_m > 0.0:
@@ -45,12 +66,32 @@ METHODS: dict[str, MethodConfig] = {
     "no_prediction_one_grasp": MethodConfig(
         "no_prediction_one_grasp", use_prediction=False, all_pregrasps=False, control_rate_hz=100.0
     ),
+    # Baselines: the same loop, perception, grasp ranking and stages; only PREGRASP differs.
+    # OMPL RRT-Connect + toppra to the best-ranked pregrasp (the next on failure), replanned on the
+    # same triggers as ``full``.
+    "ompl_toppra": MethodConfig(
+        "ompl_toppra", use_prediction=True, all_pregrasps=False, planner="ompl_toppra"
+    ),
+    # Reactive: every physics step toward the best-ranked pregrasp's moving pose (re-ranked at each
+    # camera frame, latest observation moved on at its measured velocity); no obstacle model.
+    "ruckig": MethodConfig(
+        "ruckig", use_prediction=False, all_pregrasps=False, control_rate_hz=20.0, controller="ruckig"
+    ),
+    "pbvs": MethodConfig(
+        "pbvs", use_prediction=False, all_pregrasps=False, control_rate_hz=20.0, controller="pbvs"
+    ),
 }
-"""The named methods of METHOD 12.3 (OUR = ``full``)."""
+"""The named methods: METHOD 12.3's four (OUR = ``full``) and the baselines of issue 7."""
+
+
+PAPER_METHODS = ("full", "one_grasp", "no_prediction", "no_prediction_one_grasp")
+"""The four methods of the paper's Table 1."""
+BASELINE_METHODS = ("ompl_toppra", "ruckig", "pbvs")
+"""The classical baselines (``baselines/``)."""
 
 
 def get_method(method: str | MethodConfig) -> MethodConfig:
-    """A MethodConfig by name (``full``, ``one_grasp``, ``no_prediction``, ``no_prediction_one_grasp``)."""
+    """A MethodConfig by name (:data:`PAPER_METHODS`, :data:`BASELINE_METHODS`)."""
     if isinstance(method, MethodConfig):
         return method
     try:

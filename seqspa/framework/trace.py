@@ -100,7 +100,8 @@ class EpisodeTrace:
         """Called by the episode loop after the step at t (s); samples when due."""
         if loop.plan is not None and loop.plan is not self._last_plan:
             self._last_plan = loop.plan
-            self.plans.append(self._plan_record(loop.plan, t))
+            if loop.plan.trajectory is not None:  # reactive baselines have goals, not trajectories
+                self.plans.append(self._plan_record(loop.plan, t))
         if t >= self._next_sample_s - 1e-9:
             self._next_sample_s = t + 1.0 / self.rate_hz
             self.samples.append(self._sample(loop, t))
