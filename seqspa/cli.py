@@ -336,7 +336,9 @@ def _add_bench_commands(commands) -> None:
     sub = bench.add_subparsers(dest="bench_command", required=True)
     run = sub.add_parser("run", help="run or resume a campaign (parallel, progress bar, resumable)")
     run.add_argument("--conditions", default="1-7", help="working conditions: 1-7, 1,3,5 or a mix")
-    run.add_argument("--methods", default="all", help="comma-separated method names, or all")
+    run.add_argument(
+        "--methods", default="all", help="comma-separated method names, or all (baselines included)"
+    )
     run.add_argument("--objects", default="all", help="comma-separated object names, or all")
     run.add_argument("--trials", type=int, default=40, help="episodes per condition, object and method")
     run.add_argument("--seed", type=int, default=0, help="campaign seed (episode seeds derive from it)")

@@ -1,0 +1,665 @@
+"""Campaigns: every (condition, method, object, trial) episode, in parallel, resumable, as JSON lines.
+
+``run_campaign(conditions, methods, objects, trials, seed, out_dir)`` (CLI: ``seqspa bench run``) runs
+one episode per key (condition, method, object, trial) and appends one row per finished episode to
+``out_dir/episodes.jsonl``: :meth:`EpisodeResult.to_dict` plus ``trial``, ``episode_seed``,
+``wall_time_s`` and ``cpu_time_s`` (the worker's wall and CPU time of the episode, s; the CPU time
+hardly depends on the load of the machine). The campaign's parameters are stored in
+``out_dir/campaign.json``; ``seqspa bench report`` (:mod:`seqspa.bench.report`) turns the rows into
+Table 1.
+
+Common random numbers: the episode seed depends only on (seed, condition, object, trial)
+(:func:`episode_seed`), never on the method, so every method sees the same episode (world and camera
+noise) for the same key.
+
+Data safety:
+
+- Only the parent process writes rows: workers return each row as JSON text, the parent appends it
+  as one line with a single ``write`` followed by ``fsync``. A row is committed when its newline is on
+  disk; nothing is pickled to disk. A lock file (``.campaign.lock``, ``flock``) keeps a second runner
+  out of the same folder.
+- Resume: finished keys found in ``episodes.jsonl`` are skipped. A last line without its newline
+  (the runner was killed mid-write) is dropped from the file, with a warning, and its episode rerun;
+  any other unreadable line, or a duplicated key, is a :class:`CampaignError` naming file and line.
+- An episode that raises becomes a row with ``failure = "error"`` and the message in ``detail`` (and
+  ``error_traceback``); it does not stop the campaign. A resumed campaign does not rerun error rows
+  (delete those lines to retry them).
+- A worker process that dies (killed, out of memory) breaks the process pool: the rows already
+  written stay, the pool is restarted and the unfinished episodes resubmitted, at most
+  :data:`MAX_POOL_RESTARTS` times, after which a :class:`CampaignError` asks for a rerun (which
+  resumes).
+
+Resuming with other parameters: the seed, the :class:`EpisodeSettings` and the configuration of every
+method already in the campaign must be the same as in ``campaign.json`` (else :class:`CampaignError`;
+a field that the code gained or lost since, with its default, is only logged). Nothing checks that
+the *code* is the same: resume a campaign with the version of seqspa that began it.
+The campaign may be *extended* (more trials; added conditions, methods or objects): the episode seeds
+of the existing keys do not change, so the old rows stay valid, and ``campaign.json`` is updated to the
+union. It may not shrink (a rerun with fewer trials, conditions, methods or objects is refused: the
+folder would hold rows outside its stated campaign).
+
+Executors: ``"process"`` (default; local processes, ``spawn`` context: pybullet clients must not be
+forked; ``workers`` defaults to ``os.cpu_count()``), ``"serial"`` (in this process) and ``"ray"``
+(``pip install 'seqspa[ray]'``; a local Ray instance with ``num_cpus=workers`` unless ``ray_address``
+names a cluster, whose workers must be able to import seqspa). With ``charge_planning_time="measured"``
+(the default) planning wall time is charged to the simulated clock, so results depend on the load of
+the machine: several workers per core slow every planner down. Use ``"fixed"`` for reproducible rows.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import datetime
+import json
+import logging
+import math
+import os
+import sys
+import time
+import traceback
+import zlib
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from seqspa.framework import EpisodeSettings, MethodConfig, get_method
+from seqspa.grasping.objects import OBJECT_NAMES
+from seqspa.sim.conditions import CONDITIONS
+
+_LOG = logging.getLogger("seqspa")
+
+__all__ = [
+    "CAMPAIGN_FILE",
+    "EPISODES_FILE",
+    "ERROR_FAILURE",
+    "EXECUTORS",
+    "CampaignError",
+    "CampaignSummary",
+    "EpisodeKey",
+    "campaign_keys",
+    "episode_seed",
+    "read_campaign",
+    "read_episodes",
+    "run_campaign",
+]
+
+EPISODES_FILE = "episodes.jsonl"
+CAMPAIGN_FILE = "campaign.json"
+LOCK_FILE = ".campaign.lock"
+CAMPAIGN_FORMAT = "seqspa-campaign"
+CAMPAIGN_VERSION = 1
+ERROR_FAILURE = "error"
+"""The failure cause of an episode that raised (a harness error, not a method's failure)."""
+EXECUTORS = ("process", "serial", "ray")
+MAX_POOL_RESTARTS = 3  # process pool restarts after a worker died, per run
+ROW_KEYS = ("condition", "method", "object_name", "trial", "success", "failure")
+"""Keys every row must carry."""
+_SEED_SALT = 61213  # keeps campaign seeds apart from other seeded streams of the project
+_EXTENSIBLE = ("conditions", "methods", "objects")
+
+
+class CampaignError(ValueError):
+    """Bad campaign parameters, a folder that does not match them, or an unreadable results file."""
+
+
+class EpisodeKey(NamedTuple):
+    """What identifies one episode of a campaign."""
+
+    condition: int
+    method: str
+    object_name: str
+    trial: int
+
+
+@dataclass(frozen=True)
+class CampaignSummary:
+    """What one :func:`run_campaign` call did.
+
+    Attributes:
+        out_dir: the campaign folder.
+        n_episodes: episodes of the campaign (all keys).
+        n_skipped: episodes already in ``episodes.jsonl`` when this call started.
+        n_run: episodes run (and written) by this call.
+        n_errors: episodes of this call that raised (rows with failure ``"error"``).
+        n_success: successful episodes of this call.
+        wall_time_s: wall time of this call, s.
+    """
+
+    out_dir: Path
+    n_episodes: int
+    n_skipped: int
+    n_run: int
+    n_errors: int
+    n_success: int
+    wall_time_s: float
+
+
+def episode_seed(seed: int, condition: int, object_name: str, trial: int) -> int:
+    """The episode seed of one key, in [0, 2^31): the same for every method (common random numbers)."""
+    words = [_SEED_SALT, int(seed), int(condition), zlib.crc32(object_name.encode()), int(trial)]
+    state = np.random.SeedSequence(words).generate_state(1, dtype=np.uint32)
+    return int(state[0]) & 0x7FFFFFFF
+
+
+def campaign_keys(
+    conditions: Sequence[int], methods: Sequence[str], objects: Sequence[str], trials: int
+) -> list[EpisodeKey]:
+    """All keys in run order: trial-major, so an interrupted campaign is balanced across methods."""
+    return [
+        EpisodeKey(condition, method, object_name, trial)
+        for trial in range(trials)
+        for condition in conditions
+        for object_name in objects
+        for method in methods
+    ]
+
+
+# -- reading ----------------------------------------------------------------------------------------
+
+
+def read_episodes(path: str | Path, repair: bool = False) -> list[dict[str, Any]]:
+    """The rows of an ``episodes.jsonl`` file, in file order.
+
+    Args:
+        path: the file.
+        repair: drop a truncated last line (no newline) from the file itself (else it is only
+            skipped).
+
+    Raises:
+        CampaignError: a line (other than a truncated last one) that is not a JSON object with the
+            keys :data:`ROW_KEYS`, or two rows with the same key; the message names file and line.
+    """
+    path = Path(path)
+    data = path.read_bytes()
+    lines = data.split(b"\n")
+    tail = lines.pop()  # b"" when the file ends with a newline, else a truncated row
+    rows: list[dict[str, Any]] = []
+    seen: dict[EpisodeKey, int] = {}
+    for number, raw in enumerate(lines, start=1):
+        if not raw.strip():
+            continue
+        try:
+            row = json.loads(raw)
+        except (UnicodeDecodeError, json.JSONDecodeError) as error:
+            raise CampaignError(
+                f"{path}:{number}: corrupt row (not JSON: {error}); fix or delete that line"
+            ) from None
+        if not isinstance(row, dict) or any(key not in row for key in ROW_KEYS):
+            missing = [key for key in ROW_KEYS if not isinstance(row, dict) or key not in row]
+            raise CampaignError(f"{path}:{number}: corrupt row (missing {', '.join(missing)})")
+        key = row_key(row)
+        if key in seen:
+            raise CampaignError(
+                f"{path}:{number}: duplicate episode {tuple(key)} (first at line {seen[key]})"
+            )
+        seen[key] = number
+        rows.append(row)
+    if tail.strip():
+        _LOG.warning(
+            "%s: dropping a truncated last line (%d bytes, no newline); its episode will be rerun",
+            path,
+            len(tail),
+        )
+        if repair:
+            with open(path, "r+b") as handle:
+                handle.truncate(len(data) - len(tail))
+                handle.flush()
+                os.fsync(handle.fileno())
+    elif tail:  # whitespace without a newline: harmless, but keep appends on a fresh line
+        if repair:
+            with open(path, "ab") as handle:
+                handle.write(b"\n")
+    return rows
+
+
+def row_key(row: dict[str, Any]) -> EpisodeKey:
+    """The key of a row."""
+    return EpisodeKey(int(row["condition"]), str(row["method"]), str(row["object_name"]), int(row["trial"]))
+
+
+def read_campaign(out_dir: str | Path) -> dict[str, Any] | None:
+    """The parameters stored in ``out_dir/campaign.json`` (None when there is none).
+
+    Raises:
+        CampaignError: the file is not a seqspa campaign description.
+    """
+    path = Path(out_dir) / CAMPAIGN_FILE
+    if not path.exists():
+        return None
+    try:
+        stored = json.loads(path.read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise CampaignError(f"{path}: corrupt campaign description ({error})") from None
+    if not isinstance(stored, dict) or stored.get("format") != CAMPAIGN_FORMAT:
+        raise CampaignError(f"{path}: not a seqspa campaign description")
+    return stored
+
+
+# -- parameters -------------------------------------------------------------------------------------
+
+
+def _jsonable(value: Any) -> Any:
+    """``value`` as plain JSON (dataclasses as dicts, tuples as lists, non-finite floats as None)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _jsonable(dataclasses.asdict(value))
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return _jsonable(value.item())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    return repr(value)
+
+
+def _method_name(method: str | MethodConfig) -> str:
+    return method if isinstance(method, str) else str(method.name)
+
+
+def _parameters(
+    conditions: Sequence[int],
+    methods: Sequence[str | MethodConfig],
+    objects: Sequence[str],
+    trials: int,
+    seed: int,
+    settings: EpisodeSettings,
+) -> dict[str, Any]:
+    """Validate the arguments and describe the campaign (the content of ``campaign.json``)."""
+    conditions = [int(c) for c in conditions]
+    for condition in conditions:
+        if condition not in CONDITIONS:
+            raise CampaignError(f"conditions: {condition} is not one of {CONDITIONS}")
+    names = [_method_name(m) for m in methods]
+    configs = {}
+    for method, name in zip(methods, names, strict=True):
+        try:
+            configs[name] = _jsonable(get_method(method))
+        except ValueError as error:
+            raise CampaignError(f"methods: {error}") from None
+    objects = list(OBJECT_NAMES) if objects in ("all", ["all"], ("all",)) else [str(o) for o in objects]
+    for object_name in objects:
+        if object_name not in OBJECT_NAMES:
+            raise CampaignError(f"objects: {object_name!r} is not one of {OBJECT_NAMES}")
+    for label, values in (("conditions", conditions), ("methods", names), ("objects", objects)):
+        if not values:
+            raise CampaignError(f"{label}: empty")
+        if len(set(values)) != len(values):
+            raise CampaignError(f"{label}: repeated entries in {values}")
+    if int(trials) != trials or trials < 1:
+        raise CampaignError(f"trials must be a positive integer, got {trials!r}")
+    if int(seed) != seed or seed < 0:
+        raise CampaignError(f"seed must be a non-negative integer, got {seed!r}")
+    from seqspa import __version__
+
+    return {
+        "format": CAMPAIGN_FORMAT,
+        "version": CAMPAIGN_VERSION,
+        "seed": int(seed),
+        "trials": int(trials),
+        "conditions": conditions,
+        "methods": names,
+        "objects": objects,
+        "settings": _jsonable(settings),
+        "method_configs": configs,
+        "seqspa_version": __version__,
+        "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    }
+
+
+def _changed_fields(old: dict[str, Any], new: dict[str, Any], path: Path, what: str) -> list[str]:
+    """Fields of both ``old`` and ``new`` whose values differ; fields only in one (the code gained or
+    lost a setting since the campaign began) are logged, not refused."""
+    added = sorted(set(new) - set(old))
+    removed = sorted(set(old) - set(new))
+    if added or removed:
+        _LOG.warning(
+            "%s: %s gained fields %s, lost fields %s since the campaign began", path, what, added, removed
+        )
+    return sorted(k for k in set(old) & set(new) if old[k] != new[k])
+
+
+def _merge(stored: dict[str, Any], requested: dict[str, Any], path: Path) -> dict[str, Any]:
+    """The campaign after resuming ``stored`` with ``requested`` (an extension), else CampaignError."""
+    hint = "use another --out folder for a different campaign"
+    if stored.get("version") != CAMPAIGN_VERSION:
+        raise CampaignError(f"{path}: campaign format version {stored.get('version')}, expected 1")
+    if stored["seed"] != requested["seed"]:
+        raise CampaignError(f"{path}: made with seed {stored['seed']}, not {requested['seed']}; {hint}")
+    changed = _changed_fields(stored["settings"], requested["settings"], path, "episode settings")
+    if changed:
+        raise CampaignError(f"{path}: made with other episode settings ({', '.join(changed)}); {hint}")
+    for name, config in requested["method_configs"].items():
+        old = stored["method_configs"].get(name)
+        changed = [] if old is None else _changed_fields(old, config, path, f"method {name!r}")
+        if changed:
+            raise CampaignError(
+                f"{path}: method {name!r} was configured differently ({', '.join(changed)}); {hint}"
+            )
+    for label in _EXTENSIBLE:
+        missing = [v for v in stored[label] if v not in requested[label]]
+        if missing:
+            raise CampaignError(
+                f"{path}: the campaign has {label} {missing} that this run leaves out (a resume may "
+                f"extend a campaign, not shrink it); pass all of {stored[label]}, or {hint}"
+            )
+    if requested["trials"] < stored["trials"]:
+        raise CampaignError(
+            f"{path}: the campaign has {stored['trials']} trials, this run asks for {requested['trials']} "
+            f"(a resume may extend a campaign, not shrink it)"
+        )
+    merged = dict(stored)
+    for label in _EXTENSIBLE:
+        merged[label] = stored[label] + [v for v in requested[label] if v not in stored[label]]
+    merged["trials"] = requested["trials"]
+    merged["method_configs"] = {**stored["method_configs"], **requested["method_configs"]}
+    return merged
+
+
+def _write_json_atomic(path: Path, content: dict[str, Any]) -> None:
+    temporary = path.with_name(path.name + ".tmp")
+    with open(temporary, "w") as handle:
+        json.dump(content, handle, indent=2)
+        handle.write("\n")
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(temporary, path)
+
+
+@contextlib.contextmanager
+def _locked(out_dir: Path) -> Iterator[None]:
+    """Hold an exclusive ``flock`` on the folder's lock file (released when the process dies)."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: no lock
+        yield
+        return
+    fd = os.open(out_dir / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise CampaignError(f"{out_dir}: another campaign runner is writing to this folder") from None
+        yield
+    finally:
+        os.close(fd)
+
+
+# -- running ----------------------------------------------------------------------------------------
+
+
+def _run_one(task: dict[str, Any]) -> str:
+    """Run one episode (in a worker) and return its row as one line of JSON text (no newline)."""
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    try:
+        from seqspa.framework import run_episode
+        from seqspa.sim.conditions import make_episode
+
+        spec = make_episode(task["condition"], task["object_name"], task["episode_seed"])
+        row = run_episode(spec, method=task["method_spec"], settings=task["settings"]).to_dict()
+        row["method"] = task["method"]
+    except Exception as error:  # an episode that raises is a row, not the end of the campaign
+        row = _error_row(task, f"{type(error).__name__}: {error}", traceback.format_exc())
+    row.update(trial=task["trial"], episode_seed=task["episode_seed"])
+    row["wall_time_s"] = time.perf_counter() - wall0
+    row["cpu_time_s"] = time.process_time() - cpu0
+    return json.dumps(_jsonable(row), allow_nan=False)
+
+
+def _error_row(task: dict[str, Any], message: str, trace: str = "") -> dict[str, Any]:
+    row: dict[str, Any] = {
+        "condition": task["condition"],
+        "object_name": task["object_name"],
+        "seed": task["episode_seed"],
+        "method": task["method"],
+        "success": False,
+        "failure": ERROR_FAILURE,
+        "grasp_time_s": None,
+        "detail": message,
+    }
+    if trace:
+        row["error_traceback"] = trace
+    row.update(trial=task["trial"], episode_seed=task["episode_seed"], wall_time_s=None, cpu_time_s=None)
+    return row
+
+
+def _error_line(task: dict[str, Any], error: BaseException) -> str:
+    return json.dumps(_jsonable(_error_row(task, f"{type(error).__name__}: {error}")), allow_nan=False)
+
+
+def _watch_parent(parent_pid: int, period_s: float = 1.0) -> None:
+    """Worker initializer: exit when the runner process is gone (killed), not after the episode."""
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(period_s)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="seqspa-parent-watch", daemon=True).start()
+
+
+def _serial(tasks: list[dict[str, Any]]) -> Iterator[tuple[dict[str, Any], str]]:
+    for task in tasks:
+        yield task, _run_one(task)
+
+
+def _processes(tasks: list[dict[str, Any]], workers: int) -> Iterator[tuple[dict[str, Any], str]]:
+    """Results as they complete from a ``spawn`` process pool; restarts the pool if a worker dies."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    remaining, restarts = list(tasks), 0
+    context = multiprocessing.get_context("spawn")  # pybullet clients must not be forked
+    while remaining:
+        finished: set[int] = set()
+        pool = ProcessPoolExecutor(
+            max_workers=min(workers, len(remaining)),
+            mp_context=context,
+            initializer=_watch_parent,
+            initargs=(os.getpid(),),
+        )
+        clean = False
+        try:
+            futures = {pool.submit(_run_one, task): index for index, task in enumerate(remaining)}
+            for future in as_completed(futures):
+                index = futures[future]
+                try:
+                    line = future.result()
+                except BrokenProcessPool:
+                    raise
+                except Exception as error:  # e.g. a task that could not be sent to the worker
+                    line = _error_line(remaining[index], error)
+                finished.add(index)
+                yield remaining[index], line
+            clean = True
+            remaining = []
+        except BrokenProcessPool:
+            remaining = [task for index, task in enumerate(remaining) if index not in finished]
+            restarts += 1
+            if restarts > MAX_POOL_RESTARTS:
+                raise CampaignError(
+                    f"worker processes died {restarts} times; {len(remaining)} episodes left: rerun the "
+                    "same command to resume (an episode that crashes its process every time can be "
+                    "found with executor='serial')"
+                ) from None
+            _LOG.warning(
+                "a worker process died; restarting the pool for the %d unfinished episodes", len(remaining)
+            )
+        finally:
+            pool.shutdown(wait=clean, cancel_futures=not clean)
+
+
+def _ray(
+    tasks: list[dict[str, Any]], workers: int, address: str | None
+) -> Iterator[tuple[dict[str, Any], str]]:
+    """Results as they complete from Ray tasks (a local instance unless ``address`` is given)."""
+    try:
+        import ray
+    except ImportError as error:
+        raise CampaignError(
+            f"executor='ray' needs Ray ({error}); install the extra: pip install 'seqspa[ray]'"
+        ) from None
+    started = not ray.is_initialized()
+    if started:
+        if address:
+            ray.init(address=address, log_to_driver=False)
+        else:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+    try:
+        remote = ray.remote(num_cpus=1)(_run_one)
+        pending = {remote.remote(task): task for task in tasks}
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                task = pending.pop(ref)
+                try:
+                    line = ray.get(ref)
+                except Exception as error:  # the task failed inside Ray (worker died, ...)
+                    line = _error_line(task, error)
+                yield task, line
+    finally:
+        if started:
+            ray.shutdown()
+
+
+class _RowWriter:
+    """Appends rows to ``episodes.jsonl``: one ``write`` of the whole line, then ``fsync``."""
+
+    def __init__(self, path: Path) -> None:
+        self.fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+
+    def write(self, line: str) -> None:
+        data = (line + "\n").encode()
+        view = memoryview(data)
+        while view:
+            view = view[os.write(self.fd, view) :]
+        os.fsync(self.fd)
+
+    def close(self) -> None:
+        os.close(self.fd)
+
+
+def run_campaign(
+    conditions: Sequence[int],
+    methods: Sequence[str | MethodConfig],
+    objects: Sequence[str] | str,
+    trials: int,
+    seed: int,
+    out_dir: str | Path,
+    workers: int | None = None,
+    executor: str = "process",
+    settings: EpisodeSettings | None = None,
+    progress: bool = True,
+    ray_address: str | None = None,
+) -> CampaignSummary:
+    """Run (or resume, or extend) a campaign into ``out_dir`` (see the module docstring).
+
+    Args:
+        conditions: working conditions (1..7).
+        methods: method names of :data:`seqspa.framework.METHODS` (or MethodConfigs, by their name).
+        objects: object names, or ``"all"``.
+        trials: episodes per (condition, object) and method.
+        seed: the campaign seed (episode seeds derive from it).
+        out_dir: the campaign folder (created if needed).
+        workers: parallel episodes (default ``os.cpu_count()``); ignored by ``"serial"``.
+        executor: ``"process"``, ``"serial"`` or ``"ray"``.
+        settings: episode settings (default :class:`EpisodeSettings`(), planning time measured).
+        progress: show a tqdm progress bar on stderr.
+        ray_address: a Ray cluster address (``executor="ray"``; None: a local instance).
+
+    Returns:
+        What this call did (:class:`CampaignSummary`).
+
+    Raises:
+        CampaignError: bad parameters, a folder made with other parameters, a corrupt results file,
+            another runner on the folder, or worker processes that keep dying.
+    """
+    wall0 = time.perf_counter()
+    if executor not in EXECUTORS:
+        raise CampaignError(f"executor must be one of {EXECUTORS}, got {executor!r}")
+    if workers is not None and (int(workers) != workers or workers < 1):
+        raise CampaignError(f"workers must be a positive integer or None, got {workers!r}")
+    workers = int(workers or os.cpu_count() or 1)
+    settings = settings or EpisodeSettings()
+    if isinstance(objects, str):
+        objects = [objects] if objects == "all" else objects.split(",")
+    if isinstance(methods, str):
+        methods = methods.split(",")
+    requested = _parameters(conditions, methods, objects, trials, seed, settings)
+    method_specs = dict(zip(requested["methods"], methods, strict=True))
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    with _locked(out):
+        stored = read_campaign(out)
+        parameters = requested if stored is None else _merge(stored, requested, out / CAMPAIGN_FILE)
+        episodes_path = out / EPISODES_FILE
+        rows = read_episodes(episodes_path, repair=True) if episodes_path.exists() else []
+        _write_json_atomic(out / CAMPAIGN_FILE, parameters)
+        done = {row_key(row) for row in rows}
+        keys = campaign_keys(
+            parameters["conditions"], parameters["methods"], parameters["objects"], parameters["trials"]
+        )
+        todo = [key for key in keys if key not in done]
+        tasks = [
+            {
+                **key._asdict(),
+                "episode_seed": episode_seed(parameters["seed"], key.condition, key.object_name, key.trial),
+                "method_spec": method_specs.get(key.method, key.method),
+                "settings": settings,
+            }
+            for key in todo
+        ]
+        _LOG.info(
+            "campaign %s: %d episodes, %d done, %d to run", out, len(keys), len(keys) - len(todo), len(todo)
+        )
+        n_run = n_errors = n_success = 0
+        if tasks:
+            if executor == "serial":
+                results = _serial(tasks)
+            elif executor == "process":
+                results = _processes(tasks, workers)
+            else:
+                results = _ray(tasks, workers, ray_address)
+            from tqdm import tqdm
+
+            writer = _RowWriter(episodes_path)
+            bar = tqdm(
+                total=len(keys),
+                initial=len(keys) - len(todo),
+                disable=not progress,
+                file=sys.stderr,
+                unit="episode",
+                desc="campaign",
+                dynamic_ncols=True,
+            )
+            try:
+                for _task, line in results:
+                    writer.write(line)
+                    row = json.loads(line)
+                    n_run += 1
+                    n_success += bool(row["success"])
+                    n_errors += row["failure"] == ERROR_FAILURE
+                    bar.update(1)
+                    bar.set_postfix(success=n_success, errors=n_errors, refresh=False)
+            finally:
+                bar.close()
+                writer.close()
+                with contextlib.suppress(Exception):
+                    results.close()
+    return CampaignSummary(
+        out_dir=out,
+        n_episodes=len(keys),
+        n_skipped=len(keys) - len(todo),
+        n_run=n_run,
+        n_errors=n_errors,
+        n_success=n_success,
+        wall_time_s=time.perf_counter() - wall0,
+    )
