@@ -9,6 +9,10 @@ when the default planner or a generous offline search (the same optimizer with a
 2,000 iterations, and a finer meeting-time grid) finds a verified trajectory; success_rate is over the
 solvable scenes. The baseline, measured in the same run, is the same optimization problem solved by
 the numpy reference cost with scipy's L-BFGS-B from the same initial B-spline, on a subset of scenes.
+The sampling-based baseline (``baselines.OmplToppraPlanner``: OMPL RRT-Connect, shortcuts, toppra)
+answers the same planner call on the first ``--ompl-scenes`` scenes; its chosen trajectory is checked
+by the same verifier. Its success rate is over the scenes of that subset that seqspa's criterion or the
+baseline itself solved; the speed ratio compares the all-pregrasp call on the same scenes.
 Times are wall-clock on this machine: a table, never a test gate.
 """
 
@@ -88,7 +92,7 @@ def reference_solve(
     return time.perf_counter() - start, int(result.nit)
 
 
-def run(scenes: int, seed: int, reference_scenes: int) -> dict:
+def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> dict:
     robot = Robot()
     settings = PlannerSettings()
     planner = Planner(robot, settings)
@@ -96,6 +100,14 @@ def run(scenes: int, seed: int, reference_scenes: int) -> dict:
     generous = Planner(robot, dataclasses.replace(settings, **GENEROUS))
     initial_only = Planner(robot, dataclasses.replace(settings, max_iterations=0))
     verifier = TrajectoryVerifier(robot)
+    ompl = None
+    if ompl_scenes > 0:
+        from baselines.ompl_toppra import OmplToppraPlanner
+
+        ompl = OmplToppraPlanner(robot, intersection_settings=settings)
+    ompl_ms, ompl_pair_ms, ompl_solve_ms = [], [], []
+    ompl_counts = {"scenes": 0, "solvable": 0, "success": 0, "only": 0, "false_feasible": 0, "seqspa": 0}
+    ompl_statuses: dict[str, int] = {}
     solve_ms, multi_ms, multi2_ms, iterations, stage_ms = [], [], [], [], []
     reference_ms, reference_pair_ms = [], []
     counts = {"solvable": 0, "success": 0, "false_feasible": 0, "start_in_collision": 0}
@@ -129,6 +141,23 @@ def run(scenes: int, seed: int, reference_scenes: int) -> dict:
             solvable = True
         counts["solvable"] += int(solvable)
         counts["success"] += int(ok)
+        if ompl is not None and index < seed + ompl_scenes:
+            baseline = plan_scene(ompl, scene)
+            ompl_ms.append(baseline.wall_time_s * 1e3)
+            ompl_pair_ms.append(result.wall_time_s * 1e3)
+            for c in baseline.candidates:
+                ompl_statuses[c.status] = ompl_statuses.get(c.status, 0) + 1
+                if c.status not in ("start_in_collision", "no_intersection", "not_planned"):
+                    ompl_solve_ms.append(c.solve_time_s * 1e3)
+            ompl_ok = baseline.best is not None and verified(
+                verifier, scene, baseline.candidates[baseline.best]
+            )
+            ompl_counts["scenes"] += 1
+            ompl_counts["false_feasible"] += int(baseline.best is not None and not ompl_ok)
+            ompl_counts["solvable"] += int(solvable or ompl_ok)
+            ompl_counts["only"] += int(ompl_ok and not solvable)
+            ompl_counts["success"] += int(ompl_ok)
+            ompl_counts["seqspa"] += int(ok)
         if len(reference_ms) < reference_scenes:
             first = next(
                 (c for c in plan_scene(initial_only, scene).candidates if c.trajectory is not None), None
@@ -171,12 +200,74 @@ def run(scenes: int, seed: int, reference_scenes: int) -> dict:
         "optimizer_ms_p90_same_problems": float(np.percentile(reference_pair_ms, 90))
         if reference_pair_ms
         else float("nan"),
+        **_ompl_summary(ompl_counts, ompl_statuses, ompl_ms, ompl_pair_ms, ompl_solve_ms),
+    }
+
+
+def _ompl_summary(
+    counts: dict[str, int],
+    statuses: dict[str, int],
+    ms: list[float],
+    pair_ms: list[float],
+    solve_ms: list[float],
+) -> dict:
+    def stat(values: list[float], q: float) -> float:
+        return float(np.percentile(values, q)) if values else float("nan")
+
+    return {
+        "ompl_toppra_scenes": counts["scenes"],
+        "ompl_toppra_solvable_scenes": counts["solvable"],
+        "ompl_toppra_successful_scenes": counts["success"],
+        "ompl_toppra_only_scenes": counts["only"],
+        "ompl_toppra_false_feasible": counts["false_feasible"],
+        "ompl_toppra_success_rate": counts["success"] / counts["solvable"]
+        if counts["solvable"]
+        else float("nan"),
+        "ompl_toppra_candidate_statuses": statuses,
+        # seqspa on the same subset and the same denominator (scenes either method solved)
+        "seqspa_successful_scenes_same_scenes": counts["seqspa"],
+        "seqspa_success_rate_same_scenes": counts["seqspa"] / counts["solvable"]
+        if counts["solvable"]
+        else float("nan"),
+        "ompl_toppra_ms_median": stat(ms, 50),
+        "ompl_toppra_ms_p90": stat(ms, 90),
+        "ompl_toppra_solve_ms_median": stat(solve_ms, 50),
+        "ompl_toppra_solve_ms_p90": stat(solve_ms, 90),
+        "seqspa_multi_ms_median_same_scenes": stat(pair_ms, 50),
+        "seqspa_multi_ms_p90_same_scenes": stat(pair_ms, 90),
     }
 
 
 def _row(label: str, median: float, p90: float | None = None, note: str = "") -> str:
     p90_text = f"{p90:>9.3f}" if p90 is not None else " " * 9
     return f"{label:<48} {median:>9.3f} {p90_text}{note}"
+
+
+def _ompl_rows(r: dict) -> list[str]:
+    if not r.get("ompl_toppra_scenes"):
+        return []
+    ratio = r["ompl_toppra_ms_median"] / r["seqspa_multi_ms_median_same_scenes"]
+    return [
+        f"OMPL RRT-Connect + toppra, first {r['ompl_toppra_scenes']} scenes (same call, same verifier): "
+        f"planned and verified {r['ompl_toppra_successful_scenes']} of {r['ompl_toppra_solvable_scenes']} "
+        f"solvable -> success rate {r['ompl_toppra_success_rate']:.3f} (seqspa-unsolved scenes it solved "
+        f"{r['ompl_toppra_only_scenes']}; false feasible {r['ompl_toppra_false_feasible']})",
+        f"  seqspa on the same scenes and denominator: {r['seqspa_successful_scenes_same_scenes']} of "
+        f"{r['ompl_toppra_solvable_scenes']} -> {r['seqspa_success_rate_same_scenes']:.3f}",
+        f"OMPL+toppra candidate statuses: {r['ompl_toppra_candidate_statuses']}",
+        _row("  OMPL+toppra one trajectory", r["ompl_toppra_solve_ms_median"], r["ompl_toppra_solve_ms_p90"]),
+        _row(
+            "  seqspa all 10 pregrasps, 1 thread (same scenes)",
+            r["seqspa_multi_ms_median_same_scenes"],
+            r["seqspa_multi_ms_p90_same_scenes"],
+        ),
+        _row(
+            "  OMPL+toppra all 10 pregrasps",
+            r["ompl_toppra_ms_median"],
+            r["ompl_toppra_ms_p90"],
+            f"   optimizer : OMPL+toppra = 1 : {ratio:.0f}",
+        ),
+    ]
 
 
 def format_table(r: dict) -> str:
@@ -207,6 +298,7 @@ def format_table(r: dict) -> str:
                 r["reference_ms_p90"],
                 f"   reference / seqspa {ratio:.0f}x",
             ),
+            *_ompl_rows(r),
         ]
     )
 
@@ -218,11 +310,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--reference-scenes", type=int, default=3, help="scenes also solved by the numpy reference"
     )
+    parser.add_argument(
+        "--ompl-scenes",
+        type=int,
+        default=50,
+        help="first scenes also planned by the OMPL RRT-Connect + toppra baseline (0 = none; ~0.5 s each)",
+    )
     parser.add_argument("--json", type=Path, default=None, help="also write the results as JSON")
     args = parser.parse_args(argv)
     if args.scenes < 1:
         parser.error("--scenes must be >= 1")
-    result = run(args.scenes, args.seed, args.reference_scenes)
+    if args.ompl_scenes < 0:
+        parser.error("--ompl-scenes must be >= 0")
+    result = run(args.scenes, args.seed, args.reference_scenes, args.ompl_scenes)
     print(format_table(result))
     if args.json:
         args.json.write_text(json.dumps(result, indent=2))
