@@ -112,6 +112,8 @@ void bind_planning(py::module_& m) {
       .def_readwrite("relative_decrease_tolerance", &PlannerSettings::relative_decrease_tolerance, "stop when an iteration lowers the cost less than this")
       .def_readwrite("time_budget_s", &PlannerSettings::time_budget_s, "wall-clock cap per trajectory; the best iterate is kept")
       .def_readwrite("collision_restart", &PlannerSettings::collision_restart, "if the result collides, double collision_weight once")
+      .def_readwrite("feasibility_restart_factor", &PlannerSettings::feasibility_restart_factor, "if the result breaks the limits, rerun once with feasibility_weight times this (1 = no restart)")
+      .def_readwrite("accept_valid_initial", &PlannerSettings::accept_valid_initial, "keep the initial spline when it has no collision, feasibility or joint-limit cost and validates")
       .def_readwrite("validation_margin_m", &PlannerSettings::validation_margin_m, "link OBBs grown by this much, m")
       .def_readwrite("validation_motion_m", &PlannerSettings::validation_motion_m, "displacement covered between two check samples, m")
       .def_readwrite("validation_max_step_s", &PlannerSettings::validation_max_step_s, "longest time between two check samples, s")
@@ -119,7 +121,8 @@ void bind_planning(py::module_& m) {
       .def_readwrite("terminal_position_tolerance_m", &PlannerSettings::terminal_position_tolerance_m, "terminal position tolerance m")
       .def_readwrite("terminal_angle_tolerance_rad", &PlannerSettings::terminal_angle_tolerance_rad, "2 degrees")
       .def_readwrite("terminal_velocity_tolerance_mps", &PlannerSettings::terminal_velocity_tolerance_mps, "terminal velocity tolerance mps")
-      .def_readwrite("threads", &PlannerSettings::threads, "worker threads for several pregrasps (1 = the calling thread only)");
+      .def_readwrite("threads", &PlannerSettings::threads, "worker threads for several pregrasps (1 = the calling thread only)")
+      .def_readwrite("plan_all", &PlannerSettings::plan_all, "optimize every pregrasp (else skip those that cannot beat a valid one)");
 
   py::class_<BodyMotion>(m, "BodyMotion", "A Bezier motion with linear head and tail (seqspa Motion).")
       .def(py::init<const Eigen::Matrix<double, Eigen::Dynamic, 3>&, double, double>(),

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace seqspa {
 
@@ -57,6 +58,8 @@ ControlPoints fit_bspline(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& 
   require_finite(end.qd, "fit_bspline end.qd");
   require_finite(end.qdd, "fit_bspline end.qdd");
   const int n = K + 3;  // control points
+  if (K >= 4) return fit_bspline_exact_ends(knot_positions, start, end, dt);
+  // Short splines: the least-squares (K + 5) x (K + 3) system of METHOD 7.4, one QR for all joints.
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(K + 5, n);
   Eigen::MatrixXd b(K + 5, kArmDof);
   for (int m = 0; m <= K; ++m) {
@@ -70,8 +73,42 @@ ControlPoints fit_bspline(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& 
   A(K + 2, K) = -v, A(K + 2, K + 2) = v, b.row(K + 2) = end.qd.transpose();
   A(K + 3, 0) = a, A(K + 3, 1) = -2 * a, A(K + 3, 2) = a, b.row(K + 3) = start.qdd.transpose();
   A(K + 4, K) = a, A(K + 4, K + 1) = -2 * a, A(K + 4, K + 2) = a, b.row(K + 4) = end.qdd.transpose();
-  const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(b);  // one factorisation for all joints
+  const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(b);
   return X.transpose();
+}
+
+ControlPoints fit_bspline_exact_ends(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knot_positions,
+                                     const JointState& start, const JointState& end, double dt) {
+  // Q_0..Q_2 and Q_K..Q_{K+2} from the end states exactly (the optimizer holds them there anyway);
+  // Q_3..Q_{K-1} interpolate the knots m = 2..K-2: a tridiagonal, diagonally dominant system
+  // (Q_m + 4 Q_{m+1} + Q_{m+2}) / 6 = q(t_m), solved by the Thomas algorithm in O(K). A cubic is
+  // reproduced exactly (it satisfies every equation); in general knots 0, 1, K-1, K are matched
+  // through the end states only.
+  const int K = static_cast<int>(knot_positions.cols()) - 1;
+  const int n = K + 3;
+  ControlPoints Q(kArmDof, n);
+  JointState first = start;
+  first.q = knot_positions.col(0);
+  JointState last = end;
+  last.q = knot_positions.col(K);
+  Q.leftCols<3>() = end_points_for_state(first, dt);
+  Q.rightCols<3>() = end_points_for_state(last, dt);
+  const int unknowns = K - 3;  // Q_3 .. Q_{K-1}; equation r (knot m = r + 2) couples Q_{r+2..r+4}
+  std::vector<double> c_prime(static_cast<std::size_t>(unknowns));
+  Eigen::Matrix<double, kArmDof, Eigen::Dynamic> d(kArmDof, unknowns);
+  constexpr double kOff = 1.0 / 6.0, kDiag = 4.0 / 6.0;
+  for (int r = 0; r < unknowns; ++r) {
+    Vec6 rhs = knot_positions.col(r + 2);
+    if (r == 0) rhs -= kOff * Q.col(2);
+    if (r == unknowns - 1) rhs -= kOff * Q.col(K);
+    const double denominator = r == 0 ? kDiag : kDiag - kOff * c_prime[static_cast<std::size_t>(r - 1)];
+    c_prime[static_cast<std::size_t>(r)] = kOff / denominator;
+    d.col(r) = (r == 0 ? rhs : Vec6(rhs - kOff * d.col(r - 1))) / denominator;
+  }
+  for (int r = unknowns - 1; r >= 0; --r) {
+    Q.col(r + 3) = r == unknowns - 1 ? Vec6(d.col(r)) : Vec6(d.col(r) - c_prime[static_cast<std::size_t>(r)] * Q.col(r + 4));
+  }
+  return Q;
 }
 
 }  // namespace seqspa

@@ -55,8 +55,8 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
   pinocchio::forwardKinematics(robot.model(), ws.robot.data, q);
   ws.boxes.resize(obstacles.size());
   for (std::size_t k = 0; k < obstacles.size(); ++k) ws.boxes[k] = obstacles[k].at(t);
-  robot.collision().world_sphere_centers(ws.robot.data, ws.points);
   const auto& spheres = robot.collision().spheres();
+  ws.points.resize(3, static_cast<Eigen::Index>(spheres.size()));  // filled per body, when needed
   double cost = 0.0;
   bool any_force = false;
   ws.forces.setZero();
@@ -73,8 +73,15 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
       const Vec3 excess = (box.rotation.transpose() * (body_center - box.center)).cwiseAbs() - box.half_extents;
       if (excess.maxCoeff() - group.radius < s_f) ws.near.push_back(k);
     }
-    for (std::size_t m = group.first; m < group.first + group.count && !ws.near.empty(); ++m) {
-      const Vec3 x = ws.points.col(static_cast<Eigen::Index>(m));
+    if (ws.near.empty()) {  // no force on this body's spheres: only their (unused) centres are kept
+      for (std::size_t m = group.first; m < group.first + group.count; ++m) {
+        ws.points.col(static_cast<Eigen::Index>(m)) = M.translation();
+      }
+      continue;
+    }
+    for (std::size_t m = group.first; m < group.first + group.count; ++m) {
+      const Vec3 x = M.rotation() * spheres[m].center + M.translation();
+      ws.points.col(static_cast<Eigen::Index>(m)) = x;
       double worst = 0.0, clearance = 1.0;
       Vec3 worst_normal = Vec3::Zero();
       for (const std::size_t k : ws.near) {

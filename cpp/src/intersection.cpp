@@ -3,6 +3,8 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
+#include <functional>
+#include <optional>
 
 namespace seqspa {
 
@@ -21,8 +23,34 @@ Vec6 joint_velocity_for(const RobotModel& robot, RobotWorkspace& ws, const Vec6&
 
 namespace {
 
+// The IK solution for `pregrasp` nearest `seed`: the branch of the previous sample if it gives an
+// acceptable one, else the nearest acceptable of all branches (updating `branch`).
+std::optional<Vec6> pick_ik(const RobotModel& robot, const Pose& pregrasp, const Vec6& seed, int& branch,
+                            const std::function<bool(const Vec6&)>& acceptable) {
+  std::optional<Vec6> q = branch >= 0 ? robot.ik().solve_in_branch(pregrasp, branch, seed) : std::nullopt;
+  if (q && acceptable(*q)) return q;
+  q.reset();
+  UrIk::Solutions solutions;
+  UrIk::Branches branches;
+  const int n = robot.ik().solve_all(pregrasp, solutions, branches, seed[5]);
+  double best_distance = INFINITY;
+  for (int k = 0; k < n; ++k) {
+    Vec6 shifted = solutions[k];
+    if (!robot.ik().shift_towards(shifted, seed) || !acceptable(shifted)) continue;
+    const double distance = (shifted - seed).squaredNorm();
+    if (distance < best_distance) {
+      best_distance = distance;
+      q = shifted;
+      branch = branches[k];
+    }
+  }
+  return q;
+}
+
 // Scores meeting time T; fills `candidate` when the sample is reachable and, if its score beats
-// `best_score`, also checks feasibility. Returns false when IK fails at T.
+// `best_score`, also checks feasibility. Returns false when IK fails at T. The goal's collision check
+// (the expensive part) runs last, only for a sample that would win; if the nearest branch collides
+// there, the nearest collision-free branch is scored instead.
 bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointState& start, double t_now,
                       const TargetState& target, const Pose& object_T_tool, const PlannerSettings& s, double T,
                       Vec6& seed, int& branch, double best_score, const GoalCheck& goal_ok,
@@ -32,50 +60,49 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
   world_T_object.translation() = target.motion.position(t_now + T);
   const Pose pregrasp = world_T_object * object_T_tool;
   const double t = t_now + T;
-  const auto acceptable = [&](const Vec6& q) {
-    return std::abs(std::sin(q[4])) >= s.min_abs_sin_wrist && (!goal_ok || goal_ok(q, t));
-  };
-  // Follow the branch of the previous sample; when there is none or it fails, the nearest acceptable
-  // of all branches.
-  std::optional<Vec6> q = branch >= 0 ? robot.ik().solve_in_branch(pregrasp, branch, seed) : std::nullopt;
-  if (q && !acceptable(*q)) q.reset();
-  if (!q) {
-    UrIk::Solutions solutions;
-    UrIk::Branches branches;
-    const int n = robot.ik().solve_all(pregrasp, solutions, branches, seed[5]);
-    double best_distance = INFINITY;
-    for (int k = 0; k < n; ++k) {
-      Vec6 shifted = solutions[k];
-      if (!robot.ik().shift_towards(shifted, seed) || !acceptable(shifted)) continue;
-      const double distance = (shifted - seed).squaredNorm();
-      if (distance < best_distance) {
-        best_distance = distance;
-        q = shifted;
-        branch = branches[k];
-      }
-    }
-  }
+  const auto away_from_singularity = [&](const Vec6& q) { return std::abs(std::sin(q[4])) >= s.min_abs_sin_wrist; };
+  std::optional<Vec6> q = pick_ik(robot, pregrasp, seed, branch, away_from_singularity);
   if (!q) return false;
-  seed = *q;
-  candidate.found = false;
   const Vec3 v = target.motion.velocity(t);
-  const Vec6 qd = joint_velocity_for(robot, ws, *q, v, s.dls_damping);
   std::array<MinJerkAxis, kArmDof> primitives;
-  double score = s.intersection_time_weight * T;
-  for (int j = 0; j < kArmDof; ++j) {
-    primitives[j] = min_jerk_free_end(start.q[j], start.qd[j], start.qdd[j], (*q)[j], qd[j], T);
-    score += primitives[j].cost();
-  }
-  candidate.score = score;
-  if (score >= best_score && !s.intersection_earliest) return true;  // cannot win: skip the checks
+  Vec6 qd;
   const double v_cap = s.intersection_feasibility * s.max_velocity;
   const double a_cap = s.intersection_feasibility * s.max_acceleration;
   const JointLimits& limits = robot.limits();
-  for (int j = 0; j < kArmDof; ++j) {
-    if (std::abs(qd[j]) > v_cap || (*q)[j] < limits.lower[j] || (*q)[j] > limits.upper[j] ||
-        primitives[j].max_abs_acceleration() > a_cap || primitives[j].max_abs_velocity() > v_cap)
-      return true;
+  // Score of goal q (sets qd, primitives); whether it is within the limits.
+  const auto score_of = [&](const Vec6& goal, double& score) {
+    qd = joint_velocity_for(robot, ws, goal, v, s.dls_damping);
+    score = s.intersection_time_weight * T;
+    for (int j = 0; j < kArmDof; ++j) {
+      primitives[j] = min_jerk_free_end(start.q[j], start.qd[j], start.qdd[j], goal[j], qd[j], T);
+      score += primitives[j].cost();
+    }
+    for (int j = 0; j < kArmDof; ++j) {
+      if (std::abs(qd[j]) > v_cap || goal[j] < limits.lower[j] || goal[j] > limits.upper[j] ||
+          primitives[j].max_abs_acceleration() > a_cap || primitives[j].max_abs_velocity() > v_cap)
+        return false;
+    }
+    return true;
+  };
+  candidate.found = false;
+  double score = 0.0;
+  bool within_limits = score_of(*q, score);
+  candidate.score = score;
+  if (score >= best_score && !s.intersection_earliest) {
+    seed = *q;
+    return true;  // cannot win: skip the checks
   }
+  if (goal_ok && within_limits && !goal_ok(*q, t)) {
+    const auto acceptable = [&](const Vec6& c) { return away_from_singularity(c) && goal_ok(c, t); };
+    int other_branch = -1;
+    q = pick_ik(robot, pregrasp, seed, other_branch, acceptable);
+    if (!q) return true;  // reachable, but every branch collides: not a candidate
+    branch = other_branch;
+    within_limits = score_of(*q, score);
+    candidate.score = score;
+  }
+  seed = *q;
+  if (!within_limits || (score >= best_score && !s.intersection_earliest)) return true;
   candidate.found = true;
   candidate.duration = T;
   candidate.q_goal = *q;

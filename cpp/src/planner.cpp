@@ -19,6 +19,7 @@ std::string to_string(PlanStatus status) {
     case PlanStatus::Collision: return "collision";
     case PlanStatus::LimitViolation: return "limit_violation";
     case PlanStatus::TerminalMismatch: return "terminal_mismatch";
+    case PlanStatus::NotPlanned: return "not_planned";
   }
   return "unknown";
 }
@@ -85,7 +86,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
       {"limit_tolerance", s.limit_tolerance},
       {"terminal_position_tolerance_m", s.terminal_position_tolerance_m},
       {"terminal_angle_tolerance_rad", s.terminal_angle_tolerance_rad},
-      {"terminal_velocity_tolerance_mps", s.terminal_velocity_tolerance_mps}};
+      {"terminal_velocity_tolerance_mps", s.terminal_velocity_tolerance_mps},
+      {"feasibility_restart_factor", s.feasibility_restart_factor}};
   for (const auto& [name, value] : reals) {
     require(std::isfinite(value), std::string("PlannerSettings: ") + name + " must be finite");
   }
@@ -107,6 +109,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
           "PlannerSettings: min_segments and intersection_t_max_s / segment_duration_s must be <= " +
               std::to_string(kMaxSegments));
   require(s.lbfgs_memory <= 1000, "PlannerSettings: lbfgs_memory must be <= 1000");
+  require(s.feasibility_restart_factor >= 1.0 && s.feasibility_restart_factor <= 1e6,
+          "PlannerSettings: feasibility_restart_factor must be in [1, 1e6]");
 
   // Lever arms: joint k carries bodies on joints >= k; bound their reach by the chain's link lengths.
   const auto& model = robot_.model();
@@ -254,8 +258,13 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
 }
 
 Candidate Planner::plan_one(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws) const {
+  Candidate c = intersect(request, index, ws);
+  if (c.intersection.found) optimize(request, c, ws);
+  return c;
+}
+
+Candidate Planner::intersect(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws) const {
   const auto start_time = Clock::now();
-  const PlannerSettings& s = settings_;
   Candidate c;
   c.pregrasp_index = index;
   // Goals whose arm already overlaps an obstacle at the meeting time cannot be planned to.
@@ -263,13 +272,18 @@ Candidate Planner::plan_one(const PlanRequest& request, std::size_t index, Plann
     return !in_collision(q, t, request.obstacles, 0.0, ws.robot);
   };
   c.intersection = find_intersection(robot_, ws.robot, request.start, request.t_now, request.target,
-                                     request.pregrasps[index], s, goal_ok);
+                                     request.pregrasps[index], settings_, goal_ok);
   c.intersection_time_s = seconds_since(start_time);
-  if (!c.intersection.found) {
-    c.status = PlanStatus::NoIntersection;
-    c.solve_time_s = seconds_since(start_time);
-    return c;
-  }
+  c.solve_time_s = c.intersection_time_s;
+  c.status = c.intersection.found ? PlanStatus::NotPlanned : PlanStatus::NoIntersection;
+  if (c.intersection.found) c.arrival_time = request.t_now + c.intersection.duration;
+  return c;
+}
+
+void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
+  const auto start_time = Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(c.intersection_time_s));
+  const PlannerSettings& s = settings_;
   const Intersection& hit = c.intersection;
   const int K = std::max(s.min_segments, static_cast<int>(std::ceil(hit.duration / s.segment_duration_s - 1e-9)));
   const double dt = hit.duration / K;
@@ -296,6 +310,29 @@ Candidate Planner::plan_one(const PlanRequest& request, std::size_t index, Plann
   options.time_budget_s = s.time_budget_s > 0 ? std::max(1e-6, s.time_budget_s - seconds_since(start_time)) : 0.0;
 
   ControlPoints Q;
+  if (s.accept_valid_initial) {
+    // The min-jerk spline already clear of every obstacle by its clearance and within the limits:
+    // L-BFGS could only smooth it a little further; keep it if it validates.
+    Eigen::VectorXd g;
+    ws.cost.evaluate(x, g);
+    const CostBreakdown& b = ws.cost.breakdown();
+    c.evaluations = 1;
+    if (b.collision == 0.0 && b.feasibility == 0.0 && b.joint_limits == 0.0) {
+      ws.cost.unpack(x, Q);
+      c.trajectory = UniformBspline(Q, dt);
+      c.cost = b;
+      c.stop = LbfgsStop::Iterations;  // zero iterations run
+      const auto validate_start = Clock::now();
+      c.status = validate(c.trajectory, request, hit, ws.robot);
+      c.validation_time_s += seconds_since(validate_start);
+      if (c.status == PlanStatus::Ok) {
+        c.arrival_time = request.t_now + hit.duration;
+        c.solve_time_s = seconds_since(start_time);
+        return;
+      }
+    }
+  }
+  bool restarted = false;
   for (int attempt = 0; attempt < 2; ++attempt) {
     const auto optimize_start = Clock::now();
     const LbfgsOutcome out = ws.lbfgs.minimize(objective, x, options);
@@ -312,13 +349,19 @@ Candidate Planner::plan_one(const PlanRequest& request, std::size_t index, Plann
     c.status = validate(c.trajectory, request, hit, ws.robot);
     c.validation_time_s += seconds_since(validate_start);
     const double remaining = s.time_budget_s - seconds_since(start_time);
-    if (c.status != PlanStatus::Collision || !s.collision_restart || (s.time_budget_s > 0 && remaining <= 0)) break;
-    ws.cost.set_collision_weight(2.0 * ws.cost.collision_weight());  // EGO-style restart, once
+    if (restarted || (s.time_budget_s > 0 && remaining <= 0)) break;
+    if (c.status == PlanStatus::Collision && s.collision_restart) {
+      ws.cost.set_collision_weight(2.0 * ws.cost.collision_weight());  // EGO-style restart, once
+    } else if (c.status == PlanStatus::LimitViolation && s.feasibility_restart_factor > 1.0) {
+      ws.cost.set_feasibility_weight(s.feasibility_restart_factor * ws.cost.feasibility_weight());
+    } else {
+      break;
+    }
+    restarted = true;
     if (s.time_budget_s > 0) options.time_budget_s = remaining;
   }
   c.arrival_time = request.t_now + hit.duration;
   c.solve_time_s = seconds_since(start_time);
-  return c;
 }
 
 PlanResult Planner::plan(const PlanRequest& request) const {
@@ -339,18 +382,48 @@ PlanResult Planner::plan(const PlanRequest& request) const {
     }
   }
   const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(settings_.threads), n);
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    PlannerWorkspace ws(robot_, settings_);
-    for (std::size_t k = next++; k < n; k = next++) result.candidates[k] = plan_one(request, k, ws);
-  };
-  if (workers <= 1) {
-    work();
-  } else {
+  // Runs job(k, workspace) for k = 0..count-1 on the workers (the calling thread is one of them).
+  const auto parallel = [&](std::size_t count, const auto& job) {
+    std::atomic<std::size_t> next{0};
+    const auto work = [&] {
+      PlannerWorkspace ws(robot_, settings_);
+      for (std::size_t k = next++; k < count; k = next++) job(k, ws);
+    };
     std::vector<std::thread> pool;
-    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
+    for (std::size_t w = 1; w < std::min(workers, count); ++w) pool.emplace_back(work);
     work();
     for (auto& thread : pool) thread.join();
+  };
+  if (settings_.plan_all) {
+    parallel(n, [&](std::size_t k, PlannerWorkspace& ws) { result.candidates[k] = plan_one(request, k, ws); });
+  } else {
+    parallel(n, [&](std::size_t k, PlannerWorkspace& ws) { result.candidates[k] = intersect(request, k, ws); });
+    std::vector<std::size_t> order;
+    for (std::size_t k = 0; k < n; ++k)
+      if (result.candidates[k].intersection.found) order.push_back(k);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      const double ta = result.candidates[a].arrival_time, tb = result.candidates[b].arrival_time;
+      return ta < tb || (ta == tb && a < b);
+    });
+    // Optimized in arrival order, candidate k cannot win once a valid w is known with an arrival more
+    // than 0.05 s before k's, or with w < k (w arrives no later than k: if w misses the 0.05 s window
+    // of the earliest valid arrival, so does k). Both conditions only grow stronger as results come in.
+    std::mutex mutex;
+    double earliest_ok = INFINITY;
+    std::size_t lowest_ok = n;
+    parallel(order.size(), [&](std::size_t position, PlannerWorkspace& ws) {
+      const std::size_t k = order[position];
+      Candidate& c = result.candidates[k];
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (c.arrival_time > earliest_ok + 0.05 || k > lowest_ok) return;
+      }
+      optimize(request, c, ws);
+      if (c.status != PlanStatus::Ok) return;
+      const std::lock_guard<std::mutex> lock(mutex);
+      earliest_ok = std::min(earliest_ok, c.arrival_time);
+      lowest_ok = std::min(lowest_ok, k);
+    });
   }
   // The earliest valid arrival; within 0.05 s the earlier pregrasp in the request (lower f) wins.
   double earliest = INFINITY;

@@ -23,6 +23,7 @@ void TrajectoryCost::setup(const JointState& start, const Vec6& q_goal, const Ve
   t_start_ = t_start;
   obstacles_ = obstacles;
   collision_weight_ = settings_.collision_weight;
+  feasibility_weight_ = settings_.feasibility_weight;
   const int n_points = segments + 3;
   Q_.setZero(kArmDof, n_points);
   dQ_.setZero(kArmDof, n_points);
@@ -74,7 +75,7 @@ double TrajectoryCost::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& grad)
   term_grad_.setZero();
   b.smoothness = accumulate(s.smoothness_weight, smoothness_cost(Q_, dt_, s.jerk_reference, term_grad_));
   b.feasibility = accumulate(
-      s.feasibility_weight,
+      feasibility_weight_,
       feasibility_cost(Q_, dt_, s.max_velocity, s.max_acceleration, kFirstFree, term_grad_));
   b.joint_limits = accumulate(
       s.joint_limit_weight,

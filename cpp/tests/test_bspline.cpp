@@ -160,6 +160,38 @@ TEST(Bspline, FitReproducesACubicPolynomialExactly) {
   }
 }
 
+TEST(Bspline, FitMeetsTheEndStatesExactlyAndTheInnerKnotsOfAQuintic) {
+  // A quintic is not in the spline space: the end states still hold exactly (the optimizer keeps the
+  // first and last three control points there), and knots 2..K-2 are interpolated.
+  std::mt19937 rng(9);
+  for (int K : {4, 5, 8, 30}) {
+    const double dt = 0.1;
+    Vec6 c[6];
+    for (auto& ci : c) ci = random_vec6(rng, 0.5);
+    const auto q = [&](double t) {
+      Vec6 out = Vec6::Zero();
+      for (int p = 5; p >= 0; --p) out = out * t + c[p];
+      return out;
+    };
+    const auto numeric = [&](double t, int order) {  // central differences of q
+      const double h = 1e-4;
+      return order == 1 ? Vec6((q(t + h) - q(t - h)) / (2 * h)) : Vec6((q(t + h) - 2 * q(t) + q(t - h)) / (h * h));
+    };
+    Eigen::Matrix<double, kArmDof, Eigen::Dynamic> knots(kArmDof, K + 1);
+    for (int m = 0; m <= K; ++m) knots.col(m) = q(m * dt);
+    JointState start{q(0.0), numeric(0.0, 1), numeric(0.0, 2)}, end{q(K * dt), numeric(K * dt, 1), numeric(K * dt, 2)};
+    const UniformBspline spline(fit_bspline(knots, start, end, dt), dt);
+    const JointState s0 = spline.evaluate(0.0), s1 = spline.evaluate(spline.duration());
+    EXPECT_LT(max_abs(s0.q - start.q), 1e-12) << K;
+    EXPECT_LT(max_abs(s0.qd - start.qd), 1e-10) << K;
+    EXPECT_LT(max_abs(s0.qdd - start.qdd), 1e-8) << K;
+    EXPECT_LT(max_abs(s1.q - end.q), 1e-12) << K;
+    EXPECT_LT(max_abs(s1.qd - end.qd), 1e-10) << K;
+    EXPECT_LT(max_abs(s1.qdd - end.qdd), 1e-8) << K;
+    for (int m = 2; m <= K - 2; ++m) EXPECT_LT(max_abs(spline.evaluate(m * dt).q - knots.col(m)), 1e-12) << K << " " << m;
+  }
+}
+
 TEST(Bspline, BadInputThrows) {
   std::mt19937 rng(6);
   EXPECT_THROW(UniformBspline(random_points(rng, 3), 0.1), Error);

@@ -103,8 +103,17 @@ TEST(Planner, ASlowTargetOnALineGivesAValidTrajectoryEndingAtThePregrasp) {
     EXPECT_TRUE((st.q.array() >= robot().limits().lower.array()).all());
     EXPECT_TRUE((st.q.array() <= robot().limits().upper.array()).all());
   }
-  EXPECT_GT(c.iterations, 0);
+  // No obstacles: the initial min-jerk spline is already valid and is kept without iterations.
+  EXPECT_EQ(c.iterations, 0);
   EXPECT_TRUE(std::isfinite(c.cost.total));
+
+  // Without that shortcut, L-BFGS runs and also gives a valid trajectory.
+  PlannerSettings optimize_always = deterministic_settings();
+  optimize_always.accept_valid_initial = false;
+  const Candidate o = Planner(robot(), optimize_always).plan(request).candidates[0];
+  EXPECT_EQ(o.status, PlanStatus::Ok) << to_string(o.status);
+  EXPECT_GT(o.iterations, 0);
+  EXPECT_LE(o.cost.smoothness, c.cost.smoothness + 1e-12);  // smoothing can only lower the jerk cost
 }
 
 TEST(Planner, AnObstacleOverlappingTheStartConfigurationGivesStartInCollision) {
@@ -184,6 +193,7 @@ TEST(Planner, BadSettingsThrow) {
 
 TEST(Planner, TwoThreadsGiveTheSameResultAsOneBitForBit) {
   PlannerSettings one = deterministic_settings(), two = deterministic_settings();
+  one.plan_all = two.plan_all = true;  // every candidate optimized (lazy mode: see the next test)
   two.threads = 2;
   const Planner serial(robot(), one), parallel(robot(), two);
   PlanRequest request = simple_request(4);
@@ -245,4 +255,40 @@ TEST(Planner, TheBestCandidateIsTheEarliestValidArrival) {
     }
   }
   for (std::size_t k = 0; k < result.candidates.size(); ++k) EXPECT_EQ(result.candidates[k].pregrasp_index, k);
+}
+
+TEST(Planner, SkippingCandidatesThatCannotWinKeepsTheWinnerBitForBit) {
+  PlannerSettings all = deterministic_settings();
+  all.plan_all = true;
+  PlanRequest request = simple_request(6);
+  Obstacle post;
+  post.half_extents = Vec3(0.03, 0.03, 0.2);
+  post.motion = BodyMotion::fixed(Vec3(-0.45, -0.3, 0.2));
+  request.obstacles.push_back(post);
+  const PlanResult reference = Planner(robot(), all).plan(request);
+  ASSERT_GE(reference.best, 0);
+  for (const int threads : {1, 2}) {
+    PlannerSettings lazy = deterministic_settings();
+    lazy.threads = threads;
+    const PlanResult result = Planner(robot(), lazy).plan(request);
+    ASSERT_EQ(result.best, reference.best) << threads << " threads";
+    const auto best = static_cast<std::size_t>(result.best);
+    EXPECT_TRUE(same_bits(result.candidates[best].trajectory.points(), reference.candidates[best].trajectory.points()));
+    int skipped = 0;
+    for (std::size_t k = 0; k < result.candidates.size(); ++k) {
+      const Candidate &c = result.candidates[k], &r = reference.candidates[k];
+      EXPECT_EQ(c.intersection.found, r.intersection.found) << k;
+      if (c.status == PlanStatus::NotPlanned) {
+        ++skipped;
+        EXPECT_EQ(c.trajectory.points().cols(), 0) << k;
+        EXPECT_EQ(c.iterations, 0) << k;
+        // a skipped candidate could not have won: later than the winner, or later in the request
+        EXPECT_TRUE(r.status != PlanStatus::Ok || r.arrival_time > result.candidates[best].arrival_time + 0.05 ||
+                    k > best) << k;
+      } else {
+        EXPECT_EQ(c.status, r.status) << k;  // optimized candidates give the plan_all outcome
+      }
+    }
+    if (threads == 1) EXPECT_GE(skipped, 1) << "the request should let the planner skip some candidates";
+  }
 }

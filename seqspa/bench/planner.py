@@ -93,10 +93,11 @@ def run(scenes: int, seed: int, reference_scenes: int) -> dict:
     settings = PlannerSettings()
     planner = Planner(robot, settings)
     threaded = Planner(robot, dataclasses.replace(settings, threads=2))
+    exhaustive = Planner(robot, dataclasses.replace(settings, plan_all=True))
     generous = Planner(robot, dataclasses.replace(settings, **GENEROUS))
     initial_only = Planner(robot, dataclasses.replace(settings, max_iterations=0))
     verifier = TrajectoryVerifier(robot)
-    solve_ms, multi_ms, multi2_ms, iterations, stage_ms = [], [], [], [], []
+    solve_ms, multi_ms, multi2_ms, multi_all_ms, iterations, stage_ms = [], [], [], [], [], []
     reference_ms, reference_pair_ms = [], []
     counts = {"solvable": 0, "success": 0, "false_feasible": 0, "start_in_collision": 0}
     statuses: dict[str, int] = {}
@@ -106,9 +107,10 @@ def run(scenes: int, seed: int, reference_scenes: int) -> dict:
         result = plan_scene(planner, scene)
         multi_ms.append(result.wall_time_s * 1e3)
         multi2_ms.append(plan_scene(threaded, scene).wall_time_s * 1e3)
+        multi_all_ms.append(plan_scene(exhaustive, scene).wall_time_s * 1e3)
         for c in result.candidates:
             statuses[c.status] = statuses.get(c.status, 0) + 1
-            if c.status not in ("start_in_collision", "no_intersection"):
+            if c.status not in ("start_in_collision", "no_intersection", "not_planned"):
                 solve_ms.append(c.solve_time_s * 1e3)
                 iterations.append(c.iterations)
                 stage_ms.append(
@@ -161,6 +163,8 @@ def run(scenes: int, seed: int, reference_scenes: int) -> dict:
         "multi_ms_median": float(np.median(multi_ms)),
         "multi_ms_p90": float(np.percentile(multi_ms, 90)),
         "multi_threads2_ms_median": float(np.median(multi2_ms)),
+        "multi_plan_all_ms_median": float(np.median(multi_all_ms)),
+        "multi_plan_all_ms_p90": float(np.percentile(multi_all_ms, 90)),
         "iterations_median": float(np.median(iterations)),
         "reference_problems": len(reference_ms),
         "reference_ms_median": float(np.median(reference_ms)) if reference_ms else float("nan"),
@@ -192,8 +196,13 @@ def format_table(r: dict) -> str:
             _row("  intersection search", r["intersection_ms_median"]),
             _row("  L-BFGS", r["optimization_ms_median"], r["optimization_ms_p90"]),
             _row("  validation", r["validation_ms_median"]),
-            _row("all 10 pregrasps, 1 thread", r["multi_ms_median"], r["multi_ms_p90"]),
-            _row("all 10 pregrasps, 2 threads", r["multi_threads2_ms_median"]),
+            _row("10 pregrasps -> fastest feasible, 1 thread", r["multi_ms_median"], r["multi_ms_p90"]),
+            _row("10 pregrasps -> fastest feasible, 2 threads", r["multi_threads2_ms_median"]),
+            _row(
+                "10 pregrasps, every one optimized (plan_all)",
+                r["multi_plan_all_ms_median"],
+                r["multi_plan_all_ms_p90"],
+            ),
             f"L-BFGS iterations median {r['iterations_median']:.0f}",
             f"optimization of the same {r['reference_problems']} problems from the same initial spline:",
             _row(

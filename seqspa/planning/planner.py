@@ -27,8 +27,11 @@ STATUSES = (
     "collision",
     "limit_violation",
     "terminal_mismatch",
+    "not_planned",
 )
-"""Candidate statuses: only "ok" trajectories are feasible."""
+"""Candidate statuses: only "ok" trajectories are feasible. "not_planned": the candidate has a meeting
+time but was not optimized, because a valid candidate it cannot beat was found first
+(``PlannerSettings.plan_all=False``); its ``trajectory`` is None."""
 
 
 @dataclass(frozen=True)

@@ -42,10 +42,17 @@ Eigen::Matrix<double, kArmDof, 3> end_points_for_state(const JointState& s, doub
 /// State at the start of the three control points `Q` (6 x 3): the forward end relations.
 JointState state_of_end_points(const Eigen::Matrix<double, kArmDof, 3>& Q, double dt);
 
-/// Least-squares control points (METHOD 7.4) of K segments of duration dt from knot samples
-/// q(t_m), m = 0..K (6 x (K + 1)), with the start and end velocity and acceleration.
+/// Control points of K segments of duration dt from knot samples q(t_m), m = 0..K (6 x (K + 1)), with
+/// the start and end velocity and acceleration (METHOD 7.4). K >= 4: fit_bspline_exact_ends (O(K));
+/// shorter: the least-squares system of METHOD 7.4 (QR). Both reproduce a cubic exactly.
 /// Throws Error for fewer than 2 samples, dt not finite and > 0, or non-finite samples / end states.
 ControlPoints fit_bspline(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knot_positions,
                           const JointState& start, const JointState& end, double dt);
+
+/// K >= 4 segments: the first and last three control points from (q(t_0), start.qd, start.qdd) and
+/// (q(t_K), end.qd, end.qdd) exactly, the rest interpolating knots 2..K-2 (tridiagonal, O(K)).
+/// No input checks (fit_bspline does them).
+ControlPoints fit_bspline_exact_ends(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knot_positions,
+                                     const JointState& start, const JointState& end, double dt);
 
 }  // namespace seqspa

@@ -3,6 +3,7 @@
 // B-spline from the primitives -> L-BFGS on the gradient-field cost -> independent validation; the
 // fastest valid trajectory wins.
 
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@ enum class PlanStatus {
   Collision,         ///< the optimized trajectory still collides (local minimum)
   LimitViolation,    ///< joint position, velocity or acceleration limits broken
   TerminalMismatch,  ///< the end state misses the pregrasp pose or velocity
+  NotPlanned,        ///< an intersection exists, but a valid candidate that it cannot beat was found
+                     ///< first (PlannerSettings::plan_all = false); its trajectory is not optimized
 };
 std::string to_string(PlanStatus status);
 
@@ -73,12 +76,21 @@ class Planner {
   const PlannerSettings& settings() const { return settings_; }
   const RobotModel& robot() const { return robot_; }
 
-  /// Plans every pregrasp (on settings.threads threads) and picks the fastest valid one.
+  /// Finds the fastest valid trajectory over the pregrasps (settings.threads threads). With
+  /// settings.plan_all every candidate is optimized; otherwise candidates are optimized in order of
+  /// their meeting time, and those that can no longer win (a valid one arrives more than 0.05 s
+  /// earlier, or one within 0.05 s comes earlier in the request) stay NotPlanned: same winner, less work.
   /// Throws Error for invalid input (non-finite or out-of-limit start, bad obstacles, no pregrasps).
   PlanResult plan(const PlanRequest& request) const;
 
   /// Plans pregrasp `index` of a request already checked by validate_request.
   Candidate plan_one(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws) const;
+
+  /// The intersection search of pregrasp `index` (status NoIntersection, or NotPlanned until optimized).
+  Candidate intersect(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws) const;
+
+  /// Spline fit, L-BFGS and validation of a candidate whose intersection was found.
+  void optimize(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
 
   /// Throws Error naming the offending field.
   void validate_request(const PlanRequest& request) const;

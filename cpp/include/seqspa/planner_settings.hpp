@@ -40,6 +40,10 @@ struct PlannerSettings {
   double relative_decrease_tolerance = 1e-6; ///< stop when an iteration lowers the cost less than this
   double time_budget_s = 0.002;            ///< wall-clock cap per trajectory; the best iterate is kept
   bool collision_restart = true;           ///< if the result collides, double collision_weight once
+  double feasibility_restart_factor = 30.0;  ///< if it breaks the limits, rerun once with feasibility_weight
+                                             ///< times this (1 = no restart)
+  bool accept_valid_initial = true;  ///< keep the initial spline (0 iterations) when it has no collision,
+                                     ///< feasibility or joint-limit cost and passes validation
 
   // Validation (METHOD 9).
   double validation_margin_m = 0.005;       ///< link OBBs grown by this much, m
@@ -52,6 +56,7 @@ struct PlannerSettings {
 
   // Multi-pregrasp planning.
   int threads = 1;  ///< worker threads for several pregrasps (1 = the calling thread only)
+  bool plan_all = false;  ///< optimize every pregrasp (else skip those that cannot beat a valid one)
 };
 
 }  // namespace seqspa

@@ -31,6 +31,8 @@ class TrajectoryCost {
   double dt() const { return dt_; }
   double collision_weight() const { return collision_weight_; }
   void set_collision_weight(double w) { collision_weight_ = w; }
+  double feasibility_weight() const { return feasibility_weight_; }
+  void set_feasibility_weight(double w) { feasibility_weight_ = w; }
 
   /// Variables of full control points Q (6 x (segments + 3)); `end_acceleration` for exact terminal.
   Eigen::VectorXd pack(const ControlPoints& Q, const Vec6& end_acceleration) const;
@@ -50,7 +52,7 @@ class TrajectoryCost {
   const std::vector<Obstacle>* obstacles_ = nullptr;
   JointState start_;
   Vec6 q_goal_ = Vec6::Zero(), qd_goal_ = Vec6::Zero();
-  double dt_ = 0.1, t_start_ = 0.0, collision_weight_ = 0.0;
+  double dt_ = 0.1, t_start_ = 0.0, collision_weight_ = 0.0, feasibility_weight_ = 0.0;
   int num_variables_ = 0;
   ControlPoints Q_, dQ_, term_grad_;
   CostBreakdown breakdown_;
