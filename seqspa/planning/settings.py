@@ -51,8 +51,8 @@ class PlannerSettings:
     relative_decrease_tolerance: float = 1e-6  # stop when an iteration lowers the cost less than this
     time_budget_s: float = 0.002  # wall-clock cap per trajectory; the best iterate is kept
     collision_restart: bool = True  # if the result collides, double collision_weight once
-    feasibility_restart_factor: float = 30.0  # if it breaks the limits, rerun once with this x feasibility_weight
-    accept_valid_initial: bool = True  # keep the initial spline if it has no collision/limit cost and validates
+    feasibility_restart_factor: float = 30.0  # limits broken: rerun once with this x feasibility_weight
+    accept_valid_initial: bool = True  # keep the initial spline if no collision/limit cost and it validates
 
     # Validation (METHOD 9).
     validation_margin_m: float = 0.005  # link OBBs grown by this much, m
