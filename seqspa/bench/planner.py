@@ -6,8 +6,9 @@ Each scene (:mod:`seqspa.bench.scenes`: belt, moving target, 10 pregrasps, 0-3 o
 with the default settings (one thread). The chosen trajectory is checked by the independent
 :class:`TrajectoryVerifier` (exact coal meshes at 1 ms, limits, end state). A scene counts as solvable
 when the default planner or a generous offline search (the same optimizer with a 50 ms budget and
-2,000 iterations, and a finer meeting-time grid) finds a verified trajectory; success_rate is over the
-solvable scenes. The baseline, measured in the same run, is the same optimization problem solved by
+2,000 iterations, and a finer meeting-time grid) or, on the scenes it runs on, the OMPL+toppra baseline
+finds a verified trajectory; success_rate is over the solvable scenes. The baseline, measured in the
+same run, is the same optimization problem solved by
 the numpy reference cost with scipy's L-BFGS-B from the same initial B-spline, on a subset of scenes.
 The sampling-based baseline (``baselines.OmplToppraPlanner``: OMPL RRT-Connect, shortcuts, toppra)
 answers the same planner call on the first ``--ompl-scenes`` scenes; its chosen trajectory is checked
@@ -160,6 +161,8 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
             ompl_counts["only"] += int(ompl_ok and not solvable)
             ompl_counts["success"] += int(ompl_ok)
             ompl_counts["seqspa"] += int(ok)
+            # a scene the baseline solved (verified) has a solution: seqspa's denominator counts it too
+            counts["solvable"] += int(ompl_ok and not solvable)
         if len(reference_ms) < reference_scenes:
             first = next(
                 (c for c in plan_scene(initial_only, scene).candidates if c.trajectory is not None), None
