@@ -112,6 +112,7 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
     ompl_statuses: dict[str, int] = {}
     solve_ms, multi_ms, multi2_ms, multi_all_ms, iterations, stage_ms = [], [], [], [], [], []
     reference_ms, reference_pair_ms = [], []
+    single_ok = 0
     counts = {"solvable": 0, "success": 0, "false_feasible": 0, "start_in_collision": 0}
     statuses: dict[str, int] = {}
     for index in range(seed, seed + scenes):
@@ -123,8 +124,13 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
         multi_all_ms.append(plan_scene(exhaustive, scene).wall_time_s * 1e3)
         for c in result.candidates:
             statuses[c.status] = statuses.get(c.status, 0) + 1
-            if c.status not in ("start_in_collision", "no_intersection", "not_planned"):
-                solve_ms.append(c.solve_time_s * 1e3)
+        # one trajectory: one planner call per pregrasp (intersection, optimization, validation)
+        for k in range(len(scene.pregrasps)):
+            single = plan_scene(planner, dataclasses.replace(scene, pregrasps=scene.pregrasps[k : k + 1]))
+            c = single.candidates[0]
+            if c.status not in ("start_in_collision", "no_intersection"):
+                solve_ms.append(single.wall_time_s * 1e3)
+                single_ok += int(c.status == "ok")
                 iterations.append(c.iterations)
                 stage_ms.append(
                     (c.intersection_time_s * 1e3, c.optimization_time_s * 1e3, c.validation_time_s * 1e3)
@@ -186,6 +192,8 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
         "success_rate": counts["success"] / max(1, counts["solvable"]),
         "false_feasible": counts["false_feasible"],
         "candidate_statuses": statuses,
+        "single_calls": len(solve_ms),
+        "single_ok_fraction": single_ok / max(1, len(solve_ms)),
         "solve_ms_median": float(np.median(solve_ms)),
         "solve_ms_p90": float(np.percentile(solve_ms, 90)),
         "intersection_ms_median": float(np.median(stages[:, 0])),
@@ -286,7 +294,12 @@ def format_table(r: dict) -> str:
             f"{r['false_feasible']}; start in collision {r['start_in_collision_scenes']}",
             f"candidate statuses: {r['candidate_statuses']}",
             f"{'timing (ms)':<48} {'median':>9} {'p90':>9}",
-            _row("one trajectory (intersection+optimize+validate)", r["solve_ms_median"], r["solve_ms_p90"]),
+            _row(
+                "one trajectory (intersection+optimize+validate)",
+                r["solve_ms_median"],
+                r["solve_ms_p90"],
+                f"   {r['single_calls']} one-pregrasp calls, {100 * r['single_ok_fraction']:.0f}% feasible",
+            ),
             _row("  intersection search", r["intersection_ms_median"]),
             _row("  L-BFGS", r["optimization_ms_median"], r["optimization_ms_p90"]),
             _row("  validation", r["validation_ms_median"]),
