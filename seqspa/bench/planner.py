@@ -338,13 +338,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--ompl-scenes",
         type=int,
-        default=50,
-        help="first scenes also planned by the OMPL RRT-Connect + toppra baseline (0 = none; ~0.5 s each)",
+        default=None,
+        help="first scenes also planned by the OMPL RRT-Connect + toppra baseline (default all; 0 = none; "
+        "~0.5 s each)",
     )
     parser.add_argument("--json", type=Path, default=None, help="also write the results as JSON")
     args = parser.parse_args(argv)
     if args.scenes < 1:
         parser.error("--scenes must be >= 1")
+    if args.ompl_scenes is None:
+        args.ompl_scenes = args.scenes
     if args.ompl_scenes < 0:
         parser.error("--ompl-scenes must be >= 0")
     result = run(args.scenes, args.seed, args.reference_scenes, args.ompl_scenes)
