@@ -51,6 +51,9 @@ class ExactCollisionChecker:
         self.bodies: tuple[str, ...] = tuple(
             self.model.frames[obj.parentFrame].name for obj in self.geometry.geometryObjects
         )
+        self._request = coal.DistanceRequest()
+        self._request.enable_signed_distance = True
+        self._boxes: dict[tuple[float, ...], object] = {}  # coal boxes by full size, m
 
     def update(self, q: ArrayLike) -> None:
         """Place every collision geometry for q (6,), rad."""
@@ -63,21 +66,28 @@ class ExactCollisionChecker:
         """World position (3,) of geometry i's frame after :meth:`update`, m."""
         return np.asarray(self._geometry_data.oMg[i].translation)
 
+    def geometry_rotation(self, i: int) -> NDArray[np.float64]:
+        """World rotation (3, 3) of geometry i's frame after :meth:`update`."""
+        return np.asarray(self._geometry_data.oMg[i].rotation)
+
     def distance_to_box(
         self, i: int, center: ArrayLike, rotation: ArrayLike, half_extents: ArrayLike
     ) -> float:
         """Signed distance (m, negative = penetration) from geometry i (placed by :meth:`update`) to a box."""
         coal = self._coal
-        request = coal.DistanceRequest()
-        request.enable_signed_distance = True
         placement = self._geometry_data.oMg[i]
         body_pose = coal.Transform3s(placement.rotation, placement.translation)
         box_pose = coal.Transform3s(
             np.asarray(rotation, dtype=np.float64), np.asarray(center, dtype=np.float64)
         )
-        box = coal.Box(*(2.0 * np.asarray(half_extents, dtype=np.float64)))
+        sizes = tuple(float(2.0 * h) for h in np.asarray(half_extents, dtype=np.float64))
+        box = self._boxes.get(sizes)
+        if box is None:
+            box = self._boxes[sizes] = coal.Box(*sizes)
         obj = self.geometry.geometryObjects[i]
-        return float(coal.distance(obj.geometry, body_pose, box, box_pose, request, coal.DistanceResult()))
+        return float(
+            coal.distance(obj.geometry, body_pose, box, box_pose, self._request, coal.DistanceResult())
+        )
 
     def distances(self, q: ArrayLike, boxes: OrientedBoxes) -> NDArray[np.float64]:
         """Distances (n_geometry, n_boxes), m, from each collision geometry to each box at q (6,).

@@ -101,20 +101,35 @@ class TrajectoryVerifier:
         min_clearance = CLEARANCE_CAP_M
         centers = [obstacle.center(times) for obstacle in obstacles]  # (k, 3) each
         n_geometry = len(self._reach)
+        # lower[j, i]: a lower bound of the distance from geometry i to obstacle j, carried from the
+        # last exact query minus every possible motion since (frame translation + rotation angle x
+        # reach, plus the obstacle's translation). An exact query is made only where both this bound
+        # and the far test fall below the running minimum, so the reported minimum stays exact.
+        lower = np.full((len(obstacles), n_geometry), -np.inf)
+        previous_positions = previous_rotations = None
         for k, q_t in enumerate(q):
             self.checker.update(q_t)
             positions = np.array([self.checker.geometry_position(i) for i in range(n_geometry)])
-            for obstacle, center in zip(obstacles, centers, strict=True):
+            rotations = np.array([self.checker.geometry_rotation(i) for i in range(n_geometry)])
+            if previous_positions is not None:
+                cosine = (np.einsum("nij,nij->n", previous_rotations, rotations) - 1.0) / 2.0
+                motion = np.linalg.norm(positions - previous_positions, axis=1)
+                motion += np.arccos(np.clip(cosine, -1.0, 1.0)) * self._reach
+                for j, center in enumerate(centers):
+                    lower[j] -= motion + np.linalg.norm(center[k] - center[k - 1])
+            previous_positions, previous_rotations = positions, rotations
+            for j, (obstacle, center) in enumerate(zip(obstacles, centers, strict=True)):
                 # Far test: each geometry lies within its reach of its frame origin.
                 local = np.abs((positions - center[k]) @ np.asarray(obstacle.rotation))
                 outside = np.maximum(local - np.asarray(obstacle.half_extents), 0.0)
                 gap = np.linalg.norm(outside, axis=1) - self._reach
-                for i in np.flatnonzero(gap < min_clearance):
+                for i in np.flatnonzero((gap < min_clearance) & (lower[j] < min_clearance)):
                     if obstacle.ignore_gripper and self._gripper[i]:
                         continue
                     distance = self.checker.distance_to_box(
                         int(i), center[k], obstacle.rotation, obstacle.half_extents
                     )
+                    lower[j, i] = distance
                     min_clearance = min(min_clearance, distance)
         end_pose = robot.fk(q[-1])
         end_velocity = (robot.jacobian(q[-1]) @ qd[-1])[:3]
