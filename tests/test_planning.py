@@ -148,16 +148,22 @@ def test_trajectory_samples_match_the_planned_end_state(planner):
 
 
 def test_two_threads_give_bit_identical_results(robot, planner):
-    threaded = Planner(robot, dataclasses.replace(planner.settings, threads=2, time_budget_s=0.0))
-    serial = Planner(robot, dataclasses.replace(planner.settings, time_budget_s=0.0))
-    for seed in (2, 3):
-        scene = make_scene(seed)
-        a, b = plan_scene(serial, scene), plan_scene(threaded, scene)
-        assert a.best == b.best
-        for x, y in zip(a.candidates, b.candidates, strict=True):
-            assert x.status == y.status and x.iterations == y.iterations
-            if x.trajectory is not None:
-                np.testing.assert_array_equal(x.trajectory.control_points, y.trajectory.control_points)
+    for plan_all in (True, False):
+        settings = dataclasses.replace(planner.settings, time_budget_s=0.0, plan_all=plan_all)
+        serial, threaded = Planner(robot, settings), Planner(robot, dataclasses.replace(settings, threads=2))
+        for seed in (2, 3):
+            scene = make_scene(seed)
+            a, b = plan_scene(serial, scene), plan_scene(threaded, scene)
+            assert a.best == b.best
+            if a.best is not None:  # the winner is the same trajectory, bit for bit
+                np.testing.assert_array_equal(a.trajectory.control_points, b.trajectory.control_points)
+            if not plan_all:
+                # which losers stay "not_planned" depends on the threads' timing; the rest must agree
+                continue
+            for x, y in zip(a.candidates, b.candidates, strict=True):
+                assert x.status == y.status and x.iterations == y.iterations
+                if x.trajectory is not None:
+                    np.testing.assert_array_equal(x.trajectory.control_points, y.trajectory.control_points)
 
 
 def test_start_overlapping_an_obstacle_is_reported_not_planned(robot, planner):
