@@ -353,6 +353,20 @@ class _Plan:
     pregrasp_index: int
 
 
+def _plan_for(ranked_pregrasp, trajectory, motion) -> _Plan:
+    """The plan to a ranked pregrasp (turned half a turn about z_G when the filter flipped it)."""
+    pregrasp = ranked_pregrasp.pregrasp
+    symmetry = _SYMMETRY if ranked_pregrasp.flipped else np.eye(4)
+    return _Plan(
+        trajectory=trajectory,
+        target_motion=motion,
+        T_OP=pregrasp.T_OP @ symmetry,
+        T_OG=pregrasp.T_OG @ symmetry,
+        backoff_m=pregrasp.backoff_m,
+        pregrasp_index=ranked_pregrasp.index,
+    )
+
+
 def run_episode(
     spec: EpisodeSpec,
     method: str | MethodConfig = "full",
@@ -563,22 +577,13 @@ class _Loop:
             return
         motion = self.perception.motion("target", t_start)
         if self.controller is not None:  # a reactive baseline: the goal is the best-ranked pregrasp
-            best = ranked.ranked[0]
-            symmetry = _SYMMETRY if best.flipped else np.eye(4)
-            plan = _Plan(
-                None,
-                motion,
-                best.pregrasp.T_OP @ symmetry,
-                best.pregrasp.T_OG @ symmetry,
-                best.pregrasp.backoff_m,
-                best.index,
-            )
+            plan = _plan_for(ranked.ranked[0], None, motion)
             self.n_feasible += 1
             self._charge(t, wall0, plan)
             return
         rotation = T_WO[:3, :3]
         obstacles = self._planning_obstacles(t_start)
-        poses = [r.pregrasp.T_OP @ _SYMMETRY if r.flipped else r.pregrasp.T_OP for r in ranked.ranked]
+        poses = [_plan_for(r, None, motion).T_OP for r in ranked.ranked]
         if self.config.all_pregrasps:
             groups = [list(range(len(poses)))]
         elif (
@@ -629,15 +634,7 @@ class _Loop:
         )
         boxes = self._box_obstacles(t_start) if self.has_boxes else []
         for candidate in feasible:
-            chosen = ranked[candidate.pregrasp_index]
-            plan = _Plan(
-                trajectory=candidate.trajectory,
-                target_motion=motion,
-                T_OP=chosen.pregrasp.T_OP @ _SYMMETRY if chosen.flipped else chosen.pregrasp.T_OP,
-                T_OG=chosen.pregrasp.T_OG @ _SYMMETRY if chosen.flipped else chosen.pregrasp.T_OG,
-                backoff_m=chosen.pregrasp.backoff_m,
-                pregrasp_index=chosen.index,
-            )
+            plan = _plan_for(ranked[candidate.pregrasp_index], candidate.trajectory, motion)
             trajectory = candidate.trajectory
             if boxes:
                 q_end = trajectory.sample(trajectory.t_end)[0]
@@ -785,12 +782,17 @@ class _Loop:
         if stage == "close":
             return X_O @ plan.T_OG
         # lift / hold / retreat: straight up from the pose at the stage's start
-        height, duration = (
-            (s.retreat_height_m, s.retreat_time_s) if stage == "retreat" else (s.lift_height_m, s.lift_time_s)
-        )
+        height, duration = self._vertical_move(stage)
         X_d = lift_start.copy()
         X_d[2, 3] += height * min_jerk_ramp(elapsed / duration if stage != "hold" else 1.0)
         return X_d
+
+    def _vertical_move(self, stage: str) -> tuple[float, float]:
+        """(height m, duration s) of the straight-up move of LIFT / HOLD or RETREAT."""
+        s = self.settings
+        return (
+            (s.retreat_height_m, s.retreat_time_s) if stage == "retreat" else (s.lift_height_m, s.lift_time_s)
+        )
 
     def _desired(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Desired TCP pose (4, 4) and its twist (6,) for the current Cartesian stage."""
@@ -806,11 +808,7 @@ class _Loop:
             # the grasp point's velocity includes the target's spin about z
             twist[:3] += np.cross(twist_O[3:], X_d[:3, 3] - X_O[:3, 3])
             return X_d, twist
-        height, duration = (
-            (s.retreat_height_m, s.retreat_time_s)
-            if self.stage == "retreat"
-            else (s.lift_height_m, s.lift_time_s)
-        )
+        height, duration = self._vertical_move(self.stage)
         twist = np.zeros(6)
         s_hat = elapsed / duration if self.stage != "hold" else 1.0
         twist[2] = height * min_jerk_ramp_rate(s_hat) / duration
