@@ -595,7 +595,7 @@ class _Loop:
         for group in groups:
             remaining = list(group)
             while remaining:
-                result = self.planner.plan(
+                result = self.trajectory_planner.plan(
                     q0,
                     t_start,
                     motion,

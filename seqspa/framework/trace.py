@@ -57,6 +57,8 @@ class PlanRecord:
         pregrasp_index: the chosen pregrasp (index into the object's pregrasps).
         times_s: (k,) sample times of the trajectory, s.  q: (k, 6) its joints there, rad.
         predicted_target: (k, 3) the target path the plan was made for, at times_s, m.
+        trajectory_type: the trajectory's class (``Trajectory``: seqspa's B-spline;
+            ``PathTrajectory``: the OMPL + toppra baseline).
     """
 
     delivered_s: float
@@ -64,6 +66,7 @@ class PlanRecord:
     times_s: NDArray[np.float64]
     q: NDArray[np.float64]
     predicted_target: NDArray[np.float64]
+    trajectory_type: str = "Trajectory"
 
 
 @dataclass
@@ -120,7 +123,7 @@ class EpisodeTrace:
         times = np.append(times, trajectory.t_end)
         q = np.array([trajectory.sample(float(s))[0] for s in times])
         predicted = np.asarray(plan.target_motion.position(times), dtype=np.float64).reshape(-1, 3)
-        return PlanRecord(t, int(plan.pregrasp_index), times, q, predicted)
+        return PlanRecord(t, int(plan.pregrasp_index), times, q, predicted, type(trajectory).__name__)
 
     def _sample(self, loop: Any, t: float) -> TraceSample:
         world, perception = loop.world, loop.perception
@@ -176,6 +179,7 @@ class EpisodeTrace:
                     "times_s": vec(p.times_s),
                     "q": [vec(row) for row in p.q],
                     "predicted_target": [vec(row) for row in p.predicted_target],
+                    "trajectory_type": p.trajectory_type,
                 }
                 for p in self.plans
             ],
