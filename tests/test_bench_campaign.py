@@ -3,6 +3,7 @@ resume after killed processes, corrupt and mismatched folders, a local Ray insta
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -13,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+import seqspa
 import seqspa.framework
 from seqspa.bench.campaign import (
     CAMPAIGN_FILE,
@@ -36,7 +38,6 @@ METHODS4 = ("full", "one_grasp", "no_prediction", "no_prediction_one_grasp")
 OBJECT = "mustard_bottle"
 TIME_LIMIT_S = 1.0  # s, not 30: no_prediction replans all pregrasps at 50 Hz, ~6 s CPU per simulated s
 FAST = EpisodeSettings(charge_planning_time="fixed", time_limit_s=TIME_LIMIT_S)
-REPO = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
@@ -161,11 +162,14 @@ def test_killed_worker_and_runner_resume_without_lost_or_duplicated_episodes(
         "--objects", OBJECT, "--trials", str(trials), "--seed", "0", "--out", str(out), "--workers", "2",
         "--deterministic", "--time-limit", str(TIME_LIMIT_S), "--no-progress",
     ]  # fmt: skip
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])}
+    # the seqspa this test imported (the installed package, or a source tree with its extension built),
+    # run from outside the source tree so that its seqspa/ cannot shadow it
+    package_root = str(Path(seqspa.__file__).resolve().parent.parent)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")])}
     episodes = out / EPISODES_FILE
     with open(tmp_path / "stderr.txt", "wb") as stderr:
         runner = subprocess.Popen(
-            command, env=env, stdout=subprocess.DEVNULL, stderr=stderr, start_new_session=True
+            command, env=env, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=stderr, start_new_session=True
         )
         try:
             _wait_for(lambda: _complete_lines(episodes) >= 1, runner, 240.0, "the first row")
@@ -175,7 +179,8 @@ def test_killed_worker_and_runner_resume_without_lost_or_duplicated_episodes(
             written = _complete_lines(episodes)
             _wait_for(lambda: _complete_lines(episodes) > written, runner, 240.0, "a row after the restart")
         finally:
-            os.killpg(runner.pid, signal.SIGKILL)  # the runner and its workers, mid-campaign
+            with contextlib.suppress(ProcessLookupError):  # the runner and its workers, mid-campaign
+                os.killpg(runner.pid, signal.SIGKILL)
             runner.wait()
     assert "a worker process died" in (tmp_path / "stderr.txt").read_text()
     before = read_episodes(episodes)
@@ -306,8 +311,9 @@ def test_bad_arguments_are_clear_errors(tmp_path: Path, capsys) -> None:
 # -- (d) a local Ray instance -----------------------------------------------------------------------
 
 
-def test_tiny_campaign_on_a_local_ray_instance(tiny: Path, tmp_path: Path) -> None:
+def test_tiny_campaign_on_a_local_ray_instance(tiny: Path, tmp_path: Path, monkeypatch) -> None:
     pytest.importorskip("ray", reason="Ray is an optional extra: pip install 'seqspa[ray]'")
+    monkeypatch.chdir(tmp_path)  # Ray's workers start in the driver's directory: not the source tree
     summary = run_campaign(
         [1], ["one_grasp"], [OBJECT], 2, 0, tmp_path, workers=2, executor="ray", settings=FAST, progress=False
     )

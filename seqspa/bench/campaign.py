@@ -509,10 +509,17 @@ def _ray(
         ) from None
     started = not ray.is_initialized()
     if started:
+        # Workers import the seqspa this process runs (not a source tree without its built extension
+        # that happens to be their working directory).
+        import seqspa
+
+        package_root = str(Path(seqspa.__file__).resolve().parent.parent)
+        path = os.pathsep.join(p for p in (package_root, os.environ.get("PYTHONPATH", "")) if p)
+        runtime_env = {"env_vars": {"PYTHONPATH": path}}
         if address:
-            ray.init(address=address, log_to_driver=False)
+            ray.init(address=address, log_to_driver=False, runtime_env=runtime_env)
         else:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, runtime_env=runtime_env)
     try:
         remote = ray.remote(num_cpus=1)(_run_one)
         pending = {remote.remote(task): task for task in tasks}
