@@ -8,7 +8,7 @@ JOBS        ?= 2
 
 SOURCES := $(shell find cpp seqspa assets -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: setup apt demo test test-cpp test-python test-sanitize bench clean
+.PHONY: setup apt demo test test-cpp test-python test-sanitize bench campaign clean
 
 setup: $(VENV)/.installed
 
@@ -60,6 +60,14 @@ bench: setup
 	$(PY) -m seqspa.bench.prediction --json build/bench/prediction.json
 	$(PY) -m seqspa.bench.planner --scenes 200 --seed 0 --json build/bench/planner.json
 	$(PY) -m seqspa.bench.grasping --json build/bench/grasping.json
+
+# Table 1: every method (the paper's four and the baselines) on every condition and object, resumable.
+CAMPAIGN_DIR    ?= build/campaign
+CAMPAIGN_TRIALS ?= 10
+campaign: setup
+	$(VENV)/bin/seqspa bench run --conditions 1-7 --objects all --trials $(CAMPAIGN_TRIALS) --seed 0 \
+	    --methods full,one_grasp,no_prediction,no_prediction_one_grasp,ompl_toppra,ruckig,pbvs --out $(CAMPAIGN_DIR)
+	$(VENV)/bin/seqspa bench report $(CAMPAIGN_DIR)
 
 clean:
 	rm -rf build $(VENV) _skbuild dist *.egg-info
