@@ -1,0 +1,125 @@
+"""What the loop knows about the world: the camera's observations and the predictions made from them.
+
+One :class:`~seqspa.prediction.BezierPredictor` per moving body (the target, belt and external boxes);
+static boxes at their latest observed pose. Without prediction (METHOD 7.3) the target is the latest
+observation moved on at its low-passed finite-difference velocity.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["Perception"]
+
+
+def _rot_z(angle: float) -> NDArray[np.float64]:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _yaw_of(rotation: NDArray[np.float64]) -> float:
+    return math.atan2(rotation[1, 0], rotation[0, 0])
+
+
+class Perception:
+    """Predictors fed by the camera: the target and every moving obstacle; static boxes as observed."""
+
+    def __init__(self, use_prediction: bool) -> None:
+        from seqspa.prediction import BezierPredictor
+
+        self._make = BezierPredictor
+        self.use_prediction = use_prediction
+        self.predictors: dict[str, Any] = {}
+        self.latest: dict[str, Any] = {}  # name -> newest Observation
+        self.previous: dict[str, Any] = {}  # name -> the one before
+        self.velocity: dict[str, NDArray[np.float64]] = {}  # low-passed finite-difference velocity, m/s
+
+    def update(self, observations: list) -> list:
+        """Feed new observations; returns the target's (stamp, position) pairs among them."""
+        target_updates = []
+        for obs in observations:
+            if obs.name in self.latest:
+                prev = self.previous[obs.name] = self.latest[obs.name]
+                dt = obs.stamp_s - prev.stamp_s
+                if dt > 0.0:
+                    v = (obs.position - prev.position) / dt
+                    v[2] = 0.0
+                    old = self.velocity.get(obs.name)
+                    self.velocity[obs.name] = v if old is None else 0.5 * v + 0.5 * old
+            self.latest[obs.name] = obs
+            if obs.kind in ("target", "belt", "external"):
+                predictor = self.predictors.get(obs.name)
+                if predictor is None:
+                    predictor = self.predictors[obs.name] = self._make()
+                predictor.update(obs.stamp_s, obs.position, _yaw_of(obs.rotation))
+            if obs.name == "target":
+                target_updates.append((obs.stamp_s, obs.position))
+        return target_updates
+
+    def motion(self, name: str, t: float):
+        """The body's Motion for planning: its prediction, or (no prediction / not ready) static."""
+        from seqspa.prediction import Motion
+
+        obs = self.latest[name]
+        predictor = self.predictors.get(name)
+        if self.use_prediction and predictor is not None and predictor.motion is not None:
+            return predictor.motion
+        velocity = self.velocity.get(name)
+        if self.use_prediction or velocity is None or name != "target":
+            return Motion.static(obs.position, obs.stamp_s, yaw=_yaw_of(obs.rotation))
+        # No prediction (METHOD 7.3): the current pose with the measured (finite-difference, low-passed)
+        # velocity. The planner takes its end velocity from the Motion, so the pose moves on at that
+        # velocity too (a deviation from "static": the Planner API has no separate end velocity).
+        horizon = 2.0
+        points = np.array([obs.position, obs.position + velocity * horizon])
+        return Motion(
+            points, obs.stamp_s, horizon, obs.stamp_s, yaw_ref=_yaw_of(obs.rotation), source="static"
+        )
+
+    def target_ready(self) -> bool:
+        if "target" not in self.latest:
+            return False
+        if not self.use_prediction:
+            return True
+        predictor = self.predictors.get("target")
+        return predictor is not None and predictor.motion is not None
+
+    def target_pose(self, t: float) -> NDArray[np.float64]:
+        """X_O(t) (4, 4): predicted position and yaw (upright tilt from the latest observation)."""
+        obs = self.latest["target"]
+        motion = self.motion("target", t)
+        tilt = _rot_z(-_yaw_of(obs.rotation)) @ obs.rotation
+        yaw = float(motion.yaw(t)) if motion.yaw_ref is not None else _yaw_of(obs.rotation)
+        pose = np.eye(4)
+        pose[:3, :3] = _rot_z(yaw) @ tilt
+        pose[:3, 3] = motion.position(t)
+        return pose
+
+    def target_twist(self, t: float) -> NDArray[np.float64]:
+        """(v; w) (6,) of the target frame at t: m/s, rad/s (no prediction: finite difference)."""
+        twist = np.zeros(6)
+        if self.use_prediction:
+            motion = self.motion("target", t)
+            twist[:3] = motion.velocity(t)
+            twist[5] = motion.yaw_rate
+        elif "target" in self.velocity:
+            twist[:3] = self.velocity["target"]
+        return twist
+
+    def obstacles(self, t: float, kinds: tuple[str, ...] = ("static", "belt", "external")):
+        """(name, kind, half_extents, rotation, Motion) of every observed obstacle box."""
+        from seqspa.prediction import Motion
+
+        out = []
+        for name, obs in sorted(self.latest.items()):
+            if obs.kind not in kinds or obs.kind == "target":
+                continue
+            motion = (
+                Motion.static(obs.position, obs.stamp_s) if obs.kind == "static" else self.motion(name, t)
+            )
+            out.append((name, obs.kind, obs.half_extents, obs.rotation, motion))
+        return out
