@@ -72,6 +72,14 @@ class GoalTolerance:
     speed_mps: float = 0.05  # TCP linear velocity error against the goal's, m/s
 
 
+def require_positive(settings: object, names: tuple[str, ...]) -> None:
+    """Raise ValueError naming the first field of ``settings`` (a dataclass) among ``names`` not > 0."""
+    for name in names:
+        value = getattr(settings, name)
+        if not value > 0.0:
+            raise ValueError(f"{type(settings).__name__}.{name} must be > 0, got {value}")
+
+
 def pose_error(robot: Robot, q: ArrayLike, X_goal: ArrayLike) -> tuple[float, float]:
     """(position error m, orientation error rad) of the TCP at q (6,) against X_goal (4, 4)."""
     pose = robot.fk(q)

@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from baselines.common import require_positive
 from seqspa.planning.obstacles import Obstacle
 from seqspa.planning.planner import Candidate, Planner, PlanResult
 from seqspa.planning.settings import PlannerSettings
@@ -110,16 +111,17 @@ class OmplToppraSettings:
         for name in ("seed", "max_iterations", "shortcut_steps", "gridpoints"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"OmplToppraSettings.{name} must be >= 1, got {getattr(self, name)}")
-        for name in (
-            "check_resolution_rad",
-            "waypoint_spacing_rad",
-            "velocity_scale",
-            "acceleration_scale",
-            "validation_step_s",
-            "limit_check_step_s",
-        ):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"OmplToppraSettings.{name} must be > 0, got {getattr(self, name)}")
+        require_positive(
+            self,
+            (
+                "check_resolution_rad",
+                "waypoint_spacing_rad",
+                "velocity_scale",
+                "acceleration_scale",
+                "validation_step_s",
+                "limit_check_step_s",
+            ),
+        )
         if self.velocity_scale > 1.0 or self.acceleration_scale > 1.0:
             raise ValueError("OmplToppraSettings velocity_scale and acceleration_scale must be <= 1")
         if (

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.common import GoalTolerance, at_goal, dls_joint_velocity
+from baselines.common import GoalTolerance, at_goal, dls_joint_velocity, require_positive
 from seqspa.control.tracking import rotation_log
 from seqspa.robot import Robot, _as_pose, _as_vector
 
@@ -38,16 +38,11 @@ class PbvsSettings:
     tolerance: GoalTolerance = GoalTolerance()
 
     def __post_init__(self) -> None:
-        for name in (
-            "gain",
-            "max_linear_speed",
-            "max_angular_speed",
-            "damping",
-            "velocity_scale",
-            "acceleration_scale",
-        ):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"PbvsSettings.{name} must be > 0, got {getattr(self, name)}")
+        require_positive(
+            self,
+            ("gain", "max_linear_speed", "max_angular_speed", "damping")
+            + ("velocity_scale", "acceleration_scale"),
+        )
         if self.velocity_scale > 1.0 or self.acceleration_scale > 1.0:
             raise ValueError("PbvsSettings velocity_scale and acceleration_scale must be <= 1")
 

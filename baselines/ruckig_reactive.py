@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.common import GoalTolerance, at_goal, dls_joint_velocity
+from baselines.common import GoalTolerance, at_goal, dls_joint_velocity, require_positive
 from seqspa.robot import Robot, _as_pose, _as_vector
 
 __all__ = ["RuckigReactive", "RuckigReactiveSettings"]
@@ -42,15 +42,10 @@ class RuckigReactiveSettings:
     tolerance: GoalTolerance = GoalTolerance()
 
     def __post_init__(self) -> None:
-        for name in (
-            "jerk_limit",
-            "velocity_scale",
-            "acceleration_scale",
-            "target_velocity_fraction",
-            "damping",
-        ):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"RuckigReactiveSettings.{name} must be > 0, got {getattr(self, name)}")
+        require_positive(
+            self,
+            ("jerk_limit", "velocity_scale", "acceleration_scale", "target_velocity_fraction") + ("damping",),
+        )
         if self.velocity_scale > 1.0 or self.acceleration_scale > 1.0 or self.target_velocity_fraction >= 1.0:
             raise ValueError("RuckigReactiveSettings: scales must be <= 1 and target_velocity_fraction < 1")
 
