@@ -2,6 +2,9 @@
 
 #include <pinocchio/algorithm/kinematics.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace seqspa {
 
 double clearance_penalty(double c, double& derivative) {
@@ -69,9 +72,10 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
     for (std::size_t k = 0; k < obstacles.size(); ++k) {
       if (group.gripper && obstacles[k].ignore_gripper) continue;
       const double s_f = group.gripper ? obstacles[k].gripper_clearance_m : obstacles[k].clearance_m;
+      const double offset = group.gripper ? obstacles[k].gripper_start_offset_m : obstacles[k].start_offset_m;
       const Obb& box = ws.boxes[k];
       const Vec3 excess = (box.rotation.transpose() * (body_center - box.center)).cwiseAbs() - box.half_extents;
-      if (excess.maxCoeff() - group.radius < s_f) ws.near.push_back(k);
+      if (excess.maxCoeff() - group.radius + offset < s_f) ws.near.push_back(k);
     }
     if (ws.near.empty()) {  // no force on this body's spheres: only their (unused) centres are kept
       for (std::size_t m = group.first; m < group.first + group.count; ++m) {
@@ -86,12 +90,14 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
       Vec3 worst_normal = Vec3::Zero();
       for (const std::size_t k : ws.near) {
         const double s_f = spheres[m].gripper ? obstacles[k].gripper_clearance_m : obstacles[k].clearance_m;
+        const double offset =
+            spheres[m].gripper ? obstacles[k].gripper_start_offset_m : obstacles[k].start_offset_m;
         const Obb& box = ws.boxes[k];
         // Cheap rejection: the largest per-axis excess is a lower bound of the distance to the box.
         const Vec3 excess = (box.rotation.transpose() * (x - box.center)).cwiseAbs() - box.half_extents;
-        if (excess.maxCoeff() - spheres[m].radius >= s_f * (1.0 - worst)) continue;
+        if (excess.maxCoeff() - spheres[m].radius + offset >= s_f * (1.0 - worst)) continue;
         Vec3 normal;
-        const double d = box_signed_distance(box, x, normal) - spheres[m].radius;
+        const double d = box_signed_distance(box, x, normal) - spheres[m].radius + offset;
         const double c = (s_f - d) / s_f;
         if (c > worst) {
           worst = c;
@@ -109,6 +115,24 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
     gradient = -point_forces_to_torques(robot.joint_axes(), ws.robot.data, ws.points, ws.forces, ws.joints);
   }
   return cost;
+}
+
+void sphere_gaps(const RobotModel& robot, CollisionWorkspace& ws, const Vec6& q, double t,
+                 const std::vector<Obstacle>& obstacles, std::vector<double>& arm, std::vector<double>& gripper) {
+  arm.assign(obstacles.size(), INFINITY);
+  gripper.assign(obstacles.size(), INFINITY);
+  pinocchio::forwardKinematics(robot.model(), ws.robot.data, q);
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    const Obb box = obstacles[k].at(t);
+    for (const ControlSphere& sphere : robot.collision().spheres()) {
+      if (sphere.gripper && obstacles[k].ignore_gripper) continue;
+      const auto& M = ws.robot.data.oMi[sphere.joint];
+      Vec3 normal;
+      const double gap = box_signed_distance(box, M.rotation() * sphere.center + M.translation(), normal) - sphere.radius;
+      double& smallest = sphere.gripper ? gripper[k] : arm[k];
+      smallest = std::min(smallest, gap);
+    }
+  }
 }
 
 }  // namespace seqspa

@@ -49,8 +49,8 @@ std::optional<Vec6> pick_ik(const RobotModel& robot, const Pose& pregrasp, const
 
 // Scores meeting time T; fills `candidate` when the sample is reachable and, if its score beats
 // `best_score`, also checks feasibility. Returns false when IK fails at T. The goal's collision check
-// (the expensive part) runs last, only for a sample that would win; if the nearest branch collides
-// there, the nearest collision-free branch is scored instead.
+// (the expensive part) runs last, only for a sample that would win; if the followed branch's goal is
+// not Clear there, the best-scoring branch that is (else the best one not Blocked) is taken instead.
 bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointState& start, double t_now,
                       const TargetState& target, const Pose& object_T_tool, const PlannerSettings& s, double T,
                       Vec6& seed, int& branch, double best_score, const GoalCheck& goal_ok,
@@ -92,13 +92,40 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
     seed = *q;
     return true;  // cannot win: skip the checks
   }
-  if (goal_ok && within_limits && !goal_ok(*q, t)) {
-    const auto acceptable = [&](const Vec6& c) { return away_from_singularity(c) && goal_ok(c, t); };
-    int other_branch = -1;
-    q = pick_ik(robot, pregrasp, seed, other_branch, acceptable);
-    if (!q) return true;  // reachable, but every branch collides: not a candidate
-    branch = other_branch;
-    within_limits = score_of(*q, score);
+  // The best-scoring branch at this sample whose goal is Clear, else the best one not Blocked.
+  const auto best_branch_goal = [&](int& chosen_branch) -> std::optional<Vec6> {
+    UrIk::Solutions solutions;
+    UrIk::Branches branches;
+    const int n = robot.ik().solve_all(pregrasp, solutions, branches, seed[5]);
+    std::array<std::pair<double, int>, UrIk::kMaxSolutions> order;
+    int count = 0;
+    for (int k = 0; k < n; ++k) {
+      double branch_score = 0.0;
+      if (!robot.ik().shift_towards(solutions[k], start.q) || !away_from_singularity(solutions[k]) ||
+          !score_of(solutions[k], branch_score) || (branch_score >= best_score && !s.intersection_earliest))
+        continue;
+      int i = count++;  // insertion keeps `order` sorted by score
+      for (; i > 0 && order[i - 1].first > branch_score; --i) order[i] = order[i - 1];
+      order[i] = {branch_score, k};
+    }
+    int fallback = -1;
+    for (int i = 0; i < count; ++i) {
+      const int k = order[i].second;
+      const GoalClearance level = goal_ok(solutions[k], t);
+      if (level == GoalClearance::Clear) {
+        chosen_branch = branches[k];
+        return solutions[k];
+      }
+      if (level == GoalClearance::Tight && fallback < 0) fallback = k;
+    }
+    if (fallback < 0) return std::nullopt;
+    chosen_branch = branches[fallback];
+    return solutions[fallback];
+  };
+  if (goal_ok && within_limits && goal_ok(*q, t) != GoalClearance::Clear) {
+    q = best_branch_goal(branch);
+    if (!q) return true;  // reachable, but every branch within the limits collides: not a candidate
+    within_limits = score_of(*q, score);  // (re)sets qd and the primitives for this goal
     candidate.score = score;
   }
   seed = *q;

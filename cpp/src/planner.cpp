@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <thread>
 #include <utility>
 
@@ -267,9 +268,12 @@ Candidate Planner::intersect(const PlanRequest& request, std::size_t index, Plan
   const auto start_time = Clock::now();
   Candidate c;
   c.pregrasp_index = index;
-  // Goals whose arm already overlaps an obstacle at the meeting time cannot be planned to.
+  // Goals whose arm overlaps an obstacle at the meeting time cannot be planned to; goals inside the
+  // optimizer's clearance keep a collision cost at the fixed end, so a clear branch is preferred.
   const GoalCheck goal_ok = [&](const Vec6& q, double t) {
-    return !in_collision(q, t, request.obstacles, 0.0, ws.robot);
+    Vec6 gradient;
+    if (collision_cost(robot_, ws.collision, q, t, request.obstacles, gradient) == 0.0) return GoalClearance::Clear;
+    return in_collision(q, t, request.obstacles, 0.0, ws.robot) ? GoalClearance::Blocked : GoalClearance::Tight;
   };
   c.intersection = find_intersection(robot_, ws.robot, request.start, request.t_now, request.target,
                                      request.pregrasps[index], settings_, goal_ok);
@@ -364,8 +368,30 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   c.solve_time_s = seconds_since(start_time);
 }
 
-PlanResult Planner::plan(const PlanRequest& request) const {
-  validate_request(request);
+std::optional<PlanRequest> Planner::offset_start_clearance(const PlanRequest& request) const {
+  CollisionWorkspace ws(robot_);
+  std::vector<double> arm, gripper;
+  sphere_gaps(robot_, ws, request.start.q, request.t_now, request.obstacles, arm, gripper);
+  std::optional<PlanRequest> offset;
+  for (std::size_t k = 0; k < request.obstacles.size(); ++k) {
+    const Obstacle& o = request.obstacles[k];
+    const bool arm_inside = arm[k] < o.clearance_m, gripper_inside = gripper[k] < o.gripper_clearance_m;
+    if (!arm_inside && !gripper_inside) continue;
+    if (!offset) offset = request;
+    Obstacle& changed = offset->obstacles[k];
+    if (arm_inside) changed.start_offset_m = o.clearance_m - arm[k] + kStartOffsetSlack;
+    if (gripper_inside) changed.gripper_start_offset_m = o.gripper_clearance_m - gripper[k] + kStartOffsetSlack;
+  }
+  return offset;
+}
+
+PlanResult Planner::plan(const PlanRequest& given) const {
+  validate_request(given);
+  // A start inside an obstacle's clearance (by the sphere model) keeps a collision cost there that the
+  // optimizer cannot remove (the start is fixed): for this plan no sphere may come closer to such an
+  // obstacle than at the start, instead (validation is unchanged).
+  const std::optional<PlanRequest> offset = offset_start_clearance(given);
+  const PlanRequest& request = offset ? *offset : given;
   const auto start_time = Clock::now();
   PlanResult result;
   const std::size_t n = request.pregrasps.size();

@@ -33,6 +33,12 @@ struct CollisionWorkspace {
 double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec6& q, double t,
                       const std::vector<Obstacle>& obstacles, Vec6& gradient);
 
+/// The smallest sphere gap (distance to the box minus radius, m; < 0: overlap) of the arm spheres
+/// (`arm`) and of the gripper spheres (`gripper`) to each obstacle at q (rad) and absolute time t (s),
+/// without the obstacles' start offsets; +inf where no sphere is tested (ignore_gripper).
+void sphere_gaps(const RobotModel& robot, CollisionWorkspace& ws, const Vec6& q, double t,
+                 const std::vector<Obstacle>& obstacles, std::vector<double>& arm, std::vector<double>& gripper);
+
 /// The repulsive joint torques tau = sum_m J_m^T F_m of point forces F (3 x n, N) applied at world
 /// points x (3 x n, m) fixed to joints `joints` (1..6), by the backward force/torque recursion over
 /// the joint placements in `data` (after forward kinematics); `axes` are the joints' local axes.

@@ -31,14 +31,20 @@ struct Intersection {
   int samples = 0;  ///< meeting times tried
 };
 
-/// Whether a goal configuration q (rad) is acceptable at absolute time t (s), e.g. collision-free.
-using GoalCheck = std::function<bool(const Vec6& q, double t)>;
+/// How a goal configuration stands against the obstacles: its arm overlaps one (Blocked), is free but
+/// inside the clearance the optimizer keeps, so the collision cost cannot vanish at the fixed end
+/// (Tight), or is clear of every clearance (Clear).
+enum class GoalClearance { Blocked, Tight, Clear };
+
+/// The clearance of goal configuration q (rad) at absolute time t (s).
+using GoalCheck = std::function<GoalClearance(const Vec6& q, double t)>;
 
 /// Searches meeting times T in [t_min, t_max] for the pregrasp object_T_tool placed on the target
 /// (world_T_tool(t) = [R_obj, p_obj(t)] * object_T_tool), from the arm state `start` at absolute time
-/// t_now (s). IK takes the branch nearest the start among those `goal_ok` accepts and follows it;
-/// each sample is scored by the primitives' closed-form jerk cost plus rho T and must keep the
-/// primitives within the feasibility fraction.
+/// t_now (s). IK follows one branch (first the one nearest the start); each sample is scored by the
+/// primitives' closed-form jerk cost plus rho T and must keep the primitives within the feasibility
+/// fraction. At a sample that would win, a goal that is not Clear is replaced by the best-scoring
+/// branch whose goal is Clear, else the best-scoring one that is not Blocked; none: not a candidate.
 Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, const JointState& start,
                                double t_now, const TargetState& target, const Pose& object_T_tool,
                                const PlannerSettings& settings, const GoalCheck& goal_ok = nullptr);

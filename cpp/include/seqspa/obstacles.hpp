@@ -19,6 +19,11 @@ struct Obstacle {
   /// True for the grasp target: gripper spheres and gripper OBBs ignore it (the approach to the grasp
   /// is the Cartesian controller's business), arm links do not.
   bool ignore_gripper = false;
+  /// Planner-internal, 0 as given (m, >= 0): added to the arm / gripper spheres' distances to this box
+  /// when the plan's start lies inside its clearance, so that the collision cost vanishes at the start
+  /// and no sphere may come closer to the box than at the start.
+  double start_offset_m = 0.0;
+  double gripper_start_offset_m = 0.0;
 
   /// The box at absolute time t (s).
   Obb at(double t) const {

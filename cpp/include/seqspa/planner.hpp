@@ -4,9 +4,11 @@
 // fastest valid trajectory wins.
 
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "seqspa/gradient_field.hpp"
 #include "seqspa/intersection.hpp"
 #include "seqspa/lbfgs.hpp"
 #include "seqspa/obstacles.hpp"
@@ -62,8 +64,9 @@ struct PlanResult {
 /// Preallocated per-thread state of the planner.
 struct PlannerWorkspace {
   PlannerWorkspace(const RobotModel& robot, const PlannerSettings& settings)
-      : robot(robot.make_workspace()), cost(robot, settings) {}
+      : robot(robot.make_workspace()), collision(robot), cost(robot, settings) {}
   RobotWorkspace robot;
+  CollisionWorkspace collision;  // goal checks of the intersection search
   TrajectoryCost cost;
   Lbfgs lbfgs;
 };
@@ -94,6 +97,13 @@ class Planner {
 
   /// Throws Error naming the offending field.
   void validate_request(const PlanRequest& request) const;
+
+  /// A copy of the request whose obstacles get start offsets where the start's spheres lie inside
+  /// their clearance (offset = clearance - gap + kStartOffsetSlack); nullopt when no start does.
+  std::optional<PlanRequest> offset_start_clearance(const PlanRequest& request) const;
+
+  /// The start's gap to an offset obstacle counts as this much beyond its clearance, m.
+  static constexpr double kStartOffsetSlack = 0.001;
 
   /// The independent validation of METHOD 9: limits, terminal accuracy, and an OBB sweep by
   /// conservative advancement (each sample certifies the time its gap covers).
