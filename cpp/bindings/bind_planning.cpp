@@ -113,6 +113,8 @@ void bind_planning(py::module_& m) {
       .def_readwrite("time_budget_s", &PlannerSettings::time_budget_s, "wall-clock cap per trajectory; the best iterate is kept")
       .def_readwrite("collision_restart", &PlannerSettings::collision_restart, "if the result collides, double collision_weight once")
       .def_readwrite("feasibility_restart_factor", &PlannerSettings::feasibility_restart_factor, "if the result breaks the limits, rerun once with feasibility_weight times this (1 = no restart)")
+      .def_readwrite("lifted_guess", &PlannerSettings::lifted_guess, "when the first guess fails, optimize once more from a guess through a raised arm at mid-time")
+      .def_readwrite("lifted_elbow_rad", &PlannerSettings::lifted_elbow_rad, "elbow |q3| of the raised arm of the lifted guess, rad")
       .def_readwrite("accept_valid_initial", &PlannerSettings::accept_valid_initial, "keep the initial spline when it has no collision, feasibility or joint-limit cost and validates")
       .def_readwrite("validation_margin_m", &PlannerSettings::validation_margin_m, "link OBBs grown by this much, m")
       .def_readwrite("validation_motion_m", &PlannerSettings::validation_motion_m, "displacement covered between two check samples, m")

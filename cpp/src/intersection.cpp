@@ -23,6 +23,10 @@ Vec6 joint_velocity_for(const RobotModel& robot, RobotWorkspace& ws, const Vec6&
 
 namespace {
 
+// Added to the score of a goal that is only Tight, so that the search takes any Clear meeting time
+// over it and compares Tight ones among themselves.
+constexpr double kTightGoalPenalty = 1e6;
+
 // The IK solution for `pregrasp` nearest `seed`: the branch of the previous sample if it gives an
 // acceptable one, else the nearest acceptable of all branches (updating `branch`).
 std::optional<Vec6> pick_ik(const RobotModel& robot, const Pose& pregrasp, const Vec6& seed, int& branch,
@@ -69,7 +73,8 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
   const double v_cap = s.intersection_feasibility * s.max_velocity;
   const double a_cap = s.intersection_feasibility * s.max_acceleration;
   const JointLimits& limits = robot.limits();
-  // Score of goal q (sets qd, primitives); whether it is within the limits.
+  // Score of goal q (sets qd, primitives); whether it is within the limits (only checked for a score
+  // that could win: false otherwise).
   const auto score_of = [&](const Vec6& goal, double& score) {
     qd = joint_velocity_for(robot, ws, goal, v, s.dls_damping);
     score = s.intersection_time_weight * T;
@@ -77,6 +82,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
       primitives[j] = min_jerk_free_end(start.q[j], start.qd[j], start.qdd[j], goal[j], qd[j], T);
       score += primitives[j].cost();
     }
+    if (score >= best_score && !s.intersection_earliest) return false;
     for (int j = 0; j < kArmDof; ++j) {
       if (std::abs(qd[j]) > v_cap || goal[j] < limits.lower[j] || goal[j] > limits.upper[j] ||
           primitives[j].max_abs_acceleration() > a_cap || primitives[j].max_abs_velocity() > v_cap)
@@ -93,7 +99,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
     return true;  // cannot win: skip the checks
   }
   // The best-scoring branch at this sample whose goal is Clear, else the best one not Blocked.
-  const auto best_branch_goal = [&](int& chosen_branch) -> std::optional<Vec6> {
+  const auto best_branch_goal = [&](int& chosen_branch, bool& tight) -> std::optional<Vec6> {
     UrIk::Solutions solutions;
     UrIk::Branches branches;
     const int n = robot.ik().solve_all(pregrasp, solutions, branches, seed[5]);
@@ -114,18 +120,22 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
       const GoalClearance level = goal_ok(solutions[k], t);
       if (level == GoalClearance::Clear) {
         chosen_branch = branches[k];
+        tight = false;
         return solutions[k];
       }
       if (level == GoalClearance::Tight && fallback < 0) fallback = k;
     }
     if (fallback < 0) return std::nullopt;
     chosen_branch = branches[fallback];
+    tight = true;
     return solutions[fallback];
   };
   if (goal_ok && within_limits && goal_ok(*q, t) != GoalClearance::Clear) {
-    q = best_branch_goal(branch);
+    bool tight = false;
+    q = best_branch_goal(branch, tight);
     if (!q) return true;  // reachable, but every branch within the limits collides: not a candidate
     within_limits = score_of(*q, score);  // (re)sets qd and the primitives for this goal
+    if (tight) score += kTightGoalPenalty;  // any Clear meeting time beats every Tight one
     candidate.score = score;
   }
   seed = *q;

@@ -88,7 +88,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
       {"terminal_position_tolerance_m", s.terminal_position_tolerance_m},
       {"terminal_angle_tolerance_rad", s.terminal_angle_tolerance_rad},
       {"terminal_velocity_tolerance_mps", s.terminal_velocity_tolerance_mps},
-      {"feasibility_restart_factor", s.feasibility_restart_factor}};
+      {"feasibility_restart_factor", s.feasibility_restart_factor},
+      {"lifted_elbow_rad", s.lifted_elbow_rad}};
   for (const auto& [name, value] : reals) {
     require(std::isfinite(value), std::string("PlannerSettings: ") + name + " must be finite");
   }
@@ -112,6 +113,7 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
   require(s.lbfgs_memory <= 1000, "PlannerSettings: lbfgs_memory must be <= 1000");
   require(s.feasibility_restart_factor >= 1.0 && s.feasibility_restart_factor <= 1e6,
           "PlannerSettings: feasibility_restart_factor must be in [1, 1e6]");
+  require(s.lifted_elbow_rad >= 0.0 && s.lifted_elbow_rad <= M_PI, "PlannerSettings: lifted_elbow_rad must be in [0, pi]");
 
   // Lever arms: joint k carries bodies on joints >= k; bound their reach by the chain's link lengths.
   const auto& model = robot_.model();
@@ -336,36 +338,77 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
       }
     }
   }
-  bool restarted = false;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const auto optimize_start = Clock::now();
-    const LbfgsOutcome out = ws.lbfgs.minimize(objective, x, options);
-    c.stop = out.stop;
-    c.iterations += out.iterations;
-    c.evaluations += out.evaluations;
-    ws.cost.unpack(x, Q);
-    c.trajectory = UniformBspline(Q, dt);
-    Eigen::VectorXd g;
-    ws.cost.evaluate(x, g);
-    c.cost = ws.cost.breakdown();
-    const auto validate_start = Clock::now();
-    c.optimization_time_s += std::chrono::duration<double>(validate_start - optimize_start).count();
-    c.status = validate(c.trajectory, request, hit, ws.robot);
-    c.validation_time_s += seconds_since(validate_start);
-    const double remaining = s.time_budget_s - seconds_since(start_time);
-    if (restarted || (s.time_budget_s > 0 && remaining <= 0)) break;
-    if (c.status == PlanStatus::Collision && s.collision_restart) {
-      ws.cost.set_collision_weight(2.0 * ws.cost.collision_weight());  // EGO-style restart, once
-    } else if (c.status == PlanStatus::LimitViolation && s.feasibility_restart_factor > 1.0) {
-      ws.cost.set_feasibility_weight(s.feasibility_restart_factor * ws.cost.feasibility_weight());
-    } else {
-      break;
+  // L-BFGS from x, validated; once more with a raised weight when the result collides or breaks a limit.
+  const auto descend = [&](Eigen::VectorXd& x) {
+    ws.cost.set_collision_weight(s.collision_weight);
+    ws.cost.set_feasibility_weight(s.feasibility_weight);
+    if (s.time_budget_s > 0) options.time_budget_s = std::max(1e-6, s.time_budget_s - seconds_since(start_time));
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      const auto optimize_start = Clock::now();
+      const LbfgsOutcome out = ws.lbfgs.minimize(objective, x, options);
+      c.stop = out.stop;
+      c.iterations += out.iterations;
+      c.evaluations += out.evaluations;
+      ws.cost.unpack(x, Q);
+      c.trajectory = UniformBspline(Q, dt);
+      Eigen::VectorXd g;
+      ws.cost.evaluate(x, g);
+      c.cost = ws.cost.breakdown();
+      const auto validate_start = Clock::now();
+      c.optimization_time_s += std::chrono::duration<double>(validate_start - optimize_start).count();
+      c.status = validate(c.trajectory, request, hit, ws.robot);
+      c.validation_time_s += seconds_since(validate_start);
+      const double remaining = s.time_budget_s - seconds_since(start_time);
+      if (attempt > 0 || (s.time_budget_s > 0 && remaining <= 0)) break;
+      if (c.status == PlanStatus::Collision && s.collision_restart) {
+        ws.cost.set_collision_weight(2.0 * s.collision_weight);  // EGO-style restart, once
+      } else if (c.status == PlanStatus::LimitViolation && s.feasibility_restart_factor > 1.0) {
+        ws.cost.set_feasibility_weight(s.feasibility_restart_factor * s.feasibility_weight);
+      } else {
+        break;
+      }
+      if (s.time_budget_s > 0) options.time_budget_s = remaining;
     }
-    restarted = true;
-    if (s.time_budget_s > 0) options.time_budget_s = remaining;
+  };
+  descend(x);
+  const bool budget_left = s.time_budget_s <= 0 || seconds_since(start_time) < s.time_budget_s;
+  if (c.status != PlanStatus::Ok && s.lifted_guess && budget_left &&
+      (c.status == PlanStatus::Collision || c.status == PlanStatus::LimitViolation)) {
+    // Local-minimum escape: the min-jerk path plus a smooth bump that raises the arm at mid-time.
+    const Candidate first = c;
+    x = ws.cost.pack(fit_bspline(lifted_knots(knots, hit), request.start, goal, dt), hit.qdd_goal);
+    descend(x);
+    if (c.status != PlanStatus::Ok) {  // report the first guess's result, with the work of both
+      const int iterations = c.iterations, evaluations = c.evaluations;
+      const double optimization = c.optimization_time_s, validation = c.validation_time_s;
+      c = first;
+      c.iterations = iterations;
+      c.evaluations = evaluations;
+      c.optimization_time_s = optimization;
+      c.validation_time_s = validation;
+    }
   }
   c.arrival_time = request.t_now + hit.duration;
   c.solve_time_s = seconds_since(start_time);
+}
+
+Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::lifted_knots(
+    const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knots, const Intersection& hit) const {
+  // At mid-time the upper arm stands vertical (q2 = -pi/2, the nearest turn) and the elbow bends
+  // at most lifted_elbow_rad; the bump 64 s^3 (1 - s)^3 keeps the end states (position, velocity,
+  // acceleration) and peaks at s = 1/2.
+  Vec6 mid;
+  for (int j = 0; j < kArmDof; ++j) mid[j] = hit.primitives[j].position(0.5 * hit.duration);
+  Vec6 raise = Vec6::Zero();
+  raise[1] = std::remainder(-0.5 * M_PI - mid[1], 2.0 * M_PI);
+  raise[2] = std::copysign(std::min(std::abs(mid[2]), settings_.lifted_elbow_rad), mid[2]) - mid[2];
+  Eigen::Matrix<double, kArmDof, Eigen::Dynamic> lifted = knots;
+  const Eigen::Index K = knots.cols() - 1;
+  for (Eigen::Index m = 0; m <= K; ++m) {
+    const double u = static_cast<double>(m) / static_cast<double>(K);
+    lifted.col(m) += 64.0 * std::pow(u * (1.0 - u), 3) * raise;
+  }
+  return lifted;
 }
 
 std::optional<PlanRequest> Planner::offset_start_clearance(const PlanRequest& request) const {

@@ -250,3 +250,39 @@ TEST(GradientField, ObstaclesMarkedIgnoreGripperOnlyAffectArmSpheres) {
   target.clearance_m = 0.3;
   EXPECT_GT(collision_cost(robot(), ws, q, 0.0, {target}, g), 0.0);
 }
+
+TEST(GradientField, SphereGapsMeasureTheViolationAndStartOffsetsRemoveIt) {
+  std::mt19937 rng(71);
+  std::uniform_real_distribution<double> violation(0.2, 1.5);
+  CollisionWorkspace ws(robot());
+  const auto& spheres = robot().collision().spheres();
+  int offset_checked = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Vec6 q = random_configuration(rng);
+    const std::size_t m = rng() % spheres.size();
+    const double v = violation(rng);
+    std::vector<Obstacle> obstacles = {box_near_sphere(rng, q, m, v)};
+    Obstacle& box = obstacles[0];
+    std::vector<double> arm, gripper;
+    sphere_gaps(robot(), ws, q, 0.0, obstacles, arm, gripper);
+    const double s_f = spheres[m].gripper ? box.gripper_clearance_m : box.clearance_m;
+    const double gap = spheres[m].gripper ? gripper[0] : arm[0];
+    EXPECT_LE(gap, s_f * (1.0 - v) + 1e-9) << "trial " << trial;  // sphere m's gap, or a smaller one
+    // Offsets that put every sphere just beyond its clearance leave no collision cost at q.
+    box.start_offset_m = std::max(0.0, box.clearance_m - arm[0] + 1e-4);
+    box.gripper_start_offset_m = std::max(0.0, box.gripper_clearance_m - gripper[0] + 1e-4);
+    Vec6 g;
+    EXPECT_EQ(collision_cost(robot(), ws, q, 0.0, obstacles, g), 0.0) << "trial " << trial;
+    EXPECT_EQ(g.norm(), 0.0);
+    // Half those offsets: a cost remains, and its gradient still matches finite differences.
+    box.start_offset_m *= 0.5;
+    box.gripper_start_offset_m *= 0.5;
+    if (collision_cost(robot(), ws, q, 0.0, obstacles, g) == 0.0) continue;
+    const Vec6 fd = fd_gradient(ws, q, 0.0, obstacles, 1e-6);
+    const Vec6 fd_fine = fd_gradient(ws, q, 0.0, obstacles, 1e-7);
+    if ((fd - fd_fine).norm() > 1e-5 * fd.norm()) continue;  // a kink (see above)
+    ++offset_checked;
+    EXPECT_LT((g - fd).norm() / g.norm(), 1e-5) << "trial " << trial;
+  }
+  EXPECT_GE(offset_checked, 15);
+}

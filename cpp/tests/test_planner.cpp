@@ -292,3 +292,61 @@ TEST(Planner, SkippingCandidatesThatCannotWinKeepsTheWinnerBitForBit) {
     if (threads == 1) EXPECT_GE(skipped, 1) << "the request should let the planner skip some candidates";
   }
 }
+
+TEST(Planner, AStartInsideAnObstaclesClearanceIsOffsetForThatObstacleOnly) {
+  const Planner planner(robot(), deterministic_settings());
+  PlanRequest request = simple_request(2);
+  EXPECT_FALSE(planner.offset_start_clearance(request).has_value());
+  RobotWorkspace ws = robot().make_workspace();
+  robot().forward_kinematics(home(), ws);
+  Obstacle far;  // well away from the arm
+  far.motion = BodyMotion::fixed(Vec3(1.5, 1.5, 0.0));
+  Obstacle near;  // beside the elbow: no overlap of the OBBs, but inside the 0.05 m clearance
+  near.half_extents = Vec3::Constant(0.03);
+  near.motion = BodyMotion::fixed(ws.data.oMi[3].translation() + Vec3(0.0, 0.0, -0.16));
+  request.obstacles = {far, near};
+  ASSERT_FALSE(planner.in_collision(home(), 0.0, request.obstacles, 0.0, ws));
+  CollisionWorkspace cws(robot());
+  Vec6 g;
+  ASSERT_GT(collision_cost(robot(), cws, home(), 0.0, request.obstacles, g), 0.0);
+  const std::optional<PlanRequest> offset = planner.offset_start_clearance(request);
+  ASSERT_TRUE(offset.has_value());
+  EXPECT_EQ(offset->obstacles[0].start_offset_m, 0.0);
+  EXPECT_EQ(offset->obstacles[0].gripper_start_offset_m, 0.0);
+  EXPECT_GT(offset->obstacles[1].start_offset_m + offset->obstacles[1].gripper_start_offset_m, 0.0);
+  EXPECT_EQ(collision_cost(robot(), cws, home(), 0.0, offset->obstacles, g), 0.0);
+  // The caller's request is untouched, and the plan still validates against the real clearance.
+  EXPECT_EQ(request.obstacles[1].start_offset_m, 0.0);
+  const PlanResult result = planner.plan(request);
+  for (const Candidate& c : result.candidates) EXPECT_NE(c.status, PlanStatus::StartInCollision);
+}
+
+TEST(Planner, TheIntersectionPrefersABranchWhoseGoalIsClear) {
+  const PlanRequest request = simple_request(1);
+  const PlannerSettings s = deterministic_settings();
+  RobotWorkspace ws = robot().make_workspace();
+  const Intersection free = find_intersection(robot(), ws, request.start, request.t_now, request.target,
+                                              request.pregrasps[0], s);
+  ASSERT_TRUE(free.found);
+  // Goals of the unchecked answer's branch (the target drifts slowly: they stay near its goal) are
+  // Tight, those of every other branch Clear.
+  const auto same_branch = [&](const Vec6& q) { return (q - free.q_goal).norm() < 0.5; };
+  const GoalCheck prefer_other_branch = [&](const Vec6& q, double) {
+    return same_branch(q) ? GoalClearance::Tight : GoalClearance::Clear;
+  };
+  const Intersection other = find_intersection(robot(), ws, request.start, request.t_now, request.target,
+                                               request.pregrasps[0], s, prefer_other_branch);
+  ASSERT_TRUE(other.found);
+  EXPECT_FALSE(same_branch(other.q_goal));
+  EXPECT_GE(other.score, free.score);  // the clear branch costs more than the nearest one
+  // With nothing Clear, the best Tight goal is taken; with everything Blocked, there is none.
+  const GoalCheck all_tight = [](const Vec6&, double) { return GoalClearance::Tight; };
+  const Intersection tight = find_intersection(robot(), ws, request.start, request.t_now, request.target,
+                                               request.pregrasps[0], s, all_tight);
+  ASSERT_TRUE(tight.found);
+  EXPECT_TRUE((tight.q_goal - free.q_goal).norm() < 1e-9);
+  const GoalCheck all_blocked = [](const Vec6&, double) { return GoalClearance::Blocked; };
+  EXPECT_FALSE(find_intersection(robot(), ws, request.start, request.t_now, request.target,
+                                 request.pregrasps[0], s, all_blocked)
+                   .found);
+}

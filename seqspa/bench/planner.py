@@ -35,7 +35,13 @@ from seqspa.planning.settings import PlannerSettings
 from seqspa.planning.verify import TrajectoryVerifier
 from seqspa.robot import Robot
 
-GENEROUS = {"time_budget_s": 0.05, "max_iterations": 2000, "intersection_step_s": 0.025}
+GENEROUS = {
+    "time_budget_s": 0.05,
+    "max_iterations": 2000,
+    "intersection_step_s": 0.025,
+    "collision_restart": True,
+    "feasibility_restart_factor": 30.0,
+}
 
 
 def plan_scene(planner: Planner, scene: Scene) -> PlanResult:

@@ -46,12 +46,14 @@ class PlannerSettings:
 
     # L-BFGS (METHOD 8.7).
     lbfgs_memory: int = 16
-    max_iterations: int = 20  # per L-BFGS run (200 found fewer valid trajectories: 181 vs 191 of 200 scenes)
+    max_iterations: int = 6  # per L-BFGS run: short runs from two guesses beat long runs from one (README)
     gradient_tolerance: float = 1e-4  # stop when |grad|_inf falls below this
     relative_decrease_tolerance: float = 1e-6  # stop when an iteration lowers the cost less than this
     time_budget_s: float = 0.002  # wall-clock cap per trajectory; the best iterate is kept
-    collision_restart: bool = True  # if the result collides, double collision_weight once
-    feasibility_restart_factor: float = 30.0  # limits broken: rerun once with this x feasibility_weight
+    collision_restart: bool = False  # if the result collides, double collision_weight once
+    feasibility_restart_factor: float = 1.0  # limits broken: rerun once with this x feasibility_weight (1: no)
+    lifted_guess: bool = True  # first guess failed: once more from a guess through a raised arm at mid-time
+    lifted_elbow_rad: float = 1.0  # elbow |q3| of that raised arm (upper arm vertical), rad
     accept_valid_initial: bool = True  # keep the initial spline if no collision/limit cost and it validates
 
     # Validation (METHOD 9).

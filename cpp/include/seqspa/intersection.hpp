@@ -44,7 +44,8 @@ using GoalCheck = std::function<GoalClearance(const Vec6& q, double t)>;
 /// t_now (s). IK follows one branch (first the one nearest the start); each sample is scored by the
 /// primitives' closed-form jerk cost plus rho T and must keep the primitives within the feasibility
 /// fraction. At a sample that would win, a goal that is not Clear is replaced by the best-scoring
-/// branch whose goal is Clear, else the best-scoring one that is not Blocked; none: not a candidate.
+/// branch whose goal is Clear, else the best-scoring one that is not Blocked (none: not a candidate);
+/// a Tight goal's score carries a large penalty, so any Clear meeting time wins over it.
 Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, const JointState& start,
                                double t_now, const TargetState& target, const Pose& object_T_tool,
                                const PlannerSettings& settings, const GoalCheck& goal_ok = nullptr);

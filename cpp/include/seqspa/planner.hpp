@@ -98,6 +98,11 @@ class Planner {
   /// Throws Error naming the offending field.
   void validate_request(const PlanRequest& request) const;
 
+  /// The knots of the lifted second guess: `knots` (the min-jerk path, kArmDof x (K + 1)) raised at
+  /// mid-time (PlannerSettings::lifted_guess).
+  Eigen::Matrix<double, kArmDof, Eigen::Dynamic> lifted_knots(
+      const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knots, const Intersection& hit) const;
+
   /// A copy of the request whose obstacles get start offsets where the start's spheres lie inside
   /// their clearance (offset = clearance - gap + kStartOffsetSlack); nullopt when no start does.
   std::optional<PlanRequest> offset_start_clearance(const PlanRequest& request) const;

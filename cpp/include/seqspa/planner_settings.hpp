@@ -35,13 +35,16 @@ struct PlannerSettings {
 
   // L-BFGS (METHOD 8.7).
   int lbfgs_memory = 16;
-  int max_iterations = 20;  ///< per L-BFGS run; 200 found fewer valid trajectories (181 vs 191 of 200 scenes)
+  int max_iterations = 6;  ///< per L-BFGS run: short runs from two guesses beat long runs from one (README)
   double gradient_tolerance = 1e-4;        ///< stop when |grad|_inf falls below this
   double relative_decrease_tolerance = 1e-6; ///< stop when an iteration lowers the cost less than this
   double time_budget_s = 0.002;            ///< wall-clock cap per trajectory; the best iterate is kept
-  bool collision_restart = true;           ///< if the result collides, double collision_weight once
-  double feasibility_restart_factor = 30.0;  ///< if it breaks the limits, rerun once with feasibility_weight
+  bool collision_restart = false;          ///< if the result collides, double collision_weight once
+  double feasibility_restart_factor = 1.0;  ///< if it breaks the limits, rerun once with feasibility_weight
                                              ///< times this (1 = no restart)
+  bool lifted_guess = true;  ///< when the first guess fails, optimize once more from a guess through a
+                             ///< raised arm at mid-time (upper arm vertical, elbow |q3| <= lifted_elbow_rad)
+  double lifted_elbow_rad = 1.0;  ///< elbow angle of the raised arm (UR convention: 0 = arm straight), rad
   bool accept_valid_initial = true;  ///< keep the initial spline (0 iterations) when it has no collision,
                                      ///< feasibility or joint-limit cost and passes validation
 
