@@ -72,7 +72,7 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
     for (std::size_t k = 0; k < obstacles.size(); ++k) {
       if (group.gripper && obstacles[k].ignore_gripper) continue;
       const double s_f = group.gripper ? obstacles[k].gripper_clearance_m : obstacles[k].clearance_m;
-      const double offset = group.gripper ? obstacles[k].gripper_start_offset_m : obstacles[k].start_offset_m;
+      const double offset = group.gripper ? obstacles[k].gripper_distance_offset_m : obstacles[k].distance_offset_m;
       const Obb& box = ws.boxes[k];
       const Vec3 excess = (box.rotation.transpose() * (body_center - box.center)).cwiseAbs() - box.half_extents;
       if (excess.maxCoeff() - group.radius + offset < s_f) ws.near.push_back(k);
@@ -91,7 +91,7 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
       for (const std::size_t k : ws.near) {
         const double s_f = spheres[m].gripper ? obstacles[k].gripper_clearance_m : obstacles[k].clearance_m;
         const double offset =
-            spheres[m].gripper ? obstacles[k].gripper_start_offset_m : obstacles[k].start_offset_m;
+            spheres[m].gripper ? obstacles[k].gripper_distance_offset_m : obstacles[k].distance_offset_m;
         const Obb& box = ws.boxes[k];
         // Cheap rejection: the largest per-axis excess is a lower bound of the distance to the box.
         const Vec3 excess = (box.rotation.transpose() * (x - box.center)).cwiseAbs() - box.half_extents;

@@ -91,6 +91,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
     return true;
   };
   candidate.found = false;
+  candidate.tight = false;
   double score = 0.0;
   bool within_limits = score_of(*q, score);
   candidate.score = score;
@@ -130,14 +131,14 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
     tight = true;
     return solutions[fallback];
   };
-  if (goal_ok && within_limits && goal_ok(*q, t) != GoalClearance::Clear) {
-    bool tight = false;
-    q = best_branch_goal(branch, tight);
+  const GoalClearance level = goal_ok && within_limits ? goal_ok(*q, t) : GoalClearance::Clear;
+  if (level != GoalClearance::Clear) {
+    q = best_branch_goal(branch, candidate.tight);
     if (!q) return true;  // reachable, but every branch within the limits collides: not a candidate
     within_limits = score_of(*q, score);  // (re)sets qd and the primitives for this goal
-    if (tight) score += kTightGoalPenalty;  // any Clear meeting time beats every Tight one
-    candidate.score = score;
   }
+  if (candidate.tight) score += kTightGoalPenalty;  // any Clear meeting time beats every Tight one
+  candidate.score = score;
   seed = *q;
   if (!within_limits || (score >= best_score && !s.intersection_earliest)) return true;
   candidate.found = true;
@@ -167,6 +168,8 @@ Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, cons
   bool had_success = false;
   int failures = 0, samples = 0;
   Intersection candidate;
+  // The stop rule compares scores without the Tight penalty.
+  const auto raw_score = [](const Intersection& i) { return i.score - (i.tight ? kTightGoalPenalty : 0.0); };
   for (double T = s.intersection_t_min_s; T <= s.intersection_t_max_s + 1e-9; T += coarse) {
     ++samples;
     if (!try_meeting_time(robot, ws, start, t_now, target, object_T_tool, s, T, seed, branch, best.score,
@@ -180,7 +183,7 @@ Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, cons
       best = candidate;
       if (s.intersection_earliest) break;
     }
-    if (best.found && T > best.duration + 1.5 && candidate.score > best.score) break;
+    if (best.found && T > best.duration + 1.5 && raw_score(candidate) > raw_score(best)) break;
   }
   if (best.found && !s.intersection_earliest) {
     const double center = best.duration;

@@ -50,8 +50,8 @@ double MinJerkAxis::max_abs_velocity() const {
     const double t = T * k / kSamples;
     const double current = acceleration(t);
     if ((previous <= 0.0) != (current <= 0.0)) {  // a sign change brackets a velocity extremum
-      double lo = T * (k - 1) / kSamples, hi = t, a_lo = previous;
-      for (int it = 0; it < 30; ++it) {  // bracket / 2^30: far below any tolerance in use
+      double lo = T * (k - 1) / kSamples, hi = t, a_lo = previous, a_hi = current;
+      for (int it = 0; it < 10; ++it) {  // bisection to bracket / 2^10 ...
         const double mid = 0.5 * (lo + hi);
         const double a_mid = acceleration(mid);
         if ((a_lo <= 0.0) == (a_mid <= 0.0)) {
@@ -59,9 +59,12 @@ double MinJerkAxis::max_abs_velocity() const {
           a_lo = a_mid;
         } else {
           hi = mid;
+          a_hi = a_mid;
         }
       }
-      best = std::max(best, std::abs(velocity(0.5 * (lo + hi))));
+      // ... then the secant root of the (locally linear) acceleration: the extremum to O(bracket^2).
+      const double root = a_hi != a_lo ? lo - a_lo * (hi - lo) / (a_hi - a_lo) : 0.5 * (lo + hi);
+      best = std::max(best, std::abs(velocity(std::clamp(root, lo, hi))));
     }
     previous = current;
   }

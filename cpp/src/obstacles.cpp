@@ -18,9 +18,9 @@ void validate_obstacle(const Obstacle& obstacle, std::size_t index) {
       !std::isfinite(obstacle.clearance_m) || !std::isfinite(obstacle.gripper_clearance_m)) {
     throw Error(name + ".clearance_m and .gripper_clearance_m must be finite and > 0");
   }
-  if (!(obstacle.start_offset_m >= 0.0) || !(obstacle.gripper_start_offset_m >= 0.0) ||
-      !std::isfinite(obstacle.start_offset_m) || !std::isfinite(obstacle.gripper_start_offset_m)) {
-    throw Error(name + ".start_offset_m and .gripper_start_offset_m must be finite and >= 0");
+  if (!(obstacle.distance_offset_m >= 0.0) || !(obstacle.gripper_distance_offset_m >= 0.0) ||
+      !std::isfinite(obstacle.distance_offset_m) || !std::isfinite(obstacle.gripper_distance_offset_m)) {
+    throw Error(name + ".distance_offset_m and .gripper_distance_offset_m must be finite and >= 0");
   }
 }
 

@@ -303,7 +303,11 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   goal.qdd = hit.qdd_goal;
   const ControlPoints initial = fit_bspline(knots, request.start, goal, dt);
 
-  ws.cost.setup(request.start, hit.q_goal, hit.qd_goal, dt, K, request.t_now, &request.obstacles);
+  // A goal inside an obstacle's clearance keeps a collision cost at the fixed end that no spline can
+  // remove: for this candidate, that obstacle's distances are offset as for the start.
+  ws.obstacles = request.obstacles;
+  offset_clearance_at(hit.q_goal, request.t_now + hit.duration, ws.obstacles, ws.collision);
+  ws.cost.setup(request.start, hit.q_goal, hit.qd_goal, dt, K, request.t_now, &ws.obstacles);
   Eigen::VectorXd x = ws.cost.pack(initial, hit.qdd_goal);
   const Lbfgs::Objective objective = [&ws](const Eigen::VectorXd& v, Eigen::VectorXd& g) {
     return ws.cost.evaluate(v, g);
@@ -351,9 +355,6 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
       c.evaluations += out.evaluations;
       ws.cost.unpack(x, Q);
       c.trajectory = UniformBspline(Q, dt);
-      Eigen::VectorXd g;
-      ws.cost.evaluate(x, g);
-      c.cost = ws.cost.breakdown();
       const auto validate_start = Clock::now();
       c.optimization_time_s += std::chrono::duration<double>(validate_start - optimize_start).count();
       c.status = validate(c.trajectory, request, hit, ws.robot);
@@ -371,23 +372,28 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
     }
   };
   descend(x);
+  const Eigen::VectorXd* reported = &x;
+  Eigen::VectorXd x_first;
   const bool budget_left = s.time_budget_s <= 0 || seconds_since(start_time) < s.time_budget_s;
   if (c.status != PlanStatus::Ok && s.lifted_guess && budget_left &&
       (c.status == PlanStatus::Collision || c.status == PlanStatus::LimitViolation)) {
     // Local-minimum escape: the min-jerk path plus a smooth bump that raises the arm at mid-time.
-    const Candidate first = c;
+    const PlanStatus first_status = c.status;
+    UniformBspline first_trajectory = c.trajectory;
+    const LbfgsStop first_stop = c.stop;
+    x_first = x;
     x = ws.cost.pack(fit_bspline(lifted_knots(knots, hit), request.start, goal, dt), hit.qdd_goal);
     descend(x);
-    if (c.status != PlanStatus::Ok) {  // report the first guess's result, with the work of both
-      const int iterations = c.iterations, evaluations = c.evaluations;
-      const double optimization = c.optimization_time_s, validation = c.validation_time_s;
-      c = first;
-      c.iterations = iterations;
-      c.evaluations = evaluations;
-      c.optimization_time_s = optimization;
-      c.validation_time_s = validation;
+    if (c.status != PlanStatus::Ok) {  // report the first guess's result (with the work of both)
+      c.status = first_status;
+      c.trajectory = std::move(first_trajectory);
+      c.stop = first_stop;
+      reported = &x_first;
     }
   }
+  Eigen::VectorXd g;  // the cost terms of the reported spline (at the last weights used)
+  ws.cost.evaluate(*reported, g);
+  c.cost = ws.cost.breakdown();
   c.arrival_time = request.t_now + hit.duration;
   c.solve_time_s = seconds_since(start_time);
 }
@@ -411,56 +417,89 @@ Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::lifted_knots(
   return lifted;
 }
 
-std::optional<PlanRequest> Planner::offset_start_clearance(const PlanRequest& request) const {
-  CollisionWorkspace ws(robot_);
-  std::vector<double> arm, gripper;
-  sphere_gaps(robot_, ws, request.start.q, request.t_now, request.obstacles, arm, gripper);
-  std::optional<PlanRequest> offset;
-  for (std::size_t k = 0; k < request.obstacles.size(); ++k) {
-    const Obstacle& o = request.obstacles[k];
-    const bool arm_inside = arm[k] < o.clearance_m, gripper_inside = gripper[k] < o.gripper_clearance_m;
-    if (!arm_inside && !gripper_inside) continue;
-    if (!offset) offset = request;
-    Obstacle& changed = offset->obstacles[k];
-    if (arm_inside) changed.start_offset_m = o.clearance_m - arm[k] + kStartOffsetSlack;
-    if (gripper_inside) changed.gripper_start_offset_m = o.gripper_clearance_m - gripper[k] + kStartOffsetSlack;
+std::unique_ptr<PlannerWorkspace> Planner::take_workspace() const {
+  {
+    const std::lock_guard<std::mutex> lock(pool_mutex_);
+    if (!pool_.empty()) {
+      std::unique_ptr<PlannerWorkspace> ws = std::move(pool_.back());
+      pool_.pop_back();
+      return ws;
+    }
   }
+  return std::make_unique<PlannerWorkspace>(robot_, settings_);
+}
+
+void Planner::give_workspace(std::unique_ptr<PlannerWorkspace> ws) const {
+  const std::lock_guard<std::mutex> lock(pool_mutex_);
+  pool_.push_back(std::move(ws));
+}
+
+bool Planner::offset_clearance_at(const Vec6& q, double t, std::vector<Obstacle>& obstacles,
+                                  CollisionWorkspace& ws) const {
+  std::vector<double> arm, gripper;
+  sphere_gaps(robot_, ws, q, t, obstacles, arm, gripper);
+  bool changed = false;
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    Obstacle& o = obstacles[k];
+    const double arm_offset = o.clearance_m - arm[k] + kOffsetSlack;
+    const double gripper_offset = o.gripper_clearance_m - gripper[k] + kOffsetSlack;
+    if (arm[k] < o.clearance_m && arm_offset > o.distance_offset_m) {
+      o.distance_offset_m = arm_offset;
+      changed = true;
+    }
+    if (gripper[k] < o.gripper_clearance_m && gripper_offset > o.gripper_distance_offset_m) {
+      o.gripper_distance_offset_m = gripper_offset;
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+std::optional<PlanRequest> Planner::offset_start_clearance(const PlanRequest& request,
+                                                           CollisionWorkspace& ws) const {
+  PlanRequest offset = request;
+  if (!offset_clearance_at(request.start.q, request.t_now, offset.obstacles, ws)) return std::nullopt;
   return offset;
 }
 
 PlanResult Planner::plan(const PlanRequest& given) const {
   validate_request(given);
+  const auto start_time = Clock::now();
+  std::unique_ptr<PlannerWorkspace> own = take_workspace();  // the calling thread's
   // A start inside an obstacle's clearance (by the sphere model) keeps a collision cost there that the
   // optimizer cannot remove (the start is fixed): for this plan no sphere may come closer to such an
   // obstacle than at the start, instead (validation is unchanged).
-  const std::optional<PlanRequest> offset = offset_start_clearance(given);
+  const std::optional<PlanRequest> offset = offset_start_clearance(given, own->collision);
   const PlanRequest& request = offset ? *offset : given;
-  const auto start_time = Clock::now();
   PlanResult result;
   const std::size_t n = request.pregrasps.size();
   result.candidates.resize(n);
-  {
-    RobotWorkspace ws = robot_.make_workspace();
-    if (in_collision(request.start.q, request.t_now, request.obstacles, 0.0, ws)) {
-      for (std::size_t k = 0; k < n; ++k) {
-        result.candidates[k].pregrasp_index = k;
-        result.candidates[k].status = PlanStatus::StartInCollision;
-      }
-      result.wall_time_s = seconds_since(start_time);
-      return result;
+  if (in_collision(request.start.q, request.t_now, request.obstacles, 0.0, own->robot)) {
+    for (std::size_t k = 0; k < n; ++k) {
+      result.candidates[k].pregrasp_index = k;
+      result.candidates[k].status = PlanStatus::StartInCollision;
     }
+    give_workspace(std::move(own));
+    result.wall_time_s = seconds_since(start_time);
+    return result;
   }
   const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(settings_.threads), n);
-  // Runs job(k, workspace) for k = 0..count-1 on the workers (the calling thread is one of them).
+  // Runs job(k, workspace) for k = 0..count-1 on the workers (the calling thread is one of them);
+  // the workspaces come from the pool and go back to it.
   const auto parallel = [&](std::size_t count, const auto& job) {
     std::atomic<std::size_t> next{0};
-    const auto work = [&] {
-      PlannerWorkspace ws(robot_, settings_);
+    const auto work = [&](PlannerWorkspace& ws) {
       for (std::size_t k = next++; k < count; k = next++) job(k, ws);
     };
     std::vector<std::thread> pool;
-    for (std::size_t w = 1; w < std::min(workers, count); ++w) pool.emplace_back(work);
-    work();
+    for (std::size_t w = 1; w < std::min(workers, count); ++w) {
+      pool.emplace_back([&] {
+        std::unique_ptr<PlannerWorkspace> ws = take_workspace();
+        work(*ws);
+        give_workspace(std::move(ws));
+      });
+    }
+    work(*own);
     for (auto& thread : pool) thread.join();
   };
   if (settings_.plan_all) {
@@ -504,6 +543,7 @@ PlanResult Planner::plan(const PlanRequest& given) const {
       break;
     }
   }
+  give_workspace(std::move(own));
   result.wall_time_s = seconds_since(start_time);
   return result;
 }

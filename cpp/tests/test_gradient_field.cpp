@@ -269,14 +269,14 @@ TEST(GradientField, SphereGapsMeasureTheViolationAndStartOffsetsRemoveIt) {
     const double gap = spheres[m].gripper ? gripper[0] : arm[0];
     EXPECT_LE(gap, s_f * (1.0 - v) + 1e-9) << "trial " << trial;  // sphere m's gap, or a smaller one
     // Offsets that put every sphere just beyond its clearance leave no collision cost at q.
-    box.start_offset_m = std::max(0.0, box.clearance_m - arm[0] + 1e-4);
-    box.gripper_start_offset_m = std::max(0.0, box.gripper_clearance_m - gripper[0] + 1e-4);
+    box.distance_offset_m = std::max(0.0, box.clearance_m - arm[0] + 1e-4);
+    box.gripper_distance_offset_m = std::max(0.0, box.gripper_clearance_m - gripper[0] + 1e-4);
     Vec6 g;
     EXPECT_EQ(collision_cost(robot(), ws, q, 0.0, obstacles, g), 0.0) << "trial " << trial;
     EXPECT_EQ(g.norm(), 0.0);
     // Half those offsets: a cost remains, and its gradient still matches finite differences.
-    box.start_offset_m *= 0.5;
-    box.gripper_start_offset_m *= 0.5;
+    box.distance_offset_m *= 0.5;
+    box.gripper_distance_offset_m *= 0.5;
     if (collision_cost(robot(), ws, q, 0.0, obstacles, g) == 0.0) continue;
     const Vec6 fd = fd_gradient(ws, q, 0.0, obstacles, 1e-6);
     const Vec6 fd_fine = fd_gradient(ws, q, 0.0, obstacles, 1e-7);

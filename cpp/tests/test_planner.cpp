@@ -296,7 +296,8 @@ TEST(Planner, SkippingCandidatesThatCannotWinKeepsTheWinnerBitForBit) {
 TEST(Planner, AStartInsideAnObstaclesClearanceIsOffsetForThatObstacleOnly) {
   const Planner planner(robot(), deterministic_settings());
   PlanRequest request = simple_request(2);
-  EXPECT_FALSE(planner.offset_start_clearance(request).has_value());
+  CollisionWorkspace cws(robot());
+  EXPECT_FALSE(planner.offset_start_clearance(request, cws).has_value());
   RobotWorkspace ws = robot().make_workspace();
   robot().forward_kinematics(home(), ws);
   Obstacle far;  // well away from the arm
@@ -306,17 +307,20 @@ TEST(Planner, AStartInsideAnObstaclesClearanceIsOffsetForThatObstacleOnly) {
   near.motion = BodyMotion::fixed(ws.data.oMi[3].translation() + Vec3(0.0, 0.0, -0.16));
   request.obstacles = {far, near};
   ASSERT_FALSE(planner.in_collision(home(), 0.0, request.obstacles, 0.0, ws));
-  CollisionWorkspace cws(robot());
   Vec6 g;
   ASSERT_GT(collision_cost(robot(), cws, home(), 0.0, request.obstacles, g), 0.0);
-  const std::optional<PlanRequest> offset = planner.offset_start_clearance(request);
+  const std::optional<PlanRequest> offset = planner.offset_start_clearance(request, cws);
   ASSERT_TRUE(offset.has_value());
-  EXPECT_EQ(offset->obstacles[0].start_offset_m, 0.0);
-  EXPECT_EQ(offset->obstacles[0].gripper_start_offset_m, 0.0);
-  EXPECT_GT(offset->obstacles[1].start_offset_m + offset->obstacles[1].gripper_start_offset_m, 0.0);
+  EXPECT_EQ(offset->obstacles[0].distance_offset_m, 0.0);
+  EXPECT_EQ(offset->obstacles[0].gripper_distance_offset_m, 0.0);
+  EXPECT_GT(offset->obstacles[1].distance_offset_m + offset->obstacles[1].gripper_distance_offset_m, 0.0);
   EXPECT_EQ(collision_cost(robot(), cws, home(), 0.0, offset->obstacles, g), 0.0);
+  // Offsets are only ever raised: the same configuration again changes nothing.
+  std::vector<Obstacle> again = offset->obstacles;
+  EXPECT_FALSE(planner.offset_clearance_at(home(), 0.0, again, cws));
+  EXPECT_EQ(again[1].distance_offset_m, offset->obstacles[1].distance_offset_m);
   // The caller's request is untouched, and the plan still validates against the real clearance.
-  EXPECT_EQ(request.obstacles[1].start_offset_m, 0.0);
+  EXPECT_EQ(request.obstacles[1].distance_offset_m, 0.0);
   const PlanResult result = planner.plan(request);
   for (const Candidate& c : result.candidates) EXPECT_NE(c.status, PlanStatus::StartInCollision);
 }

@@ -35,7 +35,7 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
 
 /// The smallest sphere gap (distance to the box minus radius, m; < 0: overlap) of the arm spheres
 /// (`arm`) and of the gripper spheres (`gripper`) to each obstacle at q (rad) and absolute time t (s),
-/// without the obstacles' start offsets; +inf where no sphere is tested (ignore_gripper).
+/// without the obstacles' distance offsets; +inf where no sphere is tested (ignore_gripper).
 void sphere_gaps(const RobotModel& robot, CollisionWorkspace& ws, const Vec6& q, double t,
                  const std::vector<Obstacle>& obstacles, std::vector<double>& arm, std::vector<double>& gripper);
 

@@ -28,6 +28,7 @@ struct Intersection {
   Vec3 pregrasp_velocity = Vec3::Zero();  ///< m/s
   std::array<MinJerkAxis, kArmDof> primitives{};
   double score = 0.0;
+  bool tight = false;  ///< the goal is free but inside an obstacle's clearance (its score is penalized)
   int samples = 0;  ///< meeting times tried
 };
 

@@ -20,10 +20,10 @@ struct Obstacle {
   /// is the Cartesian controller's business), arm links do not.
   bool ignore_gripper = false;
   /// Planner-internal, 0 as given (m, >= 0): added to the arm / gripper spheres' distances to this box
-  /// when the plan's start lies inside its clearance, so that the collision cost vanishes at the start
-  /// and no sphere may come closer to the box than at the start.
-  double start_offset_m = 0.0;
-  double gripper_start_offset_m = 0.0;
+  /// when the plan's start (or a candidate's goal) lies inside its clearance, so that the collision
+  /// cost vanishes there and no sphere need come closer to the box than it already is at that end.
+  double distance_offset_m = 0.0;
+  double gripper_distance_offset_m = 0.0;
 
   /// The box at absolute time t (s).
   Obb at(double t) const {

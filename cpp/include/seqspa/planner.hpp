@@ -3,6 +3,7 @@
 // B-spline from the primitives -> L-BFGS on the gradient-field cost -> independent validation; the
 // fastest valid trajectory wins.
 
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -66,7 +67,8 @@ struct PlannerWorkspace {
   PlannerWorkspace(const RobotModel& robot, const PlannerSettings& settings)
       : robot(robot.make_workspace()), collision(robot), cost(robot, settings) {}
   RobotWorkspace robot;
-  CollisionWorkspace collision;  // goal checks of the intersection search
+  CollisionWorkspace collision;  // goal checks of the intersection search, clearance offsets
+  std::vector<Obstacle> obstacles;  // the request's, with the current candidate's goal offsets
   TrajectoryCost cost;
   Lbfgs lbfgs;
 };
@@ -75,6 +77,8 @@ class Planner {
  public:
   /// Throws Error for settings out of range.
   Planner(const RobotModel& robot, const PlannerSettings& settings);
+  Planner(const Planner&) = delete;  // its workspaces refer to its settings
+  Planner& operator=(const Planner&) = delete;
 
   const PlannerSettings& settings() const { return settings_; }
   const RobotModel& robot() const { return robot_; }
@@ -103,12 +107,16 @@ class Planner {
   Eigen::Matrix<double, kArmDof, Eigen::Dynamic> lifted_knots(
       const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knots, const Intersection& hit) const;
 
-  /// A copy of the request whose obstacles get start offsets where the start's spheres lie inside
-  /// their clearance (offset = clearance - gap + kStartOffsetSlack); nullopt when no start does.
-  std::optional<PlanRequest> offset_start_clearance(const PlanRequest& request) const;
+  /// A copy of the request whose obstacles get distance offsets where the start's spheres lie inside
+  /// their clearance; nullopt when none does.
+  std::optional<PlanRequest> offset_start_clearance(const PlanRequest& request, CollisionWorkspace& ws) const;
 
-  /// The start's gap to an offset obstacle counts as this much beyond its clearance, m.
-  static constexpr double kStartOffsetSlack = 0.001;
+  /// Raises the obstacles' distance offsets so that every sphere at q (time t, s) lies just beyond
+  /// its clearance (offset = clearance - gap + kOffsetSlack, never lowered); true if any changed.
+  bool offset_clearance_at(const Vec6& q, double t, std::vector<Obstacle>& obstacles, CollisionWorkspace& ws) const;
+
+  /// An offset end's gap counts as this much beyond the clearance, m.
+  static constexpr double kOffsetSlack = 0.001;
 
   /// The independent validation of METHOD 9: limits, terminal accuracy, and an OBB sweep by
   /// conservative advancement (each sample certifies the time its gap covers).
@@ -126,9 +134,15 @@ class Planner {
                     RobotWorkspace& ws) const;
 
  private:
+  /// A workspace from the pool kept between calls (a new one when the pool is empty), and back.
+  std::unique_ptr<PlannerWorkspace> take_workspace() const;
+  void give_workspace(std::unique_ptr<PlannerWorkspace> ws) const;
+
   const RobotModel& robot_;
   PlannerSettings settings_;
   Vec6 lever_arm_;  ///< per joint: the farthest any collision body reaches from the joint origin, m
+  mutable std::mutex pool_mutex_;
+  mutable std::vector<std::unique_ptr<PlannerWorkspace>> pool_;  ///< at most one per thread ever used
 };
 
 }  // namespace seqspa
