@@ -43,8 +43,9 @@ test: setup
 	$(VENV)/bin/ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 	$(VENV)/bin/pytest tests
 
-# The C++ core and its ctest suite under AddressSanitizer + UBSan (Debug, so Eigen's asserts are on too),
-# in its own build dir; no Python extension. Any sanitizer report fails the run.
+# The C++ core and its GoogleTest suite under AddressSanitizer + UBSan (Debug, so Eigen's asserts are on
+# too), in its own build dir; no Python extension. Any sanitizer report fails the run. The suite runs as
+# one process: under ctest each of the 86 cases would rebuild the robot model (~30 s each here).
 SANITIZE_DIR := build/sanitize
 test-sanitize: setup
 	$(VENV)/bin/cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
@@ -52,7 +53,7 @@ test-sanitize: setup
 	    -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja) -DPython_EXECUTABLE=$(abspath $(PY))
 	$(VENV)/bin/cmake --build $(SANITIZE_DIR) -j$(JOBS) --target seqspa_tests
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	    $(VENV)/bin/ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j$(JOBS)
+	    $(SANITIZE_DIR)/seqspa_tests
 
 bench: setup
 	mkdir -p build/bench

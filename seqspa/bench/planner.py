@@ -5,8 +5,8 @@
 Each scene (:mod:`seqspa.bench.scenes`: belt, moving target, 10 pregrasps, 0-3 obstacles) is planned
 with the default settings (one thread). The chosen trajectory is checked by the independent
 :class:`TrajectoryVerifier` (exact coal meshes at 1 ms, limits, end state). A scene counts as solvable
-when the default planner or a generous offline search (the same optimizer with a 50 ms budget and
-2,000 iterations, and a finer meeting-time grid) or, on the scenes it runs on, the OMPL+toppra baseline
+when the default planner or a generous offline search (the same optimizer with a 50 ms budget,
+2,000 iterations per run, the collision and feasibility restarts, and a finer meeting-time grid) or, on the scenes it runs on, the OMPL+toppra baseline
 finds a verified trajectory; success_rate is over the solvable scenes. The baseline, measured in the
 same run, is the same optimization problem solved by
 the numpy reference cost with scipy's L-BFGS-B from the same initial B-spline, on a subset of scenes.
