@@ -140,8 +140,10 @@ def test_same_seed_gives_the_identical_trajectory(robot) -> None:
 
 def test_goal_in_collision_is_a_clear_failure(planner, results) -> None:
     scene = make_scene(0)
-    # a post where the gripper meets each of the first two pregrasps (the intersection ignores obstacles)
-    posts = [Obstacle.box(c.pregrasp_pose[:3, 3], [0.06, 0.06, 0.06]) for c in results[0].candidates[:2]]
+    # a beam along the belt through the first two pregrasps: the gripper meets it at every meeting time
+    # (the intersection search looks for a clear meeting time, so a post at one would be avoided)
+    centre = np.mean([c.pregrasp_pose[:3, 3] for c in results[0].candidates[:2]], axis=0)
+    posts = [Obstacle.box([0.0, centre[1], centre[2]], [1.5, 0.08, 0.06])]
     result = planner.plan(
         scene.q_start,
         scene.t_now,
