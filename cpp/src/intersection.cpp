@@ -108,8 +108,9 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
     int count = 0;
     for (int k = 0; k < n; ++k) {
       double branch_score = 0.0;
+      // (score_of is false for a branch out of the limits or one whose score cannot win)
       if (!robot.ik().shift_towards(solutions[k], start.q) || !away_from_singularity(solutions[k]) ||
-          !score_of(solutions[k], branch_score) || (branch_score >= best_score && !s.intersection_earliest))
+          !score_of(solutions[k], branch_score))
         continue;
       int i = count++;  // insertion keeps `order` sorted by score
       for (; i > 0 && order[i - 1].first > branch_score; --i) order[i] = order[i - 1];
