@@ -457,8 +457,16 @@ bool Planner::offset_clearance_at(const Vec6& q, double t, std::vector<Obstacle>
 
 std::optional<PlanRequest> Planner::offset_start_clearance(const PlanRequest& request,
                                                            CollisionWorkspace& ws) const {
+  std::vector<double> arm, gripper;  // copy the request only when some start sphere is inside a clearance
+  sphere_gaps(robot_, ws, request.start.q, request.t_now, request.obstacles, arm, gripper);
+  bool inside = false;
+  for (std::size_t k = 0; k < request.obstacles.size(); ++k) {
+    const Obstacle& o = request.obstacles[k];
+    inside = inside || arm[k] < o.clearance_m || gripper[k] < o.gripper_clearance_m;
+  }
+  if (!inside) return std::nullopt;
   PlanRequest offset = request;
-  if (!offset_clearance_at(request.start.q, request.t_now, offset.obstacles, ws)) return std::nullopt;
+  offset_clearance_at(request.start.q, request.t_now, offset.obstacles, ws);
   return offset;
 }
 
