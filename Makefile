@@ -48,7 +48,7 @@ test: setup
 # one process: under ctest each of the 86 cases would rebuild the robot model (~30 s each here).
 SANITIZE_DIR := build/sanitize
 test-sanitize: setup
-	$(VENV)/bin/cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+	$(VENV)/bin/cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
 	    -DSEQSPA_BUILD_TESTS=ON -DSEQSPA_BUILD_PYTHON=OFF -DSEQSPA_SANITIZE=ON \
 	    -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja) -DPython_EXECUTABLE=$(abspath $(PY))
 	$(VENV)/bin/cmake --build $(SANITIZE_DIR) -j$(JOBS) --target seqspa_tests

@@ -1,5 +1,6 @@
 """Scripted scenes for the loop's triggers: an obstacle that changes speed onto the plan forces a
-replan (or, when no new plan clears it, a braking stop), and the no-prediction methods keep their rate.
+replan (or, when no new plan clears it, a braking stop), a target that drifts into the trajectory by
+less than the prediction-error threshold forces a replan, and the no-prediction methods keep their rate.
 
 The scene: a condition-1 episode (no obstacles) is run once to learn where the TCP is halfway along
 its first trajectory; then an external box is parked 15 cm beyond that point along x, at the TCP's
@@ -14,7 +15,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from seqspa.framework import EpisodeSettings, EpisodeTrace, run_episode
+from seqspa.bench.campaign import episode_seed
+from seqspa.framework import EpisodeSettings, EpisodeTrace, get_method, run_episode
 from seqspa.sim.conditions import ObstacleSpec, SpeedProfile, make_episode
 
 FIXED = EpisodeSettings(charge_planning_time="fixed")
@@ -70,10 +72,25 @@ def test_an_obstacle_moving_onto_the_plan_triggers_a_replan(scene):
 
 def test_the_arm_brakes_when_no_replan_clears_the_predicted_collision(scene):
     slow, t_switch = _with_box(scene, -0.1)
-    result = run_episode(slow, "full", settings=FIXED)
+    # the obstacle trigger alone: with the target's trigger too, an early refit of the target replans
+    # before the box moves, onto a path the box no longer blocks
+    obstacle_trigger_only = dataclasses.replace(get_method("full"), replan_on_target_hit=False)
+    result = run_episode(slow, obstacle_trigger_only, settings=FIXED)
     assert result.emergency_stops >= 1
     assert result.failure != "collision", result.detail
     assert result.min_clearance_m > 0.0
+
+
+def test_a_target_drifting_into_the_trajectory_triggers_a_replan():
+    # a campaign episode (condition 5, table1 seed 0): the first plan's prediction drifts 19 mm by the
+    # end, under the 20 mm threshold, and the open finger brushes the box and tips it over
+    spec = make_episode(5, "sugar_box", episode_seed(0, 5, "sugar_box", 0))
+    blind = dataclasses.replace(get_method("full"), replan_on_target_hit=False)
+    without = run_episode(spec, blind, settings=FIXED)
+    assert without.failure == "knocked_over" and without.first_target_contact[0] == "pregrasp"
+    result = run_episode(spec, "full", settings=FIXED)
+    assert result.success, (result.failure, result.detail)
+    assert result.n_requests >= 2 and result.first_target_contact[0] == "close"
 
 
 @pytest.mark.parametrize(("method", "rate_hz"), [("no_prediction", 50.0), ("no_prediction_one_grasp", 100.0)])

@@ -6,10 +6,10 @@ Each scene (:mod:`seqspa.bench.scenes`: belt, moving target, 10 pregrasps, 0-3 o
 with the default settings (one thread). The chosen trajectory is checked by the independent
 :class:`TrajectoryVerifier` (exact coal meshes at 1 ms, limits, end state). A scene counts as solvable
 when the default planner or a generous offline search (the same optimizer with a 50 ms budget,
-2,000 iterations per run, the collision and feasibility restarts, and a finer meeting-time grid) or, on the scenes it runs on, the OMPL+toppra baseline
-finds a verified trajectory; success_rate is over the solvable scenes. The baseline, measured in the
-same run, is the same optimization problem solved by
-the numpy reference cost with scipy's L-BFGS-B from the same initial B-spline, on a subset of scenes.
+2,000 iterations per run, the collision and feasibility restarts, and a finer meeting-time grid) or,
+on the scenes it runs on, the OMPL+toppra baseline finds a verified trajectory; success_rate is over
+the solvable scenes. The baseline, measured in the same run, is the same optimization problem solved
+by the numpy reference cost with scipy's L-BFGS-B from the same initial B-spline, on a subset of scenes.
 The sampling-based baseline (``baselines.OmplToppraPlanner``: OMPL RRT-Connect, shortcuts, toppra)
 answers the same planner call on the first ``--ompl-scenes`` scenes; its chosen trajectory is checked
 by the same verifier. Its success rate is over the scenes of that subset that seqspa's criterion or the

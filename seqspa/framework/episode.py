@@ -66,7 +66,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.control.linear_move import LinearMove
 from seqspa.control.tracking import CartesianTracker, TrackingSettings, min_jerk_ramp, min_jerk_ramp_rate
+from seqspa.framework.evasion import evasion_duration_s, evasive_positions
 from seqspa.framework.methods import MethodConfig, get_method
 from seqspa.framework.perception import Perception
 from seqspa.framework.trace import EpisodeTrace
@@ -153,6 +155,8 @@ class EpisodeResult:
             obstacle and the replan found nothing (it then waits for a new plan).
         rejected_after_trajectory: feasible trajectories not taken because the APPROACH, CLOSE or LIFT
             after them was predicted to hit an obstacle box.
+        evasions: moves of the held object away from a moving obstacle predicted to hit the arm during
+            LIFT or HOLD (:mod:`seqspa.framework.evasion`).
         request_times_s: simulated time of every planning request, s.
         first_target_contact: (stage, time s) of the robot's first touch of the target, or None.
         detail: a short human-readable note on the outcome.
@@ -181,6 +185,7 @@ class EpisodeResult:
     emergency_stops: int = 0
     rejected_after_trajectory: int = 0
     request_times_s: tuple[float, ...] = ()
+    evasions: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict (tuples become lists)."""
@@ -320,11 +325,14 @@ class _Loop:
         self.last_failure: str | None = None  # "no_ik" / "no_plan" of the last request
         self.failures = {"no_ik": 0, "no_plan": 0}  # failed requests by cause
         self.error_ticks = 0
+        self.target_hit_ticks = 0  # consecutive perception ticks the target's prediction hit the plan
         self.replan_flag = False
         self.first_motion_s: float | None = None
         self.close_end_s: float | None = None
         self.tracker: CartesianTracker | None = None
-        self.lift_start_pose: NDArray[np.float64] | None = None
+        self.lift_start_pose: NDArray[np.float64] | None = None  # TCP pose (4, 4) at LIFT / RETREAT start
+        self.move: LinearMove | None = None  # the TCP position's move in LIFT, HOLD and RETREAT
+        self.evasions = 0
         self.height_since: float | None = None
         self.reached_height = False
         self.aborts = 0
@@ -381,6 +389,7 @@ class _Loop:
             emergency_stops=self.emergency_stops,
             rejected_after_trajectory=self.rejected_after_trajectory,
             request_times_s=tuple(self.request_times),
+            evasions=self.evasions,
         )
 
     def _never_planned_cause(self) -> str:
@@ -441,6 +450,7 @@ class _Loop:
         self.request_times.append(t)
         self.replan_flag = False
         self.error_ticks = 0
+        self.target_hit_ticks = 0
         steps = max(1, math.ceil(self.estimate_s / self.h - 1e-9))
         t_start = t + steps * self.h
         q0, qd0, qdd0 = self._commanded_state(t_start)
@@ -594,6 +604,13 @@ class _Loop:
         if self.stage in ("wait", "pregrasp"):
             self._set_stage("pregrasp", t)
 
+    def _rest_of_trajectory(self, t: float) -> list[tuple[float, NDArray[np.float64]]]:
+        """(time s, joints (6,) rad) of the current trajectory from t to its end, every
+        ``collision_check_step_s``."""
+        traj = self.plan.trajectory
+        times = np.arange(t, traj.t_end + 1e-9, self.config.collision_check_step_s)
+        return [(float(tc), traj.sample(float(tc))[0]) for tc in times]
+
     def _plan_in_collision(self, t: float) -> bool:
         """Whether a moving obstacle's refitted prediction hits the rest of the plan: the trajectory
         (PREGRASP) and the predicted APPROACH, CLOSE and LIFT after it (or their rest, later)."""
@@ -604,8 +621,7 @@ class _Loop:
             return False
         traj = self.plan.trajectory
         if self.stage == "pregrasp":
-            times = np.arange(t, traj.t_end + 1e-9, self.config.collision_check_step_s)
-            if self._boxes_hit([(float(tc), traj.sample(float(tc))[0]) for tc in times], obstacles):
+            if self._boxes_hit(self._rest_of_trajectory(t), obstacles):
                 return True
             q_end = traj.sample(traj.t_end)[0]
             return self._boxes_hit(self._after_trajectory(self.plan, traj.t_end, q_end), obstacles)
@@ -626,6 +642,9 @@ class _Loop:
             self.obstacle_aborts += 1
             self._abort(t, "an obstacle's prediction hits the rest of the grasp")
             return
+        if self.stage in ("lift", "hold") and self.has_boxes and self.config.evade_after_grasp:
+            self._guard_after_grasp(t)
+            return
         if self.stage != "pregrasp" or self.plan is None or not self.config.use_prediction:
             return
         for stamp, position in updates:
@@ -633,6 +652,12 @@ class _Loop:
             self.error_ticks = self.error_ticks + 1 if error > self.config.prediction_error_threshold_m else 0
             if self.error_ticks >= self.config.prediction_error_ticks:
                 self.replan_flag = True
+        if not self.replan_flag and self.config.replan_on_target_hit:  # 2 ticks in a row, as above
+            hit = self._trajectory_hits_target(t)
+            self.target_hit_ticks = self.target_hit_ticks + 1 if hit else 0
+            if self.target_hit_ticks >= self.config.prediction_error_ticks:
+                self.replan_flag = True
+                self.collision_predicted = True
         if not self.replan_flag and self._plan_in_collision(t):
             self.replan_flag = True
             self.collision_predicted = True
@@ -670,26 +695,18 @@ class _Loop:
             return X_O @ plan.T_OP @ local
         if stage == "close":
             return X_O @ plan.T_OG
-        # lift / hold / retreat: straight up from the pose at the stage's start
-        height, duration = self._vertical_move(stage)
+        # lift: straight up from the pose at the stage's start
         X_d = lift_start.copy()
-        X_d[2, 3] += height * min_jerk_ramp(elapsed / duration if stage != "hold" else 1.0)
+        X_d[2, 3] += s.lift_height_m * min_jerk_ramp(elapsed / s.lift_time_s)
         return X_d
-
-    def _vertical_move(self, stage: str) -> tuple[float, float]:
-        """(height m, duration s) of the straight-up move of LIFT / HOLD or RETREAT."""
-        s = self.settings
-        return (
-            (s.retreat_height_m, s.retreat_time_s) if stage == "retreat" else (s.lift_height_m, s.lift_time_s)
-        )
 
     def _desired(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Desired TCP pose (4, 4) and its twist (6,) for the current Cartesian stage."""
         X_O = self.perception.target_pose(t)
         twist_O = self.perception.target_twist(t)
         plan, s, elapsed = self.plan, self.settings, t - self.stage_start
-        X_d = self._cartesian_goal(self.stage, elapsed, X_O, plan, self.lift_start_pose)
         if self.stage in ("approach", "close"):
+            X_d = self._cartesian_goal(self.stage, elapsed, X_O, plan, self.lift_start_pose)
             twist = twist_O.copy()
             if self.stage == "approach":
                 rate = plan.backoff_m * min_jerk_ramp_rate(elapsed / s.approach_time_s) / s.approach_time_s
@@ -697,11 +714,56 @@ class _Loop:
             # the grasp point's velocity includes the target's spin about z
             twist[:3] += np.cross(twist_O[3:], X_d[:3, 3] - X_O[:3, 3])
             return X_d, twist
-        height, duration = self._vertical_move(self.stage)
+        # lift / hold / retreat: the TCP's straight move, orientation held
+        X_d = self.lift_start_pose.copy()
+        X_d[:3, 3] = self.move.position(t)
         twist = np.zeros(6)
-        s_hat = elapsed / duration if self.stage != "hold" else 1.0
-        twist[2] = height * min_jerk_ramp_rate(s_hat) / duration
+        twist[:3] = self.move.velocity(t)
         return X_d, twist
+
+    def _start_vertical_move(self, t: float, height_m: float, duration_s: float) -> None:
+        """LIFT or RETREAT: from the TCP's commanded pose, straight up height_m (m) in duration_s (s)."""
+        self.lift_start_pose = self.robot.fk(self.tracker.q_cmd)
+        p0 = self.lift_start_pose[:3, 3]
+        self.move = LinearMove.between(t, p0, p0 + np.array([0.0, 0.0, height_m]), duration_s)
+
+    def _move_configs(self, move: LinearMove, t_from: float, t_to: float):
+        """Predicted (time s, joints (6,) rad) of the TCP following move from t_from to t_to (s), every
+        ``post_check_step_s``, through IK seeded along the way; None if a pose is out of reach."""
+        out = []
+        q = self.tracker.q_cmd
+        X = self.lift_start_pose.copy()
+        for tc in np.arange(t_from, t_to + 1e-9, self.settings.post_check_step_s):
+            X[:3, 3] = move.position(float(tc))
+            q = self.robot.ik_nearest(X, seed=q)
+            if q is None:
+                return None
+            out.append((float(tc), q))
+        return out
+
+    def _guard_after_grasp(self, t: float) -> None:
+        """LIFT / HOLD: when a moving obstacle's prediction hits the rest of the move (until the
+        success window ends), move the held object to the nearest clear place instead."""
+        moving = self._box_obstacles(t, kinds=("belt", "external"))
+        if not moving:
+            return
+        s = self.settings
+        since = self.height_since if self.height_since is not None else self.move.t_end_s
+        window_end = max(since, t) + s.success_hold_s
+        configs = self._move_configs(self.move, t, max(window_end, self.move.t_end_s))
+        if configs is not None and not self._boxes_hit(configs, moving):
+            return
+        every = self._box_obstacles(t)
+        p_now = self.move.position(t)
+        for goal in evasive_positions(self.move.p1):
+            duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))
+            move = LinearMove.between(t, p_now, goal, duration)
+            configs = self._move_configs(move, t, max(window_end, move.t_end_s))
+            if configs is not None and not self._boxes_hit(configs, every, self.config.evasion_margin_m):
+                _LOG.debug("t=%.3f: evading to %s", t, np.round(goal, 3))
+                self.move = move
+                self.evasions += 1
+                return
 
     def _after_trajectory(
         self, plan: _Plan, t_end: float, q_end: NDArray[np.float64], t_from: float | None = None
@@ -733,10 +795,29 @@ class _Loop:
                 out.append((tc, q))
         return out
 
-    def _boxes_hit(self, configs, obstacles) -> bool:
-        """Whether any (t, q) of configs overlaps an obstacle at t (link OBBs grown by the margin)."""
-        margin = self.config.collision_check_margin_m
+    def _boxes_hit(self, configs, obstacles, margin_m: float | None = None) -> bool:
+        """Whether any (t, q) of configs overlaps an obstacle at t (link OBBs grown by margin_m, m;
+        default the method's ``collision_check_margin_m``)."""
+        margin = self.config.collision_check_margin_m if margin_m is None else margin_m
         return any(self.planner.in_collision(q, t, obstacles, margin) for t, q in configs)
+
+    def _trajectory_hits_target(self, t: float) -> bool:
+        """Whether the rest of the trajectory overlaps the target's box on its prediction refitted at
+        t (s). A target that drifts less than the prediction-error threshold can still move into the
+        arm's path: the plan kept the gripper only 5 mm off the box it predicted."""
+        from seqspa.planning.obstacles import Obstacle
+
+        if self.plan is None or self.plan.trajectory is None:
+            return False
+        target = Obstacle(
+            self.perception.latest["target"].half_extents,
+            self.perception.target_pose(t)[:3, :3],
+            self.perception.motion("target", t),
+        )
+        margin = self.config.target_check_margin_m
+        return any(
+            self.planner.in_collision(q, tc, [target], margin) for tc, q in self._rest_of_trajectory(t)
+        )
 
     def _box_obstacles(self, t: float, kinds: tuple[str, ...] = ("static", "belt", "external")) -> list:
         from seqspa.planning.obstacles import Obstacle
@@ -824,7 +905,7 @@ class _Loop:
         self.plan = None
         self.replan_flag = True
         self.last_plan_request = -math.inf
-        self.lift_start_pose = self.robot.fk(self.tracker.q_cmd)
+        self._start_vertical_move(t, self.settings.retreat_height_m, self.settings.retreat_time_s)
         self._set_stage("retreat", t)
 
     def _advance_stage(self, t: float) -> None:
@@ -835,7 +916,7 @@ class _Loop:
             self._set_stage("close", t)
         elif self.stage == "close" and elapsed >= s.close_time_s:
             self.close_end_s = t
-            self.lift_start_pose = self.robot.fk(self.tracker.q_cmd)
+            self._start_vertical_move(t, s.lift_height_m, s.lift_time_s)
             self._set_stage("lift", t)
         elif self.stage == "lift" and elapsed >= s.lift_time_s:
             self._set_stage("hold", t)
@@ -861,7 +942,13 @@ class _Loop:
                         return self._result(None, t, f"held {height:.3f} m above the belt")
                 elif self.height_since is not None:
                     return self._result("dropped", t, f"fell to {height:.3f} m during the hold")
-                if self.stage == "hold" and t - self.stage_start >= s.success_hold_s:
+                # HOLD lasts success_hold_s, or until the success window that began ends (an
+                # evasion can delay reaching the height)
+                if (
+                    self.stage == "hold"
+                    and self.height_since is None
+                    and t - self.stage_start >= s.success_hold_s
+                ):
                     return self._result("missed", t, f"target at {height:.3f} m after the lift")
             else:
                 tilt = world.target_tilt()

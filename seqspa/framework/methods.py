@@ -37,6 +37,10 @@ class MethodConfig:
     min_replan_interval_s: float = 0.1  # least time between two trigger replans, s
     collision_check_step_s: float = 0.02  # step of the predicted-collision check of the plan, s
     collision_check_margin_m: float = 0.01  # link OBB inflation of that check, m
+    replan_on_target_hit: bool = True  # replan when the target's refitted prediction hits the trajectory
+    target_check_margin_m: float = 0.0  # link OBB inflation of that check, m
+    evade_after_grasp: bool = True  # LIFT / HOLD: move the held object away from a predicted hit
+    evasion_margin_m: float = 0.03  # link OBB inflation an evasive move must keep from every box, m
     approach_tolerance_m: float = 0.01  # no-prediction: switch to APPROACH within this distance, m
     approach_tolerance_rad: float = 0.0524  # ... and this angle (3 deg), rad
     approach_speed_tolerance_mps: float = 0.05  # ... moving at the target's velocity within this, m/s
@@ -55,6 +59,10 @@ class MethodConfig:
             raise ValueError(f"MethodConfig.control_rate_hz must be > 0 or None, got {self.control_rate_hz}")
         if not self.prediction_error_threshold_m > 0.0:
             raise ValueError("MethodConfig.prediction_error_threshold_m must be > 0")
+        if not self.target_check_margin_m >= 0.0:
+            raise ValueError("MethodConfig.target_check_margin_m must be >= 0")
+        if not self.evasion_margin_m >= 0.0:
+            raise ValueError("MethodConfig.evasion_margin_m must be >= 0")
 
 
 METHODS: dict[str, MethodConfig] = {
@@ -75,10 +83,20 @@ METHODS: dict[str, MethodConfig] = {
     # Reactive: every physics step toward the best-ranked pregrasp's moving pose (re-ranked at each
     # camera frame, latest observation moved on at its measured velocity); no obstacle model.
     "ruckig": MethodConfig(
-        "ruckig", use_prediction=False, all_pregrasps=False, control_rate_hz=20.0, controller="ruckig"
+        "ruckig",
+        use_prediction=False,
+        all_pregrasps=False,
+        control_rate_hz=20.0,
+        controller="ruckig",
+        evade_after_grasp=False,
     ),
     "pbvs": MethodConfig(
-        "pbvs", use_prediction=False, all_pregrasps=False, control_rate_hz=20.0, controller="pbvs"
+        "pbvs",
+        use_prediction=False,
+        all_pregrasps=False,
+        control_rate_hz=20.0,
+        controller="pbvs",
+        evade_after_grasp=False,
     ),
 }
 """The named methods: METHOD 12.3's four (OUR = ``full``) and the baselines of issue 7."""

@@ -51,7 +51,7 @@ class PlannerSettings:
     relative_decrease_tolerance: float = 1e-6  # stop when an iteration lowers the cost less than this
     time_budget_s: float = 0.002  # wall-clock cap per trajectory; the best iterate is kept
     collision_restart: bool = False  # if the result collides, double collision_weight once
-    feasibility_restart_factor: float = 1.0  # limits broken: rerun once with this x feasibility_weight (1: no)
+    feasibility_restart_factor: float = 1.0  # limits broken: rerun with this x feasibility_weight; 1: no
     lifted_guess: bool = True  # first guess failed: once more from a guess through a raised arm at mid-time
     lifted_elbow_rad: float = 1.0  # elbow |q3| of that raised arm (upper arm vertical), rad
     accept_valid_initial: bool = True  # keep the initial spline if no collision/limit cost and it validates
