@@ -206,11 +206,18 @@ def _robot():
 
 
 @cache
-def _planner(time_budget_s: float):
+def _planner(time_budget_s: float, max_iterations: int = 6, restarts: bool = False):
+    """The seqspa planner with a wall-clock budget (s; 0: none) and an L-BFGS effort."""
     from seqspa.planning.planner import Planner
     from seqspa.planning.settings import PlannerSettings
 
-    return Planner(_robot(), PlannerSettings(time_budget_s=time_budget_s))
+    settings = PlannerSettings(
+        time_budget_s=time_budget_s,
+        max_iterations=max_iterations,
+        collision_restart=restarts,
+        feasibility_restart_factor=30.0 if restarts else 1.0,
+    )
+    return Planner(_robot(), settings)
 
 
 @cache
@@ -303,7 +310,11 @@ class _Loop:
         self.world, self.camera, self.seed = world, camera, seed
         self.robot = _robot()
         self.deterministic = settings.charge_planning_time == "fixed"
-        self.planner = _planner(0.0 if self.deterministic else settings.planner_time_budget_s)
+        self.planner = _planner(
+            0.0 if self.deterministic else settings.planner_time_budget_s,
+            config.planner_iterations,
+            config.planner_restarts,
+        )
         # the trajectory planner (a baseline by name); self.planner also serves the collision checks
         self.trajectory_planner = _ompl_toppra_planner() if config.planner == "ompl_toppra" else self.planner
         self.controller = None if config.controller is None else _reactive_controller(config.controller)
