@@ -43,9 +43,9 @@ test: setup
 	$(VENV)/bin/ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 	$(VENV)/bin/pytest tests
 
-# The C++ core and its GoogleTest suite under AddressSanitizer + UBSan (Debug, so Eigen's asserts are on
-# too), in its own build dir; no Python extension. Any sanitizer report fails the run. The suite runs as
-# one process: under ctest each of the 86 cases would rebuild the robot model (~30 s each here).
+# The C++ core and its GoogleTest suite under AddressSanitizer + UBSan (Debug flags at -O1, so Eigen's
+# asserts are on too; -O0 ran the suite for over an hour here, -O1 in 9 s), in its own build dir; no
+# Python extension. Any sanitizer report fails the run. The suite runs as one process. CI runs it.
 SANITIZE_DIR := build/sanitize
 test-sanitize: setup
 	$(VENV)/bin/cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \

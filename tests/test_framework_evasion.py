@@ -54,7 +54,7 @@ def test_the_loop_moves_the_held_object_out_of_an_obstacles_way(scene):
 
 
 def test_without_the_guard_the_same_scene_collides(scene):
-    blind = dataclasses.replace(get_method("full"), evade_after_grasp=False)
+    blind = dataclasses.replace(get_method("full"), evade_obstacles=False)
     result = run_episode(scene, blind, settings=FIXED)
     assert result.evasions == 0
     assert result.failure == "collision", (result.failure, result.detail)

@@ -33,6 +33,11 @@ The loop, once per physics step (240 Hz, which is also the control rate of every
    rises 8 cm in 0.5 s (RETREAT), and the loop replans from there (at most 3 aborts, then "missed").
    The no-prediction methods switch to APPROACH when the TCP is within 1 cm and 3 deg of the current
    pregrasp and moving with the target within 0.05 m/s (METHOD 10.2); the others at the trajectory's end.
+5. **evade** (not in the paper; off for the reactive baselines, which have no obstacle model): in LIFT,
+   HOLD and RETREAT, and while resting after a RETREAT, a moving obstacle predicted to hit the arm makes
+   the TCP move to the nearest clear place instead (:mod:`seqspa.framework.evasion`); an abort's
+   retreat goes straight up unless that is in the way. In PREGRASP, besides the triggers of step 2, the
+   target's refitted prediction hitting the rest of the trajectory (2 ticks in a row) replans too.
 
 Outcome (the harness's true-state checks):
 
@@ -114,6 +119,7 @@ class EpisodeSettings:
     retreat_height_m: float = 0.08  # after an abort the TCP rises this much before replanning, m
     retreat_time_s: float = 0.5  # ... in this time, s
     post_check_step_s: float = 0.05  # time step of the obstacle check of APPROACH..LIFT after a trajectory, s
+    rest_horizon_s: float = 1.0  # RETREAT / WAIT after it: how far ahead a resting pose must stay clear, s
     time_limit_s: float | None = None  # None: the spec's (30 s)
     tracking: TrackingSettings = field(default_factory=TrackingSettings)
 
@@ -344,6 +350,7 @@ class _Loop:
         self.lift_start_pose: NDArray[np.float64] | None = None  # TCP pose (4, 4) at LIFT / RETREAT start
         self.move: LinearMove | None = None  # the TCP position's move in LIFT, HOLD and RETREAT
         self.evasions = 0
+        self.resting_after_retreat = False  # WAIT holds the pose a RETREAT ended in (no trajectory since)
         self.height_since: float | None = None
         self.reached_height = False
         self.aborts = 0
@@ -607,6 +614,7 @@ class _Loop:
                 self._stop(t)
             return
         self.brake = None
+        self.resting_after_retreat = False
         if self.controller is not None and self.stage == "wait":
             self.controller.reset(*self.world.arm_state())
         self.plan = plan
@@ -653,9 +661,10 @@ class _Loop:
             self.obstacle_aborts += 1
             self._abort(t, "an obstacle's prediction hits the rest of the grasp")
             return
-        if self.stage in ("lift", "hold") and self.has_boxes and self.config.evade_after_grasp:
-            self._guard_after_grasp(t)
-            return
+        if self.has_boxes and self.config.evade_obstacles and self._cartesian_rest():
+            self._guard_cartesian_hold(t)
+            if self.stage != "wait":
+                return
         if self.stage != "pregrasp" or self.plan is None or not self.config.use_prediction:
             return
         for stamp, position in updates:
@@ -752,29 +761,55 @@ class _Loop:
             out.append((float(tc), q))
         return out
 
-    def _guard_after_grasp(self, t: float) -> None:
-        """LIFT / HOLD: when a moving obstacle's prediction hits the rest of the move (until the
-        success window ends), move the held object to the nearest clear place instead."""
+    def _cartesian_rest(self) -> bool:
+        """Whether the TCP follows a straight move (LIFT, HOLD, RETREAT) or rests where a RETREAT
+        ended (WAIT, no new trajectory yet)."""
+        if self.stage in ("lift", "hold", "retreat"):
+            return True
+        return self.stage == "wait" and self.resting_after_retreat and self.brake is None
+
+    def _clear_move(self, t: float, nominal: LinearMove, window_end: float) -> LinearMove | None:
+        """``nominal`` if its rest, held until window_end (s), stays clear of the moving obstacles'
+        predictions; else the nearest evasive move (:func:`evasive_positions` around its goal) clear
+        of every box by ``evasion_margin_m``; None if there is none."""
         moving = self._box_obstacles(t, kinds=("belt", "external"))
-        if not moving:
-            return
-        s = self.settings
-        since = self.height_since if self.height_since is not None else self.move.t_end_s
-        window_end = max(since, t) + s.success_hold_s
-        configs = self._move_configs(self.move, t, max(window_end, self.move.t_end_s))
-        if configs is not None and not self._boxes_hit(configs, moving):
-            return
+        configs = self._move_configs(nominal, t, max(window_end, nominal.t_end_s))
+        if not moving or (configs is not None and not self._boxes_hit(configs, moving)):
+            return nominal
         every = self._box_obstacles(t)
-        p_now = self.move.position(t)
-        for goal in evasive_positions(self.move.p1):
+        p_now = nominal.position(t)
+        for goal in evasive_positions(nominal.p1):
             duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))
             move = LinearMove.between(t, p_now, goal, duration)
             configs = self._move_configs(move, t, max(window_end, move.t_end_s))
             if configs is not None and not self._boxes_hit(configs, every, self.config.evasion_margin_m):
-                _LOG.debug("t=%.3f: evading to %s", t, np.round(goal, 3))
-                self.move = move
+                _LOG.debug("t=%.3f: %s evades to %s", t, self.stage, np.round(goal, 3))
                 self.evasions += 1
-                return
+                return move
+        return None
+
+    def _guard_cartesian_hold(self, t: float) -> None:
+        """LIFT / HOLD / RETREAT, and WAIT after a retreat: when a moving obstacle's prediction hits
+        the rest of the TCP's move (LIFT / HOLD: until the success window ends; else for the next
+        ``rest_horizon_s``), move to the nearest clear place instead (WAIT: as a new RETREAT)."""
+        s = self.settings
+        if self.stage in ("lift", "hold"):
+            since = self.height_since if self.height_since is not None else self.move.t_end_s
+            window_end = max(since, t) + s.success_hold_s
+        else:
+            window_end = max(t, self.move.t_end_s) + s.rest_horizon_s
+        nominal = self.move
+        if self.stage == "wait":  # resting where the retreat ended
+            nominal = LinearMove.between(t, self.move.p1, self.move.p1, s.post_check_step_s)
+        move = self._clear_move(t, nominal, window_end)
+        if move is None or move is nominal:
+            return
+        self.move = move
+        if self.stage == "wait":
+            self.tracker = CartesianTracker(self.robot, self.q_cmd, s.tracking)
+            self.pending = None  # planned from a start the box is about to reach
+            self.replan_flag = True
+            self._set_stage("retreat", t)
 
     def _after_trajectory(
         self, plan: _Plan, t_end: float, q_end: NDArray[np.float64], t_from: float | None = None
@@ -917,6 +952,9 @@ class _Loop:
         self.replan_flag = True
         self.last_plan_request = -math.inf
         self._start_vertical_move(t, self.settings.retreat_height_m, self.settings.retreat_time_s)
+        if self.config.evade_obstacles and self.has_boxes:  # straight up, unless that is in the way
+            window_end = self.move.t_end_s + self.settings.rest_horizon_s
+            self.move = self._clear_move(t, self.move, window_end) or self.move
         self._set_stage("retreat", t)
 
     def _advance_stage(self, t: float) -> None:
@@ -931,8 +969,9 @@ class _Loop:
             self._set_stage("lift", t)
         elif self.stage == "lift" and elapsed >= s.lift_time_s:
             self._set_stage("hold", t)
-        elif self.stage == "retreat" and elapsed >= s.retreat_time_s:
+        elif self.stage == "retreat" and t >= self.move.t_end_s - 1e-9:
             self.q_cmd = self.tracker.q_cmd.copy()
+            self.resting_after_retreat = True
             self._set_stage("wait", t)
 
     # -- main loop ----------------------------------------------------------------------------------

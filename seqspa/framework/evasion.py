@@ -1,13 +1,14 @@
-"""Where the held object can go when a moving obstacle's prediction hits the arm after the grasp.
+"""Where the TCP can go when a moving obstacle's prediction hits the arm in a straight Cartesian move.
 
-During LIFT and HOLD the loop checks, at every perception tick, the rest of the TCP's move against the
-moving obstacles' refitted predictions. When it is hit, the loop tries held positions near the
-nominal one, nearest first (:func:`evasive_positions`), and moves to the first whose whole predicted
-path (IK along the move, held until the success window ends) stays clear of every observed box. The
-candidates are a small grid: lower by up to 3 cm or higher by 10 cm, toward the robot's base by up to
-0.2 m, along the belt (world x) by up to 0.2 m ([R], our choice: an external box sweeps along x at a
-fixed height, so moving inward, along, or under it clears it).
-"""
+In LIFT and HOLD (the object held), in RETREAT (after an abort) and while the arm rests where a
+RETREAT ended, the loop checks at every perception tick the rest of the TCP's move against the moving
+obstacles' refitted predictions. When it is hit, the loop tries positions near the move's goal,
+nearest first (:func:`evasive_positions`), and moves to the first whose whole predicted path (IK
+along the move, then held: until the success window ends, or for ``rest_horizon_s``) stays clear of
+every observed box. An abort's retreat is chosen the same way. The candidates are a small grid: lower
+by up to 3 cm or higher by 10 cm, toward the robot's base by up to 0.2 m, along the belt (world x) by
+up to 0.2 m ([R], our choice: an external box sweeps along x at a fixed height, so moving inward,
+along, or under it clears it)."""
 
 from __future__ import annotations
 

@@ -39,7 +39,7 @@ class MethodConfig:
     collision_check_margin_m: float = 0.01  # link OBB inflation of that check, m
     replan_on_target_hit: bool = True  # replan when the target's refitted prediction hits the trajectory
     target_check_margin_m: float = 0.0  # link OBB inflation of that check, m
-    evade_after_grasp: bool = True  # LIFT / HOLD: move the held object away from a predicted hit
+    evade_obstacles: bool = True  # LIFT, HOLD, RETREAT and rest: move the TCP off a predicted hit
     evasion_margin_m: float = 0.03  # link OBB inflation an evasive move must keep from every box, m
     approach_tolerance_m: float = 0.01  # no-prediction: switch to APPROACH within this distance, m
     approach_tolerance_rad: float = 0.0524  # ... and this angle (3 deg), rad
@@ -100,7 +100,7 @@ METHODS: dict[str, MethodConfig] = {
         all_pregrasps=False,
         control_rate_hz=20.0,
         controller="ruckig",
-        evade_after_grasp=False,
+        evade_obstacles=False,
     ),
     "pbvs": MethodConfig(
         "pbvs",
@@ -108,7 +108,7 @@ METHODS: dict[str, MethodConfig] = {
         all_pregrasps=False,
         control_rate_hz=20.0,
         controller="pbvs",
-        evade_after_grasp=False,
+        evade_obstacles=False,
     ),
 }
 """The named methods: METHOD 12.3's four (OUR = ``full``) and the baselines of issue 7."""
