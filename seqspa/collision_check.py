@@ -70,6 +70,57 @@ class ExactCollisionChecker:
         """World rotation (3, 3) of geometry i's frame after :meth:`update`."""
         return np.asarray(self._geometry_data.oMg[i].rotation)
 
+    def placements_along(self, q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """World positions (K, n_geometry, 3), m, and rotations (K, n_geometry, 3, 3) of every
+        geometry's frame at each of the K configurations q (K, 6), rad.
+
+        The chain's forward kinematics vectorized over the samples from Pinocchio's joint placements
+        (axis-aligned revolute joints; any other joint falls back to :meth:`update` per sample);
+        equal to :meth:`update` + :meth:`placements` to rounding (a tested invariant)."""
+        q = np.asarray(q, dtype=np.float64)
+        if q.ndim != 2 or q.shape[1] != self.model.nq or not np.all(np.isfinite(q)):
+            raise ValueError(f"q must be a finite array of shape (K, {self.model.nq}), got {q.shape}")
+        axes = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+        model = self.model
+        if any(model.joints[i].shortname() not in axes for i in range(1, model.njoints)):
+            per_sample = [self._placed(q_t) for q_t in q]
+            return np.array([p for p, _ in per_sample]), np.array([r for _, r in per_sample])
+        n = len(q)
+        joint_rotations = [np.broadcast_to(np.eye(3), (n, 3, 3))]
+        joint_positions = [np.zeros((n, 3))]
+        for i in range(1, model.njoints):
+            placement = model.jointPlacements[i]
+            parent_r, parent_p = joint_rotations[model.parents[i]], joint_positions[model.parents[i]]
+            rotation = parent_r @ placement.rotation
+            angle = q[:, model.joints[i].idx_q]
+            c, s_ = np.cos(angle), np.sin(angle)
+            about = np.zeros((n, 3, 3))
+            a = axes[model.joints[i].shortname()]
+            b, d = (a + 1) % 3, (a + 2) % 3
+            about[:, a, a] = 1.0
+            about[:, b, b] = about[:, d, d] = c
+            about[:, d, b], about[:, b, d] = s_, -s_
+            joint_positions.append(parent_p + parent_r @ placement.translation)
+            joint_rotations.append(rotation @ about)
+        objects = self.geometry.geometryObjects
+        positions = np.empty((n, len(objects), 3))
+        rotations = np.empty((n, len(objects), 3, 3))
+        for g, obj in enumerate(objects):
+            r_j, p_j = joint_rotations[obj.parentJoint], joint_positions[obj.parentJoint]
+            positions[:, g] = p_j + r_j @ obj.placement.translation
+            rotations[:, g] = r_j @ obj.placement.rotation
+        return positions, rotations
+
+    def _placed(self, q_t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        self.update(q_t)
+        return self.placements()
+
+    def placements(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """World positions (n_geometry, 3), m, and rotations (n_geometry, 3, 3) of every geometry's
+        frame after :meth:`update`."""
+        placements = self._geometry_data.oMg
+        return np.array([m.translation for m in placements]), np.array([m.rotation for m in placements])
+
     def distance_to_box(
         self, i: int, center: ArrayLike, rotation: ArrayLike, half_extents: ArrayLike
     ) -> float:

@@ -73,3 +73,53 @@ def test_bad_configuration_is_rejected(checker):
     boxes = seqspa.OrientedBoxes(np.zeros((1, 3)), np.eye(3)[None], np.ones((1, 3)), ("b",))
     with pytest.raises(ValueError, match="finite"):
         checker.distances([0, 0, np.nan, 0, 0, 0], boxes)
+
+
+def test_placements_along_samples_equal_placements_one_by_one(robot, checker):
+    rng = np.random.default_rng(5)
+    q = rng.uniform(robot.limits.lower, robot.limits.upper, size=(40, 6))
+    positions, rotations = checker.placements_along(q)
+    assert positions.shape == (40, len(checker.bodies), 3)
+    for k, q_k in enumerate(q):
+        checker.update(q_k)
+        expected_positions, expected_rotations = checker.placements()
+        np.testing.assert_allclose(positions[k], expected_positions, atol=1e-12)
+        np.testing.assert_allclose(rotations[k], expected_rotations, atol=1e-12)
+    with pytest.raises(ValueError, match="shape"):
+        checker.placements_along(q[0])
+    with pytest.raises(ValueError, match="finite"):
+        checker.placements_along(np.full((2, 6), np.nan))
+
+
+def test_the_verifiers_minimum_clearance_is_the_brute_force_minimum(robot):
+    """The carried lower bounds skip exact queries but never change the minimum: a swept arm near a
+    static and a moving box, 6-13 mm clear, against every geometry's exact distance at every sample.
+    (Under penetration coal's depth is local, so only the verdict, not the depth, is exact there.)"""
+    from seqspa.planning.obstacles import Obstacle
+    from seqspa.planning.verify import CLEARANCE_CAP_M, TrajectoryVerifier
+    from seqspa.prediction import Motion
+
+    verifier = TrajectoryVerifier(robot)
+    t = np.linspace(0.0, 1.0, 400)
+    sweep = np.outer(np.sin(2.0 * t), [1.0, 0.3, -0.4, 0.2, 0.5, 1.0])
+    q = np.array([0.0, -1.2, 1.4, -1.7, -1.57, 0.0]) + sweep
+    tcp = np.array([robot.fk(q_k)[:3, 3] for q_k in q])
+    obstacles = [
+        Obstacle.box(tcp[200] + [0.17, 0.0, 0.0], [0.03, 0.03, 0.03]),
+        Obstacle(
+            np.array([0.04, 0.02, 0.05]),
+            np.eye(3),
+            Motion.from_polynomial(np.array([tcp[100] + [0.0, 0.22, 0.0], [0.0, -0.1, 0.0]]), 0.0, 1.5),
+        ),
+    ]
+    centers = [o.center(t) for o in obstacles]
+    found = verifier._min_clearance(q, centers, obstacles)
+    brute = CLEARANCE_CAP_M
+    for k, q_k in enumerate(q):
+        verifier.checker.update(q_k)
+        for obstacle, center in zip(obstacles, centers, strict=True):
+            for i in range(len(verifier.checker.bodies)):
+                box = (center[k], obstacle.rotation, obstacle.half_extents)
+                brute = min(brute, verifier.checker.distance_to_box(i, *box))
+    assert 0.0 < brute < CLEARANCE_CAP_M  # clear, and close enough to matter
+    assert found == pytest.approx(brute, abs=1e-12)

@@ -82,6 +82,57 @@ class TrajectoryVerifier:
         placement = self.checker.geometry.geometryObjects[i].placement.translation
         return float(np.linalg.norm(np.asarray(obb_center) - placement) + np.linalg.norm(obb_half))
 
+    def _min_clearance(self, q, centers, obstacles: Sequence[Obstacle]) -> float:
+        """The exact smallest distance (capped at CLEARANCE_CAP_M) between the robot at the samples
+        q (K, 6) and the obstacles at their sampled centres (K, 3) each.
+
+        A lower bound of the distance from geometry i to obstacle j is carried from its last exact
+        query minus every possible motion since (frame translation + rotation angle x reach, plus the
+        obstacle's translation). An exact query is made only where both this bound and the far test
+        (each geometry lies within its reach of its frame origin) fall below the running minimum, so
+        the reported minimum stays exact. Frames are placed for all samples at once (vectorized FK) and
+        so are the bounds; the exact queries then run in sample order."""
+        n_samples, n_geometry = len(q), len(self._reach)
+        if not obstacles:
+            return CLEARANCE_CAP_M
+        positions, rotations = self.checker.placements_along(q)
+        motion = np.zeros((n_samples, n_geometry))
+        cosine = (np.einsum("knij,knij->kn", rotations[:-1], rotations[1:]) - 1.0) / 2.0
+        motion[1:] = np.linalg.norm(np.diff(positions, axis=0), axis=2)
+        motion[1:] += np.arccos(np.clip(cosine, -1.0, 1.0)) * self._reach
+        travelled, gaps = [], []  # per obstacle: (K, n) cumulative motion bound and far-test gap
+        for obstacle, center in zip(obstacles, centers, strict=True):
+            moved = np.zeros(n_samples)
+            moved[1:] = np.linalg.norm(np.diff(center, axis=0), axis=1)
+            travelled.append(np.cumsum(motion + moved[:, None], axis=0))
+            local = np.abs((positions - center[:, None, :]) @ np.asarray(obstacle.rotation))
+            outside = np.maximum(local - np.asarray(obstacle.half_extents), 0.0)
+            gap = np.linalg.norm(outside, axis=2) - self._reach
+            if obstacle.ignore_gripper:
+                gap[:, self._gripper] = np.inf
+            gaps.append(gap)
+        gaps = np.stack(gaps, axis=1)  # (K, J, n)
+        last_distance = np.full((len(obstacles), n_geometry), -np.inf)
+        last_travelled = np.zeros((len(obstacles), n_geometry))
+        min_clearance = CLEARANCE_CAP_M
+        placed_at = -1
+        for k, j, i in np.argwhere(gaps < CLEARANCE_CAP_M):  # sample order, as the bound needs
+            if gaps[k, j, i] >= min_clearance:
+                continue
+            lower = last_distance[j, i] - (travelled[j][k, i] - last_travelled[j, i])
+            if lower >= min_clearance:
+                continue
+            if placed_at != k:
+                self.checker.update(q[k])
+                placed_at = k
+            obstacle = obstacles[j]
+            distance = self.checker.distance_to_box(
+                int(i), centers[j][k], obstacle.rotation, obstacle.half_extents
+            )
+            last_distance[j, i], last_travelled[j, i] = distance, travelled[j][k, i]
+            min_clearance = min(min_clearance, distance)
+        return float(min_clearance)
+
     def verify(
         self,
         trajectory: Trajectory,
@@ -98,39 +149,7 @@ class TrajectoryVerifier:
         times = np.arange(trajectory.t_start, trajectory.t_end, self.step_s)
         times = np.append(times, trajectory.t_end)
         q, qd, qdd = trajectory.sample(times)
-        min_clearance = CLEARANCE_CAP_M
-        centers = [obstacle.center(times) for obstacle in obstacles]  # (k, 3) each
-        n_geometry = len(self._reach)
-        # lower[j, i]: a lower bound of the distance from geometry i to obstacle j, carried from the
-        # last exact query minus every possible motion since (frame translation + rotation angle x
-        # reach, plus the obstacle's translation). An exact query is made only where both this bound
-        # and the far test fall below the running minimum, so the reported minimum stays exact.
-        lower = np.full((len(obstacles), n_geometry), -np.inf)
-        previous_positions = previous_rotations = None
-        for k, q_t in enumerate(q):
-            self.checker.update(q_t)
-            positions = np.array([self.checker.geometry_position(i) for i in range(n_geometry)])
-            rotations = np.array([self.checker.geometry_rotation(i) for i in range(n_geometry)])
-            if previous_positions is not None:
-                cosine = (np.einsum("nij,nij->n", previous_rotations, rotations) - 1.0) / 2.0
-                motion = np.linalg.norm(positions - previous_positions, axis=1)
-                motion += np.arccos(np.clip(cosine, -1.0, 1.0)) * self._reach
-                for j, center in enumerate(centers):
-                    lower[j] -= motion + np.linalg.norm(center[k] - center[k - 1])
-            previous_positions, previous_rotations = positions, rotations
-            for j, (obstacle, center) in enumerate(zip(obstacles, centers, strict=True)):
-                # Far test: each geometry lies within its reach of its frame origin.
-                local = np.abs((positions - center[k]) @ np.asarray(obstacle.rotation))
-                outside = np.maximum(local - np.asarray(obstacle.half_extents), 0.0)
-                gap = np.linalg.norm(outside, axis=1) - self._reach
-                for i in np.flatnonzero((gap < min_clearance) & (lower[j] < min_clearance)):
-                    if obstacle.ignore_gripper and self._gripper[i]:
-                        continue
-                    distance = self.checker.distance_to_box(
-                        int(i), center[k], obstacle.rotation, obstacle.half_extents
-                    )
-                    lower[j, i] = distance
-                    min_clearance = min(min_clearance, distance)
+        min_clearance = self._min_clearance(q, [obstacle.center(times) for obstacle in obstacles], obstacles)
         end_pose = robot.fk(q[-1])
         end_velocity = (robot.jacobian(q[-1]) @ qd[-1])[:3]
         rotation_error = end_pose[:3, :3].T @ np.asarray(pregrasp_pose)[:3, :3]
