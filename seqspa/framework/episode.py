@@ -350,7 +350,6 @@ class _Loop:
         self.lift_start_pose: NDArray[np.float64] | None = None  # TCP pose (4, 4) at LIFT / RETREAT start
         self.move: LinearMove | None = None  # the TCP position's move in LIFT, HOLD and RETREAT
         self.evasions = 0
-        self.resting_after_retreat = False  # WAIT holds the pose a RETREAT ended in (no trajectory since)
         self.height_since: float | None = None
         self.reached_height = False
         self.aborts = 0
@@ -614,7 +613,6 @@ class _Loop:
                 self._stop(t)
             return
         self.brake = None
-        self.resting_after_retreat = False
         if self.controller is not None and self.stage == "wait":
             self.controller.reset(*self.world.arm_state())
         self.plan = plan
@@ -661,7 +659,7 @@ class _Loop:
             self.obstacle_aborts += 1
             self._abort(t, "an obstacle's prediction hits the rest of the grasp")
             return
-        if self.has_boxes and self.config.evade_obstacles and self._cartesian_rest():
+        if self.has_boxes and self.config.evade_obstacles and self._cartesian_rest(t):
             self._guard_cartesian_hold(t)
             if self.stage != "wait":
                 return
@@ -747,12 +745,13 @@ class _Loop:
         p0 = self.lift_start_pose[:3, 3]
         self.move = LinearMove.between(t, p0, p0 + np.array([0.0, 0.0, height_m]), duration_s)
 
-    def _move_configs(self, move: LinearMove, t_from: float, t_to: float):
+    def _move_configs(self, move: LinearMove, t_from: float, t_to: float, seed, pose):
         """Predicted (time s, joints (6,) rad) of the TCP following move from t_from to t_to (s), every
-        ``post_check_step_s``, through IK seeded along the way; None if a pose is out of reach."""
+        ``post_check_step_s``, at the orientation of pose (4, 4), through IK seeded along the way from
+        seed (6,); None if a pose is out of reach."""
         out = []
-        q = self.tracker.q_cmd
-        X = self.lift_start_pose.copy()
+        q = seed
+        X = np.array(pose, dtype=np.float64)
         for tc in np.arange(t_from, t_to + 1e-9, self.settings.post_check_step_s):
             X[:3, 3] = move.position(float(tc))
             q = self.robot.ik_nearest(X, seed=q)
@@ -761,19 +760,27 @@ class _Loop:
             out.append((float(tc), q))
         return out
 
-    def _cartesian_rest(self) -> bool:
-        """Whether the TCP follows a straight move (LIFT, HOLD, RETREAT) or rests where a RETREAT
-        ended (WAIT, no new trajectory yet)."""
+    def _cartesian_rest(self, t: float) -> bool:
+        """Whether the TCP follows a straight move (LIFT, HOLD, RETREAT) or the arm rests (WAIT, not
+        braking), at t (s)."""
         if self.stage in ("lift", "hold", "retreat"):
             return True
-        return self.stage == "wait" and self.resting_after_retreat and self.brake is None
+        if self.stage != "wait":
+            return False
+        if self.brake is None:
+            return True
+        t0, _, qd0 = self.brake
+        return t >= t0 + float(np.max(np.abs(qd0) / np.asarray(self.robot.spec.acceleration_limit)))
 
-    def _clear_move(self, t: float, nominal: LinearMove, window_end: float) -> LinearMove | None:
+    def _clear_move(
+        self, t: float, nominal: LinearMove, window_end: float, seed: NDArray[np.float64], pose
+    ) -> LinearMove | None:
         """``nominal`` if its rest, held until window_end (s), stays clear of the moving obstacles'
         predictions; else the nearest evasive move (:func:`evasive_positions` around its goal) clear
-        of every box by ``evasion_margin_m``; None if there is none."""
+        of every box by ``evasion_margin_m``; None if there is none. IK from the joints seed (6,),
+        rad, at the orientation of pose (4, 4)."""
         moving = self._box_obstacles(t, kinds=("belt", "external"))
-        configs = self._move_configs(nominal, t, max(window_end, nominal.t_end_s))
+        configs = self._move_configs(nominal, t, max(window_end, nominal.t_end_s), seed, pose)
         if not moving or (configs is not None and not self._boxes_hit(configs, moving)):
             return nominal
         every = self._box_obstacles(t)
@@ -781,7 +788,7 @@ class _Loop:
         for goal in evasive_positions(nominal.p1):
             duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))
             move = LinearMove.between(t, p_now, goal, duration)
-            configs = self._move_configs(move, t, max(window_end, move.t_end_s))
+            configs = self._move_configs(move, t, max(window_end, move.t_end_s), seed, pose)
             if configs is not None and not self._boxes_hit(configs, every, self.config.evasion_margin_m):
                 _LOG.debug("t=%.3f: %s evades to %s", t, self.stage, np.round(goal, 3))
                 self.evasions += 1
@@ -789,24 +796,29 @@ class _Loop:
         return None
 
     def _guard_cartesian_hold(self, t: float) -> None:
-        """LIFT / HOLD / RETREAT, and WAIT after a retreat: when a moving obstacle's prediction hits
-        the rest of the TCP's move (LIFT / HOLD: until the success window ends; else for the next
+        """LIFT / HOLD / RETREAT, and WAIT at rest: when a moving obstacle's prediction hits the rest
+        of the TCP's move (LIFT / HOLD: until the success window ends; else for the next
         ``rest_horizon_s``), move to the nearest clear place instead (WAIT: as a new RETREAT)."""
         s = self.settings
-        if self.stage in ("lift", "hold"):
-            since = self.height_since if self.height_since is not None else self.move.t_end_s
-            window_end = max(since, t) + s.success_hold_s
+        if self.stage == "wait":  # at rest: a move that stays where it is
+            pose = self.robot.fk(self.q_cmd)
+            nominal = LinearMove.between(t, pose[:3, 3], pose[:3, 3], s.post_check_step_s)
+            seed, window_end = self.q_cmd, t + s.rest_horizon_s
         else:
-            window_end = max(t, self.move.t_end_s) + s.rest_horizon_s
-        nominal = self.move
-        if self.stage == "wait":  # resting where the retreat ended
-            nominal = LinearMove.between(t, self.move.p1, self.move.p1, s.post_check_step_s)
-        move = self._clear_move(t, nominal, window_end)
+            nominal, seed, pose = self.move, self.tracker.q_cmd, self.lift_start_pose
+            if self.stage in ("lift", "hold"):
+                since = self.height_since if self.height_since is not None else self.move.t_end_s
+                window_end = max(since, t) + s.success_hold_s
+            else:
+                window_end = max(t, self.move.t_end_s) + s.rest_horizon_s
+        move = self._clear_move(t, nominal, window_end, seed, pose)
         if move is None or move is nominal:
             return
         self.move = move
         if self.stage == "wait":
             self.tracker = CartesianTracker(self.robot, self.q_cmd, s.tracking)
+            self.lift_start_pose = pose
+            self.brake = None
             self.pending = None  # planned from a start the box is about to reach
             self.replan_flag = True
             self._set_stage("retreat", t)
@@ -954,7 +966,8 @@ class _Loop:
         self._start_vertical_move(t, self.settings.retreat_height_m, self.settings.retreat_time_s)
         if self.config.evade_obstacles and self.has_boxes:  # straight up, unless that is in the way
             window_end = self.move.t_end_s + self.settings.rest_horizon_s
-            self.move = self._clear_move(t, self.move, window_end) or self.move
+            seed, pose = self.tracker.q_cmd, self.lift_start_pose
+            self.move = self._clear_move(t, self.move, window_end, seed, pose) or self.move
         self._set_stage("retreat", t)
 
     def _advance_stage(self, t: float) -> None:
@@ -971,7 +984,6 @@ class _Loop:
             self._set_stage("hold", t)
         elif self.stage == "retreat" and t >= self.move.t_end_s - 1e-9:
             self.q_cmd = self.tracker.q_cmd.copy()
-            self.resting_after_retreat = True
             self._set_stage("wait", t)
 
     # -- main loop ----------------------------------------------------------------------------------
