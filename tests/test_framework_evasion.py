@@ -1,5 +1,6 @@
-"""After the grasp: a moving obstacle predicted to hit the arm during LIFT / HOLD makes the loop move
-the held object away (seqspa.framework.evasion); without the guard the same scene ends in a collision.
+"""A moving obstacle predicted to hit the arm during LIFT / HOLD makes the loop move the held object
+away, and one driving onto the resting arm makes it step aside (seqspa.framework.evasion); without
+the guard the same scenes end in a collision.
 
 The scene: a condition-1 episode (no obstacles) is run once to learn where the TCP holds the target
 and when the gripper finishes closing; then an external box waits 0.4 m along +x of the hold point,
@@ -16,7 +17,9 @@ import pytest
 
 from seqspa.framework import EpisodeSettings, EpisodeTrace, get_method, run_episode
 from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
+from seqspa.robot import Robot
 from seqspa.sim.conditions import ObstacleSpec, SpeedProfile, make_episode
+from seqspa.sim.world import HOME_Q
 
 FIXED = EpisodeSettings(charge_planning_time="fixed")
 APPROACH_M = 0.4  # the box starts this far along +x from the hold point, m
@@ -58,6 +61,34 @@ def test_without_the_guard_the_same_scene_collides(scene):
     result = run_episode(scene, blind, settings=FIXED)
     assert result.evasions == 0
     assert result.failure == "collision", (result.failure, result.detail)
+
+
+def test_the_resting_arm_steps_aside_from_a_box_driving_onto_it():
+    # the target starts near the belt's far end, out of reach, so the arm rests at home in WAIT; a box
+    # waits 0.4 m along +x of the home TCP and drives onto it at 0.2 m/s from t = 1 s
+    spec = make_episode(1, "tomato_soup_can", 0)
+    far = dataclasses.replace(
+        spec,
+        target_start=(0.95, spec.belt_radius_m),
+        start_offset_m=0.95,
+        profile=SpeedProfile((0.0,), (-0.03,)),
+    )
+    tcp = Robot().fk(HOME_Q)[:3, 3]
+    box = ObstacleSpec(
+        "external",
+        "external_0",
+        (0.04, 0.04, 0.04),
+        (float(tcp[0] + 0.4), float(tcp[1]), float(tcp[2] + 0.05)),
+        0.0,
+        SpeedProfile((0.0, 1.0, 3.0), (0.0, -0.2, 0.0)),
+    )
+    scene = dataclasses.replace(far, obstacles=(box,))
+    short = dataclasses.replace(FIXED, time_limit_s=3.0)
+    result = run_episode(scene, "full", settings=short)
+    assert result.evasions >= 1 and result.stage_times_s["pregrasp"] == 0.0
+    assert result.failure != "collision", result.detail
+    blind = dataclasses.replace(get_method("full"), evade_obstacles=False)
+    assert run_episode(scene, blind, settings=short).failure == "collision"
 
 
 def test_evasive_positions_are_nearest_first_and_bounded():
