@@ -27,7 +27,7 @@ The loop, once per physics step (240 Hz, which is also the control rate of every
 4. **execute**: PREGRASP follows q(t), qd(t) of the trajectory with position control; at its end
    APPROACH tracks X_O(t) T_OP Trans(0, 0, backoff sigma(s)) for 0.5 s with the Cartesian controller
    (:mod:`seqspa.control`), then TRACK + CLOSE holds X_O(t) T_OG for 0.5 s while the fingers close, then
-   LIFT raises the TCP 0.15 m in 1.0 s (x, y held) and HOLD keeps it there. X_O(t) is the target's
+   LIFT raises the TCP 0.2 m in 1.0 s (x, y held) and HOLD keeps it there. X_O(t) is the target's
    predicted pose (the no-prediction methods: the latest observation moved on at its finite-difference
    velocity). A tracking error above 0.03 m in APPROACH or CLOSE aborts: the gripper reopens, the TCP
    rises 8 cm in 0.5 s (RETREAT), and the loop replans from there (at most 3 aborts, then "missed").
@@ -104,7 +104,9 @@ class EpisodeSettings:
     initial_planning_estimate_s: float = 0.05  # delivery-time guess before the first measured plan, s
     approach_time_s: float = 0.5  # T_app, s (METHOD 11)
     close_time_s: float = 0.5  # T_close, s
-    lift_height_m: float = 0.15  # lift distance, m
+    # lift distance, m: 0.2 as in the grasp database's physics test, which accepts a grasp that lets
+    # the object slip <= 5 cm ([R]; METHOD 11's 0.15 m left no margin for that slip above 0.10 m)
+    lift_height_m: float = 0.2
     lift_time_s: float = 1.0  # lift duration, s
     success_height_m: float = 0.10  # the target's lowest point above the belt for success, m
     success_hold_s: float = 1.0  # ... held this long, s
