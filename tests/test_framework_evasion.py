@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from seqspa.framework import EpisodeSettings, EpisodeTrace, get_method, run_episode
-from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
+from seqspa.framework.evasion import STEP_DOWN_M, evasion_duration_s, evasive_positions
 from seqspa.robot import Robot
 from seqspa.sim.conditions import ObstacleSpec, SpeedProfile, make_episode
 from seqspa.sim.world import HOME_Q
@@ -97,7 +97,7 @@ def test_evasive_positions_are_nearest_first_and_bounded():
     distances = [float(np.linalg.norm(p - nominal)) for p in positions]
     assert distances == sorted(distances) and distances[0] > 0.0
     assert len({tuple(np.round(p, 9)) for p in positions}) == len(positions)
-    assert min(p[2] for p in positions) == pytest.approx(nominal[2] - EVASION_DOWN_M)
+    assert min(p[2] for p in positions) == pytest.approx(nominal[2] - STEP_DOWN_M)
     assert max(p[2] for p in positions) == pytest.approx(nominal[2] + 0.10)
     # straight toward the base (0.2 m) and straight along the belt (0.2 m) are both offered
     inward = np.append(-nominal[:2] / np.linalg.norm(nominal[:2]), 0.0)

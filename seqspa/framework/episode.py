@@ -73,7 +73,7 @@ from numpy.typing import NDArray
 
 from seqspa.control.linear_move import LinearMove
 from seqspa.control.tracking import CartesianTracker, TrackingSettings, min_jerk_ramp, min_jerk_ramp_rate
-from seqspa.framework.evasion import evasion_duration_s, evasive_positions
+from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
 from seqspa.framework.methods import MethodConfig, get_method
 from seqspa.framework.perception import Perception
 from seqspa.framework.trace import EpisodeTrace
@@ -775,27 +775,56 @@ class _Loop:
         return t >= t0 + float(np.max(np.abs(qd0) / np.asarray(self.robot.spec.acceleration_limit)))
 
     def _clear_move(
-        self, t: float, nominal: LinearMove, window_end: float, seed: NDArray[np.float64], pose
+        self,
+        t: float,
+        nominal: LinearMove,
+        window_end: float,
+        seed: NDArray[np.float64],
+        pose,
+        min_z: float,
     ) -> LinearMove | None:
         """``nominal`` if its rest, held until window_end (s), stays clear of the moving obstacles'
-        predictions; else the nearest evasive move (:func:`evasive_positions` around its goal) clear
-        of every box by ``evasion_margin_m``; None if there is none. IK from the joints seed (6,),
-        rad, at the orientation of pose (4, 4)."""
+        predictions; else the nearest evasive move (:func:`evasive_positions` around its goal, none
+        below min_z, m) clear of every box by ``evasion_margin_m``; with none, the one hit last (later
+        than nominal); None if no move is better. IK from the joints seed (6,), rad, at the
+        orientation of pose (4, 4)."""
         moving = self._box_obstacles(t, kinds=("belt", "external"))
         configs = self._move_configs(nominal, t, max(window_end, nominal.t_end_s), seed, pose)
         if not moving or (configs is not None and not self._boxes_hit(configs, moving)):
             return nominal
         every = self._box_obstacles(t)
+        best, best_hit = None, -math.inf if configs is None else self._first_hit(configs, every)
         p_now = nominal.position(t)
         for goal in evasive_positions(nominal.p1):
+            if goal[2] < min_z - 1e-9:
+                continue
             duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))
             move = LinearMove.between(t, p_now, goal, duration)
             configs = self._move_configs(move, t, max(window_end, move.t_end_s), seed, pose)
-            if configs is not None and not self._boxes_hit(configs, every, self.config.evasion_margin_m):
+            if configs is None:
+                continue
+            if not self._boxes_hit(configs, every, self.config.evasion_margin_m):
                 _LOG.debug("t=%.3f: %s evades to %s", t, self.stage, np.round(goal, 3))
                 self.evasions += 1
                 return move
-        return None
+            hit = self._first_hit(configs, every)
+            if hit > best_hit:
+                best, best_hit = move, hit
+        if best is not None:
+            _LOG.debug(
+                "t=%.3f: %s evades to %s, hit later (%.3f s)", t, self.stage, np.round(best.p1, 3), best_hit
+            )
+            self.evasions += 1
+        return best
+
+    def _first_hit(self, configs, obstacles) -> float:
+        """Time (s) of the first (t, q) of configs that overlaps an obstacle (link OBBs grown by
+        ``collision_check_margin_m``); inf if none does."""
+        margin = self.config.collision_check_margin_m
+        for tc, q in configs:
+            if self.planner.in_collision(q, tc, obstacles, margin):
+                return tc
+        return math.inf
 
     def _guard_cartesian_hold(self, t: float) -> None:
         """LIFT / HOLD / RETREAT, and WAIT at rest: when a moving obstacle's prediction hits the rest
@@ -813,7 +842,11 @@ class _Loop:
                 window_end = max(since, t) + s.success_hold_s
             else:
                 window_end = max(t, self.move.t_end_s) + s.rest_horizon_s
-        move = self._clear_move(t, nominal, window_end, seed, pose)
+        # never lower than now, and a held object never below 5 cm under its nominal lift
+        min_z = float(nominal.position(t)[2])
+        if self.stage in ("lift", "hold"):
+            min_z = min(min_z, float(self.lift_start_pose[2, 3]) + s.lift_height_m - EVASION_DOWN_M)
+        move = self._clear_move(t, nominal, window_end, seed, pose, min_z)
         if move is None or move is nominal:
             return
         self.move = move
@@ -969,7 +1002,8 @@ class _Loop:
         if self.config.evade_obstacles and self.has_boxes:  # straight up, unless that is in the way
             window_end = self.move.t_end_s + self.settings.rest_horizon_s
             seed, pose = self.tracker.q_cmd, self.lift_start_pose
-            self.move = self._clear_move(t, self.move, window_end, seed, pose) or self.move
+            min_z = float(pose[2, 3])
+            self.move = self._clear_move(t, self.move, window_end, seed, pose, min_z) or self.move
         self._set_stage("retreat", t)
 
     def _advance_stage(self, t: float) -> None:

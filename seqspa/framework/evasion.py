@@ -1,14 +1,21 @@
 """Where the TCP can go when a moving obstacle's prediction hits the arm in a straight Cartesian move.
 
-In LIFT and HOLD (the object held), in RETREAT (after an abort) and while the arm rests where a
-RETREAT ended, the loop checks at every perception tick the rest of the TCP's move against the moving
-obstacles' refitted predictions. When it is hit, the loop tries positions near the move's goal,
-nearest first (:func:`evasive_positions`), and moves to the first whose whole predicted path (IK
-along the move, then held: until the success window ends, or for ``rest_horizon_s``) stays clear of
-every observed box. An abort's retreat is chosen the same way. The candidates are a small grid: lower
-by up to 3 cm or higher by 10 cm, toward the robot's base by up to 0.2 m, along the belt (world x) by
-up to 0.2 m ([R], our choice: an external box sweeps along x at a fixed height, so moving inward,
-along, or under it clears it)."""
+In LIFT and HOLD (the object held), in RETREAT (after an abort) and while the arm rests in WAIT, the
+loop checks at every perception tick the rest of the TCP's move against the moving obstacles'
+refitted predictions. When it is hit, the loop tries positions near the move's goal, nearest first
+(:func:`evasive_positions`), and moves to the first whose whole predicted path (IK along the move,
+then held: until the success window ends, or for ``rest_horizon_s``) stays clear of every observed
+box; with none clear, to the one hit last. An abort's retreat is chosen the same way.
+
+A held object never goes more than 5 cm below its nominal lift (repeated evasions could otherwise
+step it down), and an empty gripper never goes lower than it is (the belt and the target are not
+among the boxes checked). The candidates are a small grid ([R], our choice: an external box sweeps
+along x at a fixed height, so moving inward, along, or under it clears it):
+
+- lower by up to 3 cm or higher by 10 cm;
+- toward the robot's base by up to 0.2 m;
+- along the belt (world x) by up to 0.2 m.
+"""
 
 from __future__ import annotations
 
@@ -17,10 +24,11 @@ import itertools
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["EVASION_DOWN_M", "evasive_positions", "evasion_duration_s"]
+__all__ = ["EVASION_DOWN_M", "STEP_DOWN_M", "evasive_positions", "evasion_duration_s"]
 
-EVASION_DOWN_M = 0.03  # the most a held position may drop below the nominal lift, m
-_UP_M = (0.0, -EVASION_DOWN_M, 0.10)  # vertical offsets, m
+STEP_DOWN_M = 0.03  # the lowest candidate lies this far below the goal it evades from, m
+EVASION_DOWN_M = 0.05  # the loop never holds an object more than this below its nominal lift, m
+_UP_M = (0.0, -STEP_DOWN_M, 0.10)  # vertical offsets, m
 _INWARD_M = (0.0, 0.1, 0.2)  # offsets toward the base (horizontal), m
 _ALONG_M = (0.0, 0.1, -0.1, 0.2, -0.2)  # offsets along world x, m
 
