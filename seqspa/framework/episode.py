@@ -34,7 +34,7 @@ The loop, once per physics step (240 Hz, which is also the control rate of every
    The no-prediction methods switch to APPROACH when the TCP is within 1 cm and 3 deg of the current
    pregrasp and moving with the target within 0.05 m/s (METHOD 10.2); the others at the trajectory's end.
 5. **evade** (not in the paper; off for the reactive baselines, which have no obstacle model): in LIFT,
-   HOLD and RETREAT, and while resting after a RETREAT, a moving obstacle predicted to hit the arm makes
+   HOLD and RETREAT, and while resting in WAIT, a moving obstacle predicted to hit the arm makes
    the TCP move to the nearest clear place instead (:mod:`seqspa.framework.evasion`); an abort's
    retreat goes straight up unless that is in the way. In PREGRASP, besides the triggers of step 2, the
    target's refitted prediction hitting the rest of the trajectory (2 ticks in a row) replans too.
@@ -121,7 +121,7 @@ class EpisodeSettings:
     retreat_height_m: float = 0.08  # after an abort the TCP rises this much before replanning, m
     retreat_time_s: float = 0.5  # ... in this time, s
     post_check_step_s: float = 0.05  # time step of the obstacle check of APPROACH..LIFT after a trajectory, s
-    rest_horizon_s: float = 1.0  # RETREAT / WAIT after it: how far ahead a resting pose must stay clear, s
+    rest_horizon_s: float = 1.0  # RETREAT / WAIT at rest: how far ahead a resting pose must stay clear, s
     time_limit_s: float | None = None  # None: the spec's (30 s)
     tracking: TrackingSettings = field(default_factory=TrackingSettings)
 
@@ -163,8 +163,8 @@ class EpisodeResult:
             obstacle and the replan found nothing (it then waits for a new plan).
         rejected_after_trajectory: feasible trajectories not taken because the APPROACH, CLOSE or LIFT
             after them was predicted to hit an obstacle box.
-        evasions: moves of the held object away from a moving obstacle predicted to hit the arm during
-            LIFT or HOLD (:mod:`seqspa.framework.evasion`).
+        evasions: moves of the TCP away from a moving obstacle predicted to hit the arm in LIFT, HOLD,
+            RETREAT or at rest in WAIT (:mod:`seqspa.framework.evasion`).
         request_times_s: simulated time of every planning request, s.
         first_target_contact: (stage, time s) of the robot's first touch of the target, or None.
         detail: a short human-readable note on the outcome.
