@@ -4,6 +4,7 @@ resume after killed processes, corrupt and mismatched folders, a local Ray insta
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import os
 import signal
@@ -277,7 +278,7 @@ def test_resuming_with_other_parameters_is_refused_but_extending_is_not(
         _fake_campaign(tmp_path, conditions=(1,))
     with pytest.raises(CampaignError, match="has 2 trials, this run asks for 1"):
         _fake_campaign(tmp_path, trials=1)
-    custom = seqspa.framework.MethodConfig("full", prediction_error_threshold_m=0.05)
+    custom = dataclasses.replace(seqspa.framework.get_method("full"), prediction_error_threshold_m=0.05)
     with pytest.raises(CampaignError, match=r"method 'full' was configured differently \(prediction_error"):
         _fake_campaign(tmp_path, methods=(custom, "one_grasp"))
     extended = _fake_campaign(tmp_path, conditions=(1, 3, 7), trials=3)
