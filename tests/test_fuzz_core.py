@@ -278,7 +278,8 @@ def test_ik_on_hostile_poses_seeds_and_weights(robot, q, pose_mode, junk, seed, 
             assert solutions.shape[0] >= 1  # the pose of an in-limits q is reachable
     w = None if weights is None else weights.value
     ok, nearest = _call(robot.ik_nearest, pose, seed.value, w)
-    bad_weights = weights is not None and (weights.clean is None or np.any(weights.clean < 0))
+    # weights=None (drawn directly, or as the hostile "None") means the default weights: valid
+    bad_weights = w is not None and (weights.clean is None or np.any(weights.clean < 0))
     if seed.clean is None or bad_weights or expect_valid is False:
         assert not ok, (seed.kind, None if weights is None else weights.kind)
     elif expect_valid:

@@ -630,9 +630,10 @@ class _Loop:
         times = np.arange(t, traj.t_end + 1e-9, self.config.collision_check_step_s)
         return [(float(tc), traj.sample(float(tc))[0]) for tc in times]
 
-    def _plan_in_collision(self, t: float) -> bool:
+    def _plan_in_collision(self, t: float, rest=None) -> bool:
         """Whether a moving obstacle's refitted prediction hits the rest of the plan: the trajectory
-        (PREGRASP) and the predicted APPROACH, CLOSE and LIFT after it (or their rest, later)."""
+        (PREGRASP; ``rest``: its :meth:`_rest_of_trajectory` if already sampled) and the predicted
+        APPROACH, CLOSE and LIFT after it (or their rest, later)."""
         if self.plan is None or self.plan.trajectory is None:
             return False
         obstacles = self._box_obstacles(t, kinds=("belt", "external"))
@@ -640,7 +641,7 @@ class _Loop:
             return False
         traj = self.plan.trajectory
         if self.stage == "pregrasp":
-            if self._boxes_hit(self._rest_of_trajectory(t), obstacles):
+            if self._boxes_hit(self._rest_of_trajectory(t) if rest is None else rest, obstacles):
                 return True
             q_end = traj.sample(traj.t_end)[0]
             return self._boxes_hit(self._after_trajectory(self.plan, traj.t_end, q_end), obstacles)
@@ -672,13 +673,16 @@ class _Loop:
             self.error_ticks = self.error_ticks + 1 if error > self.config.prediction_error_threshold_m else 0
             if self.error_ticks >= self.config.prediction_error_ticks:
                 self.replan_flag = True
-        if not self.replan_flag and self.config.replan_on_target_hit:  # 2 ticks in a row, as above
-            hit = self._trajectory_hits_target(t)
+        if self.replan_flag or self.plan.trajectory is None:
+            return
+        rest = self._rest_of_trajectory(t)  # sampled once for both checks below
+        if self.config.replan_on_target_hit:  # the target's prediction hits it, 2 ticks in a row
+            hit = self._trajectory_hits_target(t, rest)
             self.target_hit_ticks = self.target_hit_ticks + 1 if hit else 0
             if self.target_hit_ticks >= self.config.prediction_error_ticks:
                 self.replan_flag = True
                 self.collision_predicted = True
-        if not self.replan_flag and self._plan_in_collision(t):
+        if not self.replan_flag and self._plan_in_collision(t, rest):
             self.replan_flag = True
             self.collision_predicted = True
 
@@ -817,10 +821,10 @@ class _Loop:
             self.evasions += 1
         return best
 
-    def _first_hit(self, configs, obstacles) -> float:
-        """Time (s) of the first (t, q) of configs that overlaps an obstacle (link OBBs grown by
-        ``collision_check_margin_m``); inf if none does."""
-        margin = self.config.collision_check_margin_m
+    def _first_hit(self, configs, obstacles, margin_m: float | None = None) -> float:
+        """Time (s) of the first (t, q) of configs that overlaps an obstacle at t (link OBBs grown by
+        margin_m, m; default the method's ``collision_check_margin_m``); inf if none does."""
+        margin = self.config.collision_check_margin_m if margin_m is None else margin_m
         for tc, q in configs:
             if self.planner.in_collision(q, tc, obstacles, margin):
                 return tc
@@ -889,28 +893,22 @@ class _Loop:
         return out
 
     def _boxes_hit(self, configs, obstacles, margin_m: float | None = None) -> bool:
-        """Whether any (t, q) of configs overlaps an obstacle at t (link OBBs grown by margin_m, m;
-        default the method's ``collision_check_margin_m``)."""
-        margin = self.config.collision_check_margin_m if margin_m is None else margin_m
-        return any(self.planner.in_collision(q, t, obstacles, margin) for t, q in configs)
+        """Whether any (t, q) of configs overlaps an obstacle at t (margin as in :meth:`_first_hit`)."""
+        return self._first_hit(configs, obstacles, margin_m) < math.inf
 
-    def _trajectory_hits_target(self, t: float) -> bool:
-        """Whether the rest of the trajectory overlaps the target's box on its prediction refitted at
-        t (s). A target that drifts less than the prediction-error threshold can still move into the
-        arm's path: the plan kept the gripper only 5 mm off the box it predicted."""
+    def _trajectory_hits_target(self, t: float, rest) -> bool:
+        """Whether the rest of the trajectory (``rest``, :meth:`_rest_of_trajectory` at t) overlaps the
+        target's box on its prediction refitted at t (s). A target that drifts less than the
+        prediction-error threshold can still move into the arm's path: the plan kept the gripper only
+        5 mm off the box it predicted."""
         from seqspa.planning.obstacles import Obstacle
 
-        if self.plan is None or self.plan.trajectory is None:
-            return False
         target = Obstacle(
             self.perception.latest["target"].half_extents,
             self.perception.target_pose(t)[:3, :3],
             self.perception.motion("target", t),
         )
-        margin = self.config.target_check_margin_m
-        return any(
-            self.planner.in_collision(q, tc, [target], margin) for tc, q in self._rest_of_trajectory(t)
-        )
+        return self._boxes_hit(rest, [target], self.config.target_check_margin_m)
 
     def _box_obstacles(self, t: float, kinds: tuple[str, ...] = ("static", "belt", "external")) -> list:
         from seqspa.planning.obstacles import Obstacle
