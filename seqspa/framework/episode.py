@@ -773,10 +773,7 @@ class _Loop:
             return True
         if self.stage != "wait":
             return False
-        if self.brake is None:
-            return True
-        t0, _, qd0 = self.brake
-        return t >= t0 + float(np.max(np.abs(qd0) / np.asarray(self.robot.spec.acceleration_limit)))
+        return self.brake is None or not np.any(self._braking_state(t)[1])  # the stop has ended
 
     def _clear_move(
         self,
