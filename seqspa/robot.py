@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from seqspa import _core
+from seqspa.arrays import real_array, real_vector
 from seqspa.robot_description import robot_urdf_path
 
 UR5_JOINTS = (
@@ -103,28 +104,12 @@ class ControlSpheres:
     gripper: NDArray[np.bool_]
 
 
-def _as_real(value: ArrayLike, name: str) -> NDArray[np.float64]:
-    """value as a float64 array; TypeError for complex, string and other non-numeric dtypes."""
-    array = np.asarray(value)
-    if array.dtype.kind not in "biufO":
-        raise TypeError(f"{name} must hold real numbers, got dtype {array.dtype}")
-    try:
-        return array.astype(np.float64)
-    except (TypeError, ValueError) as error:  # object arrays holding complex numbers, strings, None
-        raise TypeError(f"{name} must hold real numbers: {error}") from None
-
-
-def _as_vector(value: ArrayLike, name: str, size: int = 6) -> NDArray[np.float64]:
-    array = _as_real(value, name)
-    if array.shape != (size,):
-        raise ValueError(f"{name} must have shape ({size},), got {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite, got {array}")
-    return array
+def _as_vector(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    return real_vector(value, name, 6)
 
 
 def _as_pose(value: ArrayLike, name: str = "pose") -> NDArray[np.float64]:
-    array = _as_real(value, name)
+    array = real_array(value, name)
     if array.shape != (4, 4):
         raise ValueError(f"{name} must be a 4x4 homogeneous matrix, got shape {array.shape}")
     return array

@@ -46,3 +46,23 @@ def test_tracker_rejects_bad_input() -> None:
         CartesianTracker(Robot(), np.zeros(5))
     with pytest.raises(ValueError, match="position_gain"):
         TrackingSettings(position_gain=0.0)
+
+
+def test_tracker_stops_a_joint_at_its_limit_and_keeps_tracking_with_the_others() -> None:
+    """A TCP spinning about its own axis drives wrist 3 into its upper limit: the command stops
+    there (rate 0), never leaves the range, and the TCP position is still held."""
+    robot = Robot()
+    q = HOME_Q.copy()
+    q[5] = robot.limits.upper[5] - 0.1
+    start = robot.fk(q)
+    tracker = CartesianTracker(robot, q, TrackingSettings())
+    spin = 1.0  # rad/s about the tool z axis
+    for k in range(1, 201):  # 2 s at 100 Hz: 2 rad of spin, 0.1 rad of room
+        desired = start.copy()
+        desired[:3, :3] = start[:3, :3] @ Rotation.from_rotvec([0.0, 0.0, spin * k * 0.01]).as_matrix()
+        twist = np.concatenate([np.zeros(3), spin * desired[:3, 2]])
+        q, qd = tracker.step(q, desired, twist, 0.01)
+        assert np.all(q >= robot.limits.lower) and np.all(q <= robot.limits.upper)
+    assert q[5] == robot.limits.upper[5] and qd[5] == 0.0
+    position_error, angle_error = tracker.pose_error(q, desired)
+    assert position_error < 1e-3 and angle_error > 1.0

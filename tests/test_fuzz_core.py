@@ -220,6 +220,9 @@ def test_kinematics_accept_valid_joints_in_any_layout_and_reject_the_rest(robot,
         ok, out = _call(python, q.value)
         used = (frame or "tool0") if name == "frame_pose" else frame
         bad_frame = name in ("jacobian", "frame_pose") and used not in (None, "wrist_3_link", "tool0")
+        if direct is not None:  # the private core takes and refuses the same values
+            ok_core, out_core = _call(direct, q.value)
+            assert ok_core == (q.clean is not None and not bad_frame), (name, q.kind, out_core)
         if q.clean is None or bad_frame:
             assert not ok, (name, q.kind, frame)
             continue
@@ -228,10 +231,6 @@ def test_kinematics_accept_valid_joints_in_any_layout_and_reject_the_rest(robot,
         np.testing.assert_array_equal(out, reference)  # layout and dtype do not change the result
         if np.all(np.abs(q.clean) < 1e3):
             assert np.all(np.isfinite(np.asarray(out, dtype=np.float64))), name
-        if direct is not None:  # the private core: may convert more, never crashes
-            ok_core, _ = _call(direct, q.value)
-            if q.clean is None and q.kind.startswith("special"):
-                assert not ok_core, (name, q.kind)
 
 
 @_fuzz(60)
@@ -356,11 +355,16 @@ def test_body_motion_validates_its_curve_and_times(n, points, t_start, duration,
     else:
         control = points.value
     ok, motion = _call(_core.BodyMotion, control, t_start, duration)
+    fixed_ok, _ = _call(_core.BodyMotion.fixed, points.value)
+    assert fixed_ok == (points.clean is not None), points.kind
+    if points.clean is None and not points.kind.startswith("shape"):
+        assert not ok, points.kind  # strings, complex, None, a scalar, NaN: never a curve
     if not ok:
         return
-    # Accepted: finite control points, 1 to 10 rows (the private core also takes a (3,) vector as
-    # one row, and numeric strings), finite start, finite positive duration.
-    accepted = np.asarray(control, dtype=np.float64).reshape(-1, 3)
+    # Accepted: finite real control points of shape (n, 3), 1 to 10 rows (a (k, 3) array of another
+    # drawn shape is such a curve), finite start, finite positive duration.
+    accepted = np.asarray(control, dtype=np.float64)
+    assert accepted.ndim == 2 and accepted.shape[1] == 3, points.kind
     assert 1 <= accepted.shape[0] <= 10 and np.all(np.isfinite(accepted)), points.kind
     assert math.isfinite(t_start) and math.isfinite(duration) and duration > 0
     assert math.isfinite(motion.max_speed)
@@ -369,9 +373,6 @@ def test_body_motion_validates_its_curve_and_times(n, points, t_start, duration,
         assert ok == math.isfinite(t), (t, value)
         if ok and abs(t) <= 100 and np.all(np.abs(accepted) < 1e10):
             assert value.shape == (3,) and np.all(np.isfinite(value))
-    fixed_ok, _ = _call(_core.BodyMotion.fixed, points.value)
-    if points.kind.startswith(("valid", "special", "dtype", "huge")):
-        assert fixed_ok == (points.clean is not None), points.kind
 
 
 @_fuzz(100)
@@ -445,11 +446,7 @@ def test_collision_queries_with_empty_and_thousands_of_obstacles(
             assert not hit
         assert hit == planner._core.in_collision(q.clean, t, core_obstacles, inflation)
     ok, out = _call(_core.collision_cost, robot._core, q.value, t, core_obstacles)
-    if q.clean is not None and not q.kind.startswith(("valid", "dtype", "huge", "special")):
-        return  # shapes the private core's converter may take (e.g. (6, 1)): no claim
-    if q.kind in ("str", "complex") and ok:
-        return  # pybind11 converts numeric strings (complex: with a warning); the public layer rejects both
-    assert ok == valid, (q.kind, t, out)
+    assert ok == valid, (q.kind, t, out)  # the private core refuses what the public layer refuses
     if ok:
         value, gradient = out
         assert value >= 0.0 and gradient.shape == (6,)
@@ -465,7 +462,8 @@ def test_collision_queries_with_empty_and_thousands_of_obstacles(
 @_fuzz(60)
 @given(
     start=_joints(),
-    goal=_joints(low=-10.0, high=10.0),  # goals far outside the limits are still costs, not errors
+    # goals outside the limits are still costs, not errors, up to a turn outside the joint range
+    goal=_joints(low=-10.0, high=10.0),
     dt=st.one_of(st.floats(1e-3, 1.0), st.sampled_from([0.0, -0.1, 1e-300, *SPECIAL])),
     segments=st.sampled_from([-1, 0, 3, 4, 10, 100000, 100001, 2**31 - 1, 2**31, 2**63]),
     t_start=st.one_of(st.floats(-10, 10), st.sampled_from(SPECIAL)),
@@ -496,10 +494,10 @@ def test_trajectory_cost_setup_and_evaluation(robot, start, goal, dt, segments, 
     )
     ok, cost = _call(_core.TrajectoryCost, *args)
     vectors_ok = start.clean is not None and goal.clean is not None
-    valid = vectors_ok and segments_ok and 1e-6 <= dt <= 100.0 and math.isfinite(t_start)
-    # The private core's converter also takes some wrong shapes ((6, 1)) and numeric strings: no claim.
-    if not any(h.kind.startswith(("shape", "str")) for h in (start, goal)):
-        assert ok == valid, (start.kind, goal.kind, dt, segments, t_start, cost)
+    lower, upper = robot.limits.lower - 2 * math.pi, robot.limits.upper + 2 * math.pi
+    near_range = vectors_ok and all(np.all((v >= lower) & (v <= upper)) for v in (start.clean, goal.clean))
+    valid = near_range and segments_ok and 1e-6 <= dt <= 100.0 and math.isfinite(t_start)
+    assert ok == valid, (start.kind, goal.kind, dt, segments, t_start, cost)
     if not ok:
         return
     n = cost.num_variables

@@ -241,3 +241,27 @@ def test_python_settings_mirror_the_cpp_struct():
     defaults = PlannerSettings()
     for name in py_fields:
         assert getattr(core, name) == getattr(defaults, name), name
+
+
+def test_trajectory_cost_takes_goals_outside_the_limits_up_to_a_turn(robot):
+    """A goal 1 rad past a limit is a cost (finite, the limit term active); a goal a turn past the
+    joint range is a units mistake (degrees, or 1e300) and is refused at setup."""
+    settings = PlannerSettings().to_core()
+    zeros = np.zeros(6)
+
+    def cost(q_goal):
+        return _core.TrajectoryCost(
+            robot._core, settings, [], HOME_Q, zeros, zeros, q_goal, zeros, DT, SEGMENTS, 0.0
+        )
+
+    past = HOME_Q.copy()
+    past[1] = robot.limits.upper[1] + 1.0
+    trajectory = cost(past)
+    points = np.linspace(HOME_Q, past, SEGMENTS + 3)
+    value, gradient, parts = trajectory(trajectory.pack(points, zeros))
+    assert np.isfinite(value) and np.all(np.isfinite(gradient)) and parts["joint_limits"] > 0
+    for joint, value in [(1, robot.limits.upper[1] + 2 * np.pi + 0.01), (0, -1e300), (3, 90.0)]:
+        far = HOME_Q.copy()
+        far[joint] = value
+        with pytest.raises(ValueError, match=rf"q_goal\[{joint}\].*more than a turn outside"):
+            cost(far)

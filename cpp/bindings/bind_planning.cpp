@@ -1,6 +1,7 @@
 // Bindings of the motion generator: settings, body motions, obstacles, the planner and, for tests,
 // the cost function and the intersection search. Conversion and input checks only.
 #include <cmath>
+#include <memory>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -17,7 +18,7 @@ namespace {
 
 using RowPoints = Eigen::Matrix<double, Eigen::Dynamic, kArmDof, Eigen::RowMajor>;
 
-JointState to_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd) {
+JointState to_state(const RealVector& q, const RealVector& qd, const RealVector& qdd) {
   JointState s;
   s.q = to_vec6(q, "start q");
   s.qd = to_vec6(qd, "start qd");
@@ -33,7 +34,10 @@ Mat3 to_rotation(const Eigen::Matrix3d& R, const char* what) {
   return R;
 }
 
-std::vector<Pose> to_poses(const py::array_t<double, py::array::c_style | py::array::forcecast>& poses) {
+using PoseArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::vector<Pose> to_poses(const Real<PoseArray>& pregrasps) {
+  const PoseArray& poses = pregrasps.value;
   if (poses.ndim() != 3 || poses.shape(1) != 4 || poses.shape(2) != 4) {
     throw Error("pregrasps must have shape (k, 4, 4)");
   }
@@ -46,6 +50,18 @@ std::vector<Pose> to_poses(const py::array_t<double, py::array::c_style | py::ar
     out.push_back(pose_from_matrix(T, "pregrasps[" + std::to_string(k) + "]"));
   }
   return out;
+}
+
+// Joint values more than a turn outside the range are a units mistake, not a cost: the joint-limit
+// term of 1e300 rad overflows to inf.
+void near_joint_range(const Vec6& q, const JointLimits& lim, const char* what) {
+  constexpr double kTurn = 2.0 * M_PI;
+  for (int j = 0; j < kArmDof; ++j) {
+    if (q[j] < lim.lower[j] - kTurn || q[j] > lim.upper[j] + kTurn) {
+      throw Error(std::string(what) + "[" + std::to_string(j) + "] = " + std::to_string(q[j]) +
+                  " rad is more than a turn outside the joint range");
+    }
+  }
 }
 
 double finite_time(double t, const char* what = "t") {
@@ -127,10 +143,13 @@ void bind_planning(py::module_& m) {
       .def_readwrite("plan_all", &PlannerSettings::plan_all, "optimize every pregrasp (else skip those that cannot beat a valid one)");
 
   py::class_<BodyMotion>(m, "BodyMotion", "A Bezier motion with linear head and tail (seqspa Motion).")
-      .def(py::init<const Eigen::Matrix<double, Eigen::Dynamic, 3>&, double, double>(),
+      .def(py::init([](const Real<Eigen::Matrix<double, Eigen::Dynamic, 3>>& points, double t_start,
+                       double duration) { return BodyMotion(points.value, t_start, duration); }),
            py::arg("control_points"), py::arg("t_start"), py::arg("duration"),
            "Bezier control points (n+1, 3) m, start time s, duration s")
-      .def_static("fixed", &BodyMotion::fixed, py::arg("position"), "a body at rest at position (3,), m")
+      .def_static(
+          "fixed", [](const Real<Eigen::Vector3d>& position) { return BodyMotion::fixed(position.value); },
+          py::arg("position"), "a body at rest at position (3,), m")
       .def(
           "position", [](const BodyMotion& b, double t) { return b.position(finite_time(t)); }, py::arg("t"),
           "position (3,) m at time t, s")
@@ -140,12 +159,12 @@ void bind_planning(py::module_& m) {
       .def_property_readonly("max_speed", &BodyMotion::max_speed, "largest speed bound, m/s");
 
   py::class_<Obstacle>(m, "Obstacle", "An oriented box moving along a BodyMotion.")
-      .def(py::init([](const Eigen::Vector3d& half_extents, const Eigen::Matrix3d& rotation,
+      .def(py::init([](const Real<Eigen::Vector3d>& half_extents, const RealMatrix3& rotation,
                        const BodyMotion& motion, double clearance_m, double gripper_clearance_m,
                        bool ignore_gripper) {
              Obstacle o;
-             o.half_extents = half_extents;
-             o.rotation = rotation;
+             o.half_extents = half_extents.value;
+             o.rotation = rotation.value;
              o.motion = motion;
              o.clearance_m = clearance_m;
              o.gripper_clearance_m = gripper_clearance_m;
@@ -199,15 +218,15 @@ void bind_planning(py::module_& m) {
            py::keep_alive<1, 2>())
       .def(
           "plan",
-          [](const PyPlanner& p, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
-             double t_now, const BodyMotion& target_motion, const Eigen::Matrix3d& target_rotation,
-             const py::array_t<double, py::array::c_style | py::array::forcecast>& pregrasps,
+          [](const PyPlanner& p, const RealVector& q, const RealVector& qd, const RealVector& qdd,
+             double t_now, const BodyMotion& target_motion, const RealMatrix3& target_rotation,
+             const Real<PoseArray>& pregrasps,
              const std::vector<Obstacle>& obstacles) {
             PlanRequest request;
             request.start = to_state(q, qd, qdd);
             request.t_now = t_now;
             request.target.motion = target_motion;
-            request.target.rotation = to_rotation(target_rotation, "target_rotation");
+            request.target.rotation = to_rotation(target_rotation.value, "target_rotation");
             request.pregrasps = to_poses(pregrasps);
             request.obstacles = obstacles;
             py::gil_scoped_release release;
@@ -218,7 +237,7 @@ void bind_planning(py::module_& m) {
           "Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s)")
       .def(
           "in_collision",
-          [](const PyPlanner& p, const Eigen::VectorXd& q, double t, const std::vector<Obstacle>& obstacles,
+          [](const PyPlanner& p, const RealVector& q, double t, const std::vector<Obstacle>& obstacles,
              double inflation_m) {
             RobotWorkspace ws = p.planner.robot().make_workspace();
             return p.planner.in_collision(to_vec6(q, "q"), finite_time(t), obstacles, inflation(inflation_m), ws);
@@ -228,8 +247,8 @@ void bind_planning(py::module_& m) {
 
   py::class_<CostFunction>(m, "TrajectoryCost", "The optimizer's objective J(x), for tests and tools.")
       .def(py::init([](const PyRobotModel& robot, const PlannerSettings& settings, std::vector<Obstacle> obstacles,
-                       const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
-                       const Eigen::VectorXd& q_goal, const Eigen::VectorXd& qd_goal, double dt, int segments,
+                       const RealVector& q, const RealVector& qd, const RealVector& qdd,
+                       const RealVector& q_goal, const RealVector& qd_goal, double dt, int segments,
                        double t_start) {
              const Planner check_settings(robot.model(), settings);  // throws for invalid settings
              for (std::size_t k = 0; k < obstacles.size(); ++k) validate_obstacle(obstacles[k], k);
@@ -237,9 +256,12 @@ void bind_planning(py::module_& m) {
              if (!(dt >= 1e-6 && dt <= 100.0)) throw Error("dt must be in [1e-6, 100] s");
              if (segments < 4 || segments > 100000) throw Error("segments must be in [4, 100000]");
              if (!std::isfinite(t_start)) throw Error("t_start must be finite");
+             const JointState start = to_state(q, qd, qdd);
+             const Vec6 goal = to_vec6(q_goal, "q_goal");
+             near_joint_range(start.q, robot.model().limits(), "start q");
+             near_joint_range(goal, robot.model().limits(), "q_goal");
              auto f = std::make_unique<CostFunction>(robot.model(), settings, std::move(obstacles));
-             f->cost.setup(to_state(q, qd, qdd), to_vec6(q_goal, "q_goal"), to_vec6(qd_goal, "qd_goal"), dt,
-                           segments, t_start, &f->obstacles);
+             f->cost.setup(start, goal, to_vec6(qd_goal, "qd_goal"), dt, segments, t_start, &f->obstacles);
              return f;
            }),
            py::arg("robot"), py::arg("settings"), py::arg("obstacles"), py::arg("q"), py::arg("qd"), py::arg("qdd"),
@@ -248,36 +270,39 @@ void bind_planning(py::module_& m) {
       .def_property_readonly("num_variables", [](const CostFunction& f) { return f.cost.num_variables(); })
       .def(
           "pack",
-          [](const CostFunction& f, const RowPoints& points, const Eigen::VectorXd& end_acceleration) {
-            if (points.rows() != f.cost.num_points()) throw Error("control_points must have num_points rows");
-            return f.cost.pack(points.transpose(), to_vec6(end_acceleration, "end_acceleration"));
+          [](const CostFunction& f, const Real<RowPoints>& points, const RealVector& end_acceleration) {
+            if (points.value.rows() != f.cost.num_points()) {
+              throw Error("control_points must have num_points rows");
+            }
+            require_finite(points.value, "control_points");
+            return f.cost.pack(points.value.transpose(), to_vec6(end_acceleration, "end_acceleration"));
           },
           py::arg("control_points"), py::arg("end_acceleration"), "variables x of control points (n, 6)")
       .def(
           "unpack",
-          [](const CostFunction& f, const Eigen::VectorXd& x) {
-            if (x.size() != f.cost.num_variables()) throw Error("x has the wrong size");
+          [](const CostFunction& f, const RealVector& x) {
+            if (x.value.size() != f.cost.num_variables()) throw Error("x has the wrong size");
             ControlPoints Q;
-            f.cost.unpack(x, Q);
+            f.cost.unpack(x.value, Q);
             return RowPoints(Q.transpose());
           },
           py::arg("x"), "control points (n, 6) of variables x")
       .def(
           "__call__",
-          [](CostFunction& f, const Eigen::VectorXd& x) {
-            if (x.size() != f.cost.num_variables()) {
+          [](CostFunction& f, const RealVector& x) {
+            if (x.value.size() != f.cost.num_variables()) {
               throw Error("x must have " + std::to_string(f.cost.num_variables()) + " values");
             }
-            require_finite(x, "x");
+            require_finite(x.value, "x");
             Eigen::VectorXd g;
-            const double value = f.cost.evaluate(x, g);
+            const double value = f.cost.evaluate(x.value, g);
             return py::make_tuple(value, g, breakdown_dict(f.cost.breakdown()));
           },
           py::arg("x"), "(J, dJ/dx, breakdown) at x");
 
   m.def(
       "collision_cost",
-      [](const PyRobotModel& robot, const Eigen::VectorXd& q, double t, const std::vector<Obstacle>& obstacles) {
+      [](const PyRobotModel& robot, const RealVector& q, double t, const std::vector<Obstacle>& obstacles) {
         CollisionWorkspace ws(robot.model());
         Vec6 g;
         const double value = collision_cost(robot.model(), ws, to_vec6(q, "q"), finite_time(t), obstacles, g);

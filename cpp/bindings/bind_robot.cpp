@@ -61,8 +61,12 @@ void bind_robot(py::module_& m) {
       .def_readwrite("flange_frame", &RobotSpec::flange_frame, "flange frame name")
       .def_readwrite("finger_joints", &RobotSpec::finger_joints, "gripper joints (locked)")
       .def_readwrite("finger_opening_m", &RobotSpec::finger_opening_m, "locked opening, m")
-      .def_readwrite("velocity_limit", &RobotSpec::velocity_limit, "rad/s per joint")
-      .def_readwrite("acceleration_limit", &RobotSpec::acceleration_limit, "rad/s^2 per joint")
+      .def_property(
+          "velocity_limit", [](const RobotSpec& s) { return s.velocity_limit; },
+          [](RobotSpec& s, const Real<Vec6>& v) { s.velocity_limit = v.value; }, "rad/s per joint")
+      .def_property(
+          "acceleration_limit", [](const RobotSpec& s) { return s.acceleration_limit; },
+          [](RobotSpec& s, const Real<Vec6>& v) { s.acceleration_limit = v.value; }, "rad/s^2 per joint")
       .def_readwrite("spheres", &RobotSpec::spheres, "control-sphere layout");
 
   py::class_<PyRobotModel>(m, "RobotModel", "UR-type arm + gripper: FK, Jacobians, IK, collision model.")
@@ -102,7 +106,7 @@ void bind_robot(py::module_& m) {
           "the UR DH lengths (m) read from the URDF")
       .def(
           "frame_pose",
-          [](PyRobotModel& r, const Eigen::VectorXd& q, const std::optional<std::string>& frame) {
+          [](PyRobotModel& r, const RealVector& q, const std::optional<std::string>& frame) {
             const RobotModel& m = r.model();
             return Eigen::Matrix4d(m.frame_pose(to_vec6(q), frame_or_tool(m, frame), r.ws()).matrix());
           },
@@ -110,7 +114,7 @@ void bind_robot(py::module_& m) {
           "world_T_frame (4x4) at q (rad, (6,)); frame defaults to the tool-centre frame")
       .def(
           "link_poses",
-          [](PyRobotModel& r, const Eigen::VectorXd& q) {
+          [](PyRobotModel& r, const RealVector& q) {
             const RobotModel& m = r.model();
             m.forward_kinematics(to_vec6(q), r.ws());
             std::vector<Pose> poses;
@@ -120,7 +124,7 @@ void bind_robot(py::module_& m) {
           py::arg("q"), "world poses (n_links, 4, 4) of every link frame, in link_names order")
       .def(
           "jacobian",
-          [](PyRobotModel& r, const Eigen::VectorXd& q, const std::optional<std::string>& frame) {
+          [](PyRobotModel& r, const RealVector& q, const std::optional<std::string>& frame) {
             const RobotModel& m = r.model();
             return m.frame_jacobian(to_vec6(q), frame_or_tool(m, frame), r.ws());
           },
@@ -128,8 +132,8 @@ void bind_robot(py::module_& m) {
           "6x6 Jacobian of the frame origin, world-aligned axes, rows (v; w); default tool frame")
       .def(
           "ik_all",
-          [](const PyRobotModel& r, const Eigen::Matrix4d& pose, double q6_hint) {
-            const Pose T = pose_from_matrix(pose, "pose");
+          [](const PyRobotModel& r, const RealMatrix4& pose, double q6_hint) {
+            const Pose T = pose_from_matrix(pose.value, "pose");
             if (!std::isfinite(q6_hint)) throw Error("q6_hint must be finite");
             UrIk::Solutions solutions;
             int n = 0;
@@ -145,9 +149,9 @@ void bind_robot(py::module_& m) {
           "All IK branches (n, 6) of a tool-centre pose (4x4, world); n = 0 when unreachable")
       .def(
           "ik_nearest",
-          [](const PyRobotModel& r, const Eigen::Matrix4d& pose, const Eigen::VectorXd& seed,
-             const std::optional<Eigen::VectorXd>& weights) -> std::optional<Vec6> {
-            const Pose T = pose_from_matrix(pose, "pose");
+          [](const PyRobotModel& r, const RealMatrix4& pose, const RealVector& seed,
+             const std::optional<RealVector>& weights) -> std::optional<Vec6> {
+            const Pose T = pose_from_matrix(pose.value, "pose");
             const Vec6 s = to_vec6(seed, "seed");
             Vec6 w = Vec6::Ones();
             if (weights) {
@@ -192,7 +196,7 @@ void bind_robot(py::module_& m) {
           "OBBs in their joint frames: (centers (n,3), rotations (n,3,3), half_extents (n,3)), m")
       .def(
           "world_obbs",
-          [](PyRobotModel& r, const Eigen::VectorXd& q) {
+          [](PyRobotModel& r, const RealVector& q) {
             r.model().forward_kinematics(to_vec6(q), r.ws());
             std::vector<Obb> boxes;
             r.model().collision().world_obbs(r.ws().data, boxes);
@@ -220,7 +224,7 @@ void bind_robot(py::module_& m) {
           "control spheres in joint frames: (centers (m,3), radii (m,), obb index, joint index, gripper)")
       .def(
           "world_spheres",
-          [](PyRobotModel& r, const Eigen::VectorXd& q) {
+          [](PyRobotModel& r, const RealVector& q) {
             r.model().forward_kinematics(to_vec6(q), r.ws());
             Eigen::Matrix3Xd centers;
             r.model().collision().world_sphere_centers(r.ws().data, centers);

@@ -2,7 +2,7 @@
 
 The controller: xi = xi_ff + [K_p (p_d - p); K_o log(R_d R^T)^v], qd = J^+_DLS xi (damping mu), each
 joint rate clipped to ``max_joint_velocity``, and the joint command integrated as
-q_cmd <- q_cmd + qd dt. Poses are 4x4 matrices in the world (= UR5 base) frame; twists are
+q_cmd <- clip(q_cmd + qd dt, lower, upper): a joint at its limit stops there. Poses are 4x4 matrices in the world (= UR5 base) frame; twists are
 (v; w) with v in m/s and w in rad/s, world-aligned, at the TCP origin.
 """
 
@@ -121,6 +121,11 @@ class CartesianTracker:
         peak = float(np.max(np.abs(qd)))
         if peak > s.max_joint_velocity:
             qd *= s.max_joint_velocity / peak
-        self.q_cmd = self.q_cmd + qd * dt
+        # A joint at its limit stops there: the command never leaves the range (the planners refuse
+        # such a start), the other joints go on.
+        limits = self.robot.limits
+        q_next = np.clip(self.q_cmd + qd * dt, limits.lower, limits.upper)
+        qd = (q_next - self.q_cmd) / dt
+        self.q_cmd = q_next
         self.qd_cmd = qd
         return self.q_cmd.copy(), qd

@@ -8,12 +8,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from seqspa import _core
+from seqspa.arrays import real_array
 from seqspa.prediction import Motion
 
 
 def body_motion(motion: Motion) -> _core.BodyMotion:
     """The C++ form of a predicted motion (the same curve, evaluated in C++)."""
-    return _core.BodyMotion(np.asarray(motion.control_points), float(motion.t_start), float(motion.duration))
+    points = real_array(motion.control_points, "motion.control_points")
+    return _core.BodyMotion(points, float(motion.t_start), float(motion.duration))
 
 
 @dataclass(frozen=True)
@@ -48,9 +50,9 @@ class Obstacle:
     ) -> Obstacle:
         """A static box with centre (3,) m at time t (s)."""
         return cls(
-            half_extents=np.asarray(half_extents, dtype=np.float64),
-            rotation=np.eye(3) if rotation is None else np.asarray(rotation, dtype=np.float64),
-            motion=Motion.static(np.asarray(center, dtype=np.float64), t),
+            half_extents=real_array(half_extents, "half_extents"),
+            rotation=np.eye(3) if rotation is None else real_array(rotation, "rotation"),
+            motion=Motion.static(real_array(center, "center"), t),
             **kwargs,
         )
 
@@ -61,8 +63,8 @@ class Obstacle:
     def to_core(self) -> _core.Obstacle:
         """The C++ obstacle (validates shapes, finiteness, rotation and clearances)."""
         return _core.Obstacle(
-            np.asarray(self.half_extents, dtype=np.float64),
-            np.asarray(self.rotation, dtype=np.float64),
+            real_array(self.half_extents, "half_extents"),
+            real_array(self.rotation, "rotation"),
             body_motion(self.motion),
             float(self.clearance_m),
             float(self.gripper_clearance_m),

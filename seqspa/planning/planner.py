@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from seqspa import _core
+from seqspa.arrays import real_array
 from seqspa.planning.obstacles import Obstacle, body_motion
 from seqspa.planning.settings import PlannerSettings
 from seqspa.planning.trajectory import Trajectory
@@ -146,12 +147,12 @@ class Planner:
                 outside the joint limits, a bad obstacle, no pregrasps.
         """
         zeros = np.zeros(6)
-        poses = np.asarray(pregrasps, dtype=np.float64)
+        poses = real_array(pregrasps, "pregrasps")
         if poses.ndim == 2:
             poses = poses[None]
         if poses.ndim != 3 or poses.shape[1:] != (4, 4) or poses.shape[0] == 0:
             raise ValueError(f"pregrasps must have shape (k >= 1, 4, 4), got {poses.shape}")
-        rotation = np.asarray(target_rotation, dtype=np.float64)
+        rotation = real_array(target_rotation, "target_rotation")
         if rotation.shape != (3, 3):
             raise ValueError(f"target_rotation must have shape (3, 3), got {rotation.shape}")
         if not np.isfinite(t_now):

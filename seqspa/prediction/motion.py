@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from seqspa.arrays import real_array
 from seqspa.prediction.bernstein import bernstein_basis, polynomial_to_bezier
 
 __all__ = ["Motion", "prediction_error"]
@@ -20,7 +21,7 @@ __all__ = ["Motion", "prediction_error"]
 
 
 def _readonly(a: ArrayLike, shape: tuple[int, ...] | None, name: str) -> NDArray[np.float64]:
-    arr = np.array(a, dtype=np.float64, copy=True)
+    arr = real_array(a, name)  # a copy
     if shape is not None and arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -71,7 +72,7 @@ class Motion:
     _deriv2: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        ctrl = np.array(self.control_points, dtype=np.float64, copy=True)
+        ctrl = real_array(self.control_points, "Motion.control_points")
         if ctrl.ndim != 2 or ctrl.shape[1] != 3 or ctrl.shape[0] < 2:
             raise ValueError(f"Motion.control_points must have shape (n + 1, 3), n >= 1; got {ctrl.shape}")
         ctrl = _readonly(ctrl, None, "Motion.control_points")

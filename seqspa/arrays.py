@@ -1,0 +1,33 @@
+"""Array arguments at the public boundary: real numbers only, with clear errors.
+
+``np.asarray(value, dtype=float)`` would turn ``"0.5"`` into 0.5 and ``None`` into NaN, and drop an
+imaginary part with a warning; these helpers refuse all three with a TypeError that names the argument.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+def real_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """value as a float64 array; TypeError unless it holds bool, int or float values (any layout)."""
+    array = np.asarray(value)
+    kind = array.dtype.kind
+    if kind == "O" and all(isinstance(item, numbers.Real) for item in array.flat):
+        kind = "f"
+    if kind not in "biuf":
+        raise TypeError(f"{name} must hold real numbers, got dtype {array.dtype}")
+    return array.astype(np.float64)
+
+
+def real_vector(value: ArrayLike, name: str, size: int) -> NDArray[np.float64]:
+    """value as a finite float64 vector of shape (size,); TypeError or ValueError otherwise."""
+    array = real_array(value, name)
+    if array.shape != (size,):
+        raise ValueError(f"{name} must have shape ({size},), got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite, got {array}")
+    return array
