@@ -77,7 +77,7 @@ from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive
 from seqspa.framework.methods import MethodConfig, get_method
 from seqspa.framework.perception import Perception
 from seqspa.framework.trace import EpisodeTrace
-from seqspa.sim.conditions import BELT_END_X_M, BELT_WIDTH_M, EpisodeSpec
+from seqspa.sim.conditions import BELT_END_X_M, EpisodeSpec
 
 _LOG = logging.getLogger("seqspa")
 
@@ -92,6 +92,7 @@ STAGES = ("wait", "pregrasp", "approach", "close", "lift", "hold", "retreat")
 
 _GRIPPER_LINKS = frozenset({"gripper_palm", "gripper_left_finger", "gripper_right_finger", "gripper_tcp"})
 _SYMMETRY = np.diag([-1.0, -1.0, 1.0, 1.0])  # S: the gripper turned half a turn about z_G
+RING_LOOKAHEAD_S = (0.0, 1.5, 3.0)  # the ring is modelled near the target's predicted place this far ahead, s
 
 
 @dataclass(frozen=True)
@@ -430,20 +431,22 @@ class _Loop:
         return None
 
     # -- planning -----------------------------------------------------------------------------------
-    def _planning_obstacles(self, t: float):
+    def _planning_obstacles(self, t: float, q0: NDArray[np.float64]):
+        """What the planner avoids from t (s) on, the arm starting at q0 (rad): the conveyor (for the
+        ring, the chord boxes near the arm and the target's predicted path), the target and the
+        observed boxes along their predictions."""
+        from seqspa.framework.belt_model import linear_belt_box, ring_belt_boxes
         from seqspa.planning.obstacles import Obstacle
 
         s = self.settings
-        obstacles = []
         if self.spec.path == "linear":
-            obstacles.append(
-                Obstacle.box(
-                    [0.0, self.spec.belt_radius_m, -0.02],
-                    [BELT_END_X_M, BELT_WIDTH_M / 2, 0.02],
-                    clearance_m=s.belt_clearance_m,
-                    gripper_clearance_m=0.01,
-                )
-            )
+            obstacles = [linear_belt_box(self.spec.belt_radius_m, s.belt_clearance_m)]
+        else:
+            motion = self.perception.motion("target", t)
+            points = [motion.position(t + dt) for dt in RING_LOOKAHEAD_S]
+            points += [self.robot.frame_pose(q0, frame)[:3, 3] for frame in ("forearm_link", "tool0")]
+            azimuths = [math.atan2(p[1], p[0]) for p in points]
+            obstacles = ring_belt_boxes(self.spec.belt_radius_m, azimuths, s.belt_clearance_m)
         target = self.perception.latest["target"]
         obstacles.append(
             Obstacle(
@@ -500,7 +503,7 @@ class _Loop:
             self._charge(t, wall0, plan)
             return
         rotation = T_WO[:3, :3]
-        obstacles = self._planning_obstacles(t_start)
+        obstacles = self._planning_obstacles(t_start, q0)
         poses = [_plan_for(r, None, motion).T_OP for r in ranked.ranked]
         if self.config.all_pregrasps:
             groups = [list(range(len(poses)))]

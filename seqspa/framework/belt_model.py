@@ -1,0 +1,67 @@
+"""The planner's model of the conveyor: boxes whose tops lie in the belt surface (z = 0).
+
+The linear belt is one box along x at y = r. The turntable ring of the circular condition is cut
+into ``RING_PLANNING_SEGMENTS`` chord boxes; only the ones near the arm and the target are planned
+against (the rest of the ring is out of the arm's way and would only slow the cost down). Each
+chord box is widened radially so that the ring's inner edge, which sags between the box ends,
+stays inside it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import numpy as np
+
+from seqspa.planning.obstacles import Obstacle
+from seqspa.sim.conditions import BELT_END_X_M, BELT_WIDTH_M
+
+SLAB_HALF_THICKNESS_M = 0.02  # the modelled slab under the surface, m
+RING_PLANNING_SEGMENTS = 24  # chord boxes of the whole ring (15 degrees each)
+RING_WINDOW_RAD = math.radians(45.0)  # segments within this of a given azimuth are modelled
+
+
+def linear_belt_box(belt_y_m: float, clearance_m: float) -> Obstacle:
+    """The linear belt: a slab along x over |x| <= BELT_END_X_M, centred on y = belt_y_m (m)."""
+    return Obstacle.box(
+        [0.0, belt_y_m, -SLAB_HALF_THICKNESS_M],
+        [BELT_END_X_M, BELT_WIDTH_M / 2, SLAB_HALF_THICKNESS_M],
+        clearance_m=clearance_m,
+        gripper_clearance_m=0.01,
+    )
+
+
+def _angle_gap(a: float, b: float) -> float:
+    """|a - b| wrapped to [0, pi], rad."""
+    return abs(math.remainder(a - b, 2.0 * math.pi))
+
+
+def ring_belt_boxes(radius_m: float, near_azimuths_rad: Iterable[float], clearance_m: float) -> list[Obstacle]:
+    """Chord boxes of the ring of centre radius radius_m (m) within RING_WINDOW_RAD of any of the
+    azimuths (rad, about the base z axis), in ring order."""
+    azimuths = list(near_azimuths_rad)
+    half_angle = math.pi / RING_PLANNING_SEGMENTS
+    inner = radius_m - BELT_WIDTH_M / 2
+    outer = radius_m + BELT_WIDTH_M / 2
+    half_length = outer * math.tan(half_angle)
+    sag = inner * (1.0 - math.cos(half_angle))  # the inner edge at a box end lies this far inside
+    boxes = []
+    for k in range(RING_PLANNING_SEGMENTS):
+        angle = 2.0 * math.pi * k / RING_PLANNING_SEGMENTS
+        if not any(_angle_gap(angle, a) <= RING_WINDOW_RAD + half_angle for a in azimuths):
+            continue
+        c, s = math.cos(angle), math.sin(angle)
+        rotation = np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 1.0]])  # x along the tangent
+        middle = radius_m - sag / 2  # radially the box spans [inner - sag, outer]
+        center = [middle * c, middle * s, -SLAB_HALF_THICKNESS_M]
+        boxes.append(
+            Obstacle.box(
+                center,
+                [half_length, (BELT_WIDTH_M + sag) / 2, SLAB_HALF_THICKNESS_M],
+                rotation,
+                clearance_m=clearance_m,
+                gripper_clearance_m=0.01,
+            )
+        )
+    return boxes
