@@ -512,7 +512,8 @@ class OmplToppraPlanner:
         toppra enforces the limits at its grid points only. The result is sampled every
         ``limit_check_step_s``; when it exceeds a robot limit by the ratio r between grid points,
         toppra runs again with its limits scaled by 0.98 / r (at most ``limit_retries`` times; the
-        first retry also doubles the grid). A failed parameterization is retried once on a grid
+        first retry also doubles the grid); a path that leaves the position limits is a limit violation
+        at once. A failed parameterization is retried once on a grid
         twice as fine.
         """
         import toppra
@@ -544,6 +545,8 @@ class OmplToppraPlanner:
             ratio = self._limit_ratio(trajectory)
             if ratio <= 1.0:
                 return trajectory, "ok"
+            if math.isinf(ratio):  # the path itself leaves the position limits: no timing helps
+                return None, "limit_violation"
             scale *= 0.98 / ratio
             if not refined:  # the peak sits between grid points: resolve it
                 grid_size, refined = 2 * grid_size, True

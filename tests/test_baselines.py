@@ -192,6 +192,18 @@ def test_invalid_settings_and_start_raise(robot) -> None:
         )
 
 
+def test_a_path_past_a_position_limit_is_a_limit_violation(planner, robot) -> None:
+    """A start at the shoulder's upper limit (where the Cartesian tracker stops a joint) whose
+    spline bulges past it: no timing can help, so the answer is a limit violation, not toppra
+    limits scaled to zero (which raised ValueError in condition 7 of the campaign)."""
+    upper = robot.limits.upper[0]
+    waypoints = np.array([HOME_Q, HOME_Q, HOME_Q])
+    waypoints[:, 0] = [upper - 0.3, upper, upper - 0.1]
+    waypoints[:, 1] += [0.0, 0.3, 0.35]
+    qd0 = np.array([0.5, 0, 0, 0, 0, 0])
+    assert planner._parameterize(waypoints, qd0, np.zeros(6), 2.0, 0.0) == (None, "limit_violation")
+
+
 def test_moving_start_state_is_matched(planner, robot) -> None:
     scene = make_scene(2)
     goal = next(c for c in plan_scene(planner, scene).candidates if c.feasible)
