@@ -56,7 +56,8 @@ using RealMatrix4 = Real<Eigen::Matrix4d>;
 /// A finite 6-vector named `what` (joint values, a seed, weights), or a clear Error.
 inline Vec6 to_vec6(const RealVector& v, const char* what = "q") {
   if (v.value.size() != kArmDof) {
-    throw Error(std::string(what) + " must have shape (6,), got " + std::to_string(v.value.size()) + " values");
+    throw Error(std::string(what) + " must have shape (6,), got " + std::to_string(v.value.size()) +
+                " values");
   }
   require_finite(v.value, what);
   return v.value;
@@ -85,7 +86,8 @@ struct type_caster<seqspa::Real<T>> {
   PYBIND11_TYPE_CASTER(seqspa::Real<T>, make_caster<T>::name);
 
   bool load(handle src, bool convert) {
-    if (!seqspa::binding_detail::holds_real_numbers(src, seqspa::binding_detail::ArrayDims<T>::value)) return false;
+    namespace bd = seqspa::binding_detail;
+    if (!bd::holds_real_numbers(src, bd::ArrayDims<T>::value)) return false;
     make_caster<T> inner;
     if (!inner.load(src, convert)) return false;
     value.value = cast_op<T&&>(std::move(inner));
