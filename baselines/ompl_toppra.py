@@ -512,9 +512,8 @@ class OmplToppraPlanner:
         toppra enforces the limits at its grid points only. The result is sampled every
         ``limit_check_step_s``; when it exceeds a robot limit by the ratio r between grid points,
         toppra runs again with its limits scaled by 0.98 / r (at most ``limit_retries`` times; the
-        first retry also doubles the grid); a path that leaves the position limits is a limit violation
-        at once. A failed parameterization is retried once on a grid
-        twice as fine.
+        first retry also doubles the grid); a path that leaves the position limits is a limit
+        violation at once. A failed parameterization is retried once on a grid twice as fine.
         """
         import toppra
 

@@ -2,8 +2,9 @@
 
 The controller: xi = xi_ff + [K_p (p_d - p); K_o log(R_d R^T)^v], qd = J^+_DLS xi (damping mu), each
 joint rate clipped to ``max_joint_velocity``, and the joint command integrated as
-q_cmd <- clip(q_cmd + qd dt, lower, upper): a joint at its limit stops there. Poses are 4x4 matrices in the world (= UR5 base) frame; twists are
-(v; w) with v in m/s and w in rad/s, world-aligned, at the TCP origin.
+q_cmd <- clip(q_cmd + qd dt, lower, upper): a joint at its limit stops there. Poses are 4x4
+matrices in the world (= UR5 base) frame; twists are (v; w) with v in m/s and w in rad/s,
+world-aligned, at the TCP origin.
 """
 
 from __future__ import annotations

@@ -37,7 +37,9 @@ def _angle_gap(a: float, b: float) -> float:
     return abs(math.remainder(a - b, 2.0 * math.pi))
 
 
-def ring_belt_boxes(radius_m: float, near_azimuths_rad: Iterable[float], clearance_m: float) -> list[Obstacle]:
+def ring_belt_boxes(
+    radius_m: float, near_azimuths_rad: Iterable[float], clearance_m: float
+) -> list[Obstacle]:
     """Chord boxes of the ring of centre radius radius_m (m) within RING_WINDOW_RAD of any of the
     azimuths (rad, about the base z axis), in ring order."""
     azimuths = list(near_azimuths_rad)

@@ -92,7 +92,8 @@ STAGES = ("wait", "pregrasp", "approach", "close", "lift", "hold", "retreat")
 
 _GRIPPER_LINKS = frozenset({"gripper_palm", "gripper_left_finger", "gripper_right_finger", "gripper_tcp"})
 _SYMMETRY = np.diag([-1.0, -1.0, 1.0, 1.0])  # S: the gripper turned half a turn about z_G
-RING_LOOKAHEAD_S = (0.0, 1.5, 3.0)  # the ring is modelled near the target's predicted place this far ahead, s
+# the turntable ring is modelled near the target's predicted place this far ahead, s
+RING_LOOKAHEAD_S = (0.0, 1.5, 3.0)
 
 
 @dataclass(frozen=True)
