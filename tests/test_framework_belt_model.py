@@ -54,13 +54,16 @@ def test_ring_boxes_cover_the_simulated_ring_near_the_azimuths(trial: int) -> No
 
 def test_ring_boxes_are_only_the_segments_near_the_azimuths() -> None:
     near = ring_belt_boxes(0.5, [0.0], clearance_m=0.02)
-    assert 6 <= len(near) <= 8  # +-45 degrees of 15-degree segments, and their neighbours at the edge
+    step = 2 * math.pi / RING_PLANNING_SEGMENTS  # a segment's centre is within the window + half a step
+    assert len(near) == 2 * math.floor((RING_WINDOW_RAD + step / 2) / step) + 1
+    assert len(near) < RING_PLANNING_SEGMENTS / 2
     for box in near:
         centre = box.center(0.0)
         assert abs(math.atan2(centre[1], centre[0])) <= RING_WINDOW_RAD + math.pi / RING_PLANNING_SEGMENTS
         assert np.linalg.norm(centre[:2]) == pytest.approx(0.5, abs=0.01)
         np.testing.assert_allclose(box.rotation.T @ box.rotation, np.eye(3), atol=1e-12)
-    assert len(ring_belt_boxes(0.5, np.linspace(-math.pi, math.pi, 9), clearance_m=0.02)) == 24
+    everywhere = ring_belt_boxes(0.5, np.linspace(-math.pi, math.pi, 9), clearance_m=0.02)
+    assert len(everywhere) == RING_PLANNING_SEGMENTS
     assert ring_belt_boxes(0.5, [], clearance_m=0.02) == []
 
 

@@ -18,8 +18,11 @@ from seqspa.planning.obstacles import Obstacle
 from seqspa.sim.conditions import BELT_END_X_M, BELT_WIDTH_M
 
 SLAB_HALF_THICKNESS_M = 0.02  # the modelled slab under the surface, m
-RING_PLANNING_SEGMENTS = 24  # chord boxes of the whole ring (15 degrees each)
-RING_WINDOW_RAD = math.radians(45.0)  # segments within this of a given azimuth are modelled
+# [R] 12 chord boxes of 30 degrees, within 40 degrees of an azimuth: on condition 7 (full, 50
+# episodes, 2 workers) 92 % success and 22 ms mean planning, against 84 % and 27 ms for 24 boxes of
+# 15 degrees within 45 degrees (fewer boxes, faster plans; each box covers more than the ring)
+RING_PLANNING_SEGMENTS = 12  # chord boxes of the whole ring
+RING_WINDOW_RAD = math.radians(40.0)  # segments within this of a given azimuth are modelled
 
 
 def linear_belt_box(belt_y_m: float, clearance_m: float) -> Obstacle:
