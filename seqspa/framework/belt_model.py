@@ -18,6 +18,7 @@ from seqspa.planning.obstacles import Obstacle
 from seqspa.sim.conditions import BELT_END_X_M, BELT_WIDTH_M
 
 SLAB_HALF_THICKNESS_M = 0.02  # the modelled slab under the surface, m
+GRIPPER_CLEARANCE_M = 0.01  # the gripper's clearance from the belt, m (the arm's is the caller's)
 # [R] 12 chord boxes of 30 degrees, within 40 degrees of an azimuth: on condition 7 (full, 50
 # episodes, 2 workers) 92 % success and 22 ms mean planning, against 84 % and 27 ms for 24 boxes of
 # 15 degrees within 45 degrees (fewer boxes, faster plans; each box covers more than the ring)
@@ -25,14 +26,25 @@ RING_PLANNING_SEGMENTS = 12  # chord boxes of the whole ring
 RING_WINDOW_RAD = math.radians(40.0)  # segments within this of a given azimuth are modelled
 
 
+def _slab(
+    center_xy: tuple[float, float],
+    half_xy: tuple[float, float],
+    rotation: np.ndarray | None,
+    clearance_m: float,
+) -> Obstacle:
+    """A belt box whose top lies in z = 0: centre and half sizes in the surface plane, m."""
+    return Obstacle.box(
+        [*center_xy, -SLAB_HALF_THICKNESS_M],
+        [*half_xy, SLAB_HALF_THICKNESS_M],
+        rotation,
+        clearance_m=clearance_m,
+        gripper_clearance_m=GRIPPER_CLEARANCE_M,
+    )
+
+
 def linear_belt_box(belt_y_m: float, clearance_m: float) -> Obstacle:
     """The linear belt: a slab along x over |x| <= BELT_END_X_M, centred on y = belt_y_m (m)."""
-    return Obstacle.box(
-        [0.0, belt_y_m, -SLAB_HALF_THICKNESS_M],
-        [BELT_END_X_M, BELT_WIDTH_M / 2, SLAB_HALF_THICKNESS_M],
-        clearance_m=clearance_m,
-        gripper_clearance_m=0.01,
-    )
+    return _slab((0.0, belt_y_m), (BELT_END_X_M, BELT_WIDTH_M / 2), None, clearance_m)
 
 
 def _angle_gap(a: float, b: float) -> float:
@@ -51,6 +63,8 @@ def ring_belt_boxes(
     outer = radius_m + BELT_WIDTH_M / 2
     half_length = outer * math.tan(half_angle)
     sag = inner * (1.0 - math.cos(half_angle))  # the inner edge at a box end lies this far inside
+    middle = radius_m - sag / 2  # radially a box spans [inner - sag, outer]
+    half_xy = (half_length, (BELT_WIDTH_M + sag) / 2)
     boxes = []
     for k in range(RING_PLANNING_SEGMENTS):
         angle = 2.0 * math.pi * k / RING_PLANNING_SEGMENTS
@@ -58,15 +72,5 @@ def ring_belt_boxes(
             continue
         c, s = math.cos(angle), math.sin(angle)
         rotation = np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 1.0]])  # x along the tangent
-        middle = radius_m - sag / 2  # radially the box spans [inner - sag, outer]
-        center = [middle * c, middle * s, -SLAB_HALF_THICKNESS_M]
-        boxes.append(
-            Obstacle.box(
-                center,
-                [half_length, (BELT_WIDTH_M + sag) / 2, SLAB_HALF_THICKNESS_M],
-                rotation,
-                clearance_m=clearance_m,
-                gripper_clearance_m=0.01,
-            )
-        )
+        boxes.append(_slab((middle * c, middle * s), half_xy, rotation, clearance_m))
     return boxes

@@ -24,6 +24,11 @@ def _readonly(a: ArrayLike, shape: tuple[int, ...] | None, name: str) -> NDArray
     arr = real_array(a, name)  # a copy
     if shape is not None and arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    return _freeze_finite(arr, name)
+
+
+def _freeze_finite(arr: NDArray[np.float64], name: str) -> NDArray[np.float64]:
+    """arr made read-only; ValueError if it holds NaN or inf."""
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite, got {arr}")
     arr.setflags(write=False)
@@ -75,7 +80,7 @@ class Motion:
         ctrl = real_array(self.control_points, "Motion.control_points")
         if ctrl.ndim != 2 or ctrl.shape[1] != 3 or ctrl.shape[0] < 2:
             raise ValueError(f"Motion.control_points must have shape (n + 1, 3), n >= 1; got {ctrl.shape}")
-        ctrl = _readonly(ctrl, None, "Motion.control_points")
+        ctrl = _freeze_finite(ctrl, "Motion.control_points")
         for name in ("t_start", "duration", "t_observed", "yaw_rate", "residual_m"):
             value = float(getattr(self, name))
             if not math.isfinite(value):
