@@ -253,7 +253,7 @@ def _add_grasps_commands(commands) -> None:
     download.set_defaults(handler=grasps_download_ycb)
 
 
-def _parse_conditions(text: str) -> list[int]:
+def parse_conditions(text: str) -> list[int]:
     """``1-7``, ``1,3,5`` or a mix (``1-3,7``) as a list of condition numbers."""
     conditions: list[int] = []
     for part in text.split(","):
@@ -279,7 +279,7 @@ def bench_run(args: argparse.Namespace) -> int:
 
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
     try:
-        conditions = _parse_conditions(args.conditions)
+        conditions = parse_conditions(args.conditions)
     except ValueError:
         print(
             f"seqspa bench run: --conditions: expected e.g. 1-7 or 1,3,5, got {args.conditions!r}",

@@ -36,13 +36,13 @@ def scene():
     return spec, tcp, plan.delivered_s + SWITCH_AFTER_S
 
 
-def _with_box(scene, speed_mps: float):
+def _with_box(scene, speed_mps: float, half_m: float = 0.04):
     spec, tcp, t_switch = scene
     t_stop = t_switch + (OFFSET_M / abs(speed_mps) if speed_mps else 1.0)
     box = ObstacleSpec(
         "external",
         "external_0",
-        (0.04, 0.04, 0.04),
+        (half_m, half_m, half_m),
         (float(tcp[0] + OFFSET_M), float(tcp[1]), float(tcp[2])),
         0.0,
         SpeedProfile((0.0, t_switch, t_stop), (0.0, speed_mps, 0.0)),
@@ -71,7 +71,8 @@ def test_an_obstacle_moving_onto_the_plan_triggers_a_replan(scene):
 
 
 def test_the_arm_brakes_when_no_replan_clears_the_predicted_collision(scene):
-    slow, t_switch = _with_box(scene, -0.1)
+    # a box large enough (24 cm) that no replan clears the path it moves onto
+    slow, t_switch = _with_box(scene, -0.1, half_m=0.12)
     # the obstacle trigger alone: with the target's trigger too, an early refit of the target replans
     # before the box moves, onto a path the box no longer blocks
     obstacle_trigger_only = dataclasses.replace(get_method("full"), replan_on_target_hit=False)

@@ -8,15 +8,20 @@
 
 namespace seqspa {
 
+Vec6 dls_joint_velocity(const RobotModel& robot, RobotWorkspace& ws, const Vec6& q, const Vec6& twist,
+                        double damping) {
+  const Mat6 J = robot.frame_jacobian(q, robot.tool_frame(), ws);
+  const Mat6 JtJ = J.transpose() * J + damping * damping * Mat6::Identity();
+  return JtJ.ldlt().solve(J.transpose() * twist);
+}
+
 namespace {
 
 Vec6 joint_velocity_for(const RobotModel& robot, RobotWorkspace& ws, const Vec6& q, const Vec3& v,
                         double damping) {
-  const Mat6 J = robot.frame_jacobian(q, robot.tool_frame(), ws);
   Vec6 twist;
   twist << v, Vec3::Zero();
-  const Mat6 JtJ = J.transpose() * J + damping * damping * Mat6::Identity();
-  return JtJ.ldlt().solve(J.transpose() * twist);
+  return dls_joint_velocity(robot, ws, q, twist, damping);
 }
 
 }  // namespace
@@ -125,7 +130,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
         tight = false;
         return solutions[k];
       }
-      if (level == GoalClearance::Tight && fallback < 0) fallback = k;
+      if ((level == GoalClearance::Tight || level == GoalClearance::ToolTight) && fallback < 0) fallback = k;
     }
     if (fallback < 0) return std::nullopt;
     chosen_branch = branches[fallback];
@@ -133,7 +138,10 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
     return solutions[fallback];
   };
   const GoalClearance level = goal_ok && within_limits ? goal_ok(*q, t) : GoalClearance::Clear;
-  if (level != GoalClearance::Clear) {
+  if (level == GoalClearance::ToolBlocked) return true;  // the tool itself collides: no branch helps
+  if (level == GoalClearance::ToolTight) {
+    candidate.tight = true;  // every branch is at least as tight: keep the followed one
+  } else if (level != GoalClearance::Clear) {
     q = best_branch_goal(branch, candidate.tight);
     if (!q) return true;  // reachable, but every branch within the limits collides: not a candidate
     within_limits = score_of(*q, score);  // (re)sets qd and the primitives for this goal

@@ -55,8 +55,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
           "PlannerSettings: weights must be >= 0");
   require(s.terminal_position_sigma > 0 && s.terminal_velocity_sigma > 0, "PlannerSettings: sigmas must be > 0");
   require(s.lbfgs_memory >= 1 && s.max_iterations >= 0, "PlannerSettings: lbfgs_memory >= 1, max_iterations >= 0");
-  require(s.validation_margin_m >= 0 && s.validation_motion_m > 0 && s.validation_max_step_s > 0,
-          "PlannerSettings: validation_margin_m >= 0, validation_motion_m > 0, validation_max_step_s > 0");
+  require(s.validation_margin_m >= 0 && s.validation_min_gap_m > 0 && s.validation_max_step_s > 0,
+          "PlannerSettings: validation_margin_m >= 0, validation_min_gap_m > 0, validation_max_step_s > 0");
   require(s.threads >= 1 && s.threads <= 64, "PlannerSettings: threads must be in [1, 64]");
   // Every real-valued field finite (NaN passes none of the comparisons that use it later).
   const std::pair<const char*, double> reals[] = {
@@ -82,14 +82,16 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
       {"relative_decrease_tolerance", s.relative_decrease_tolerance},
       {"time_budget_s", s.time_budget_s},
       {"validation_margin_m", s.validation_margin_m},
-      {"validation_motion_m", s.validation_motion_m},
+      {"validation_min_gap_m", s.validation_min_gap_m},
       {"validation_max_step_s", s.validation_max_step_s},
       {"limit_tolerance", s.limit_tolerance},
       {"terminal_position_tolerance_m", s.terminal_position_tolerance_m},
       {"terminal_angle_tolerance_rad", s.terminal_angle_tolerance_rad},
       {"terminal_velocity_tolerance_mps", s.terminal_velocity_tolerance_mps},
       {"feasibility_restart_factor", s.feasibility_restart_factor},
-      {"lifted_elbow_rad", s.lifted_elbow_rad}};
+      {"lifted_elbow_rad", s.lifted_elbow_rad},
+      {"approach_guess_backoff_m", s.approach_guess_backoff_m},
+      {"approach_guess_lead_s", s.approach_guess_lead_s}};
   for (const auto& [name, value] : reals) {
     require(std::isfinite(value), std::string("PlannerSettings: ") + name + " must be finite");
   }
@@ -114,6 +116,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
   require(s.feasibility_restart_factor >= 1.0 && s.feasibility_restart_factor <= 1e6,
           "PlannerSettings: feasibility_restart_factor must be in [1, 1e6]");
   require(s.lifted_elbow_rad >= 0.0 && s.lifted_elbow_rad <= M_PI, "PlannerSettings: lifted_elbow_rad must be in [0, pi]");
+  require(s.approach_guess_backoff_m >= 0.0 && s.approach_guess_backoff_m <= 1.0 && s.approach_guess_lead_s > 0.0,
+          "PlannerSettings: approach_guess_backoff_m must be in [0, 1] m and approach_guess_lead_s > 0");
 
   // Lever arms: joint k carries bodies on joints >= k; bound their reach by the chain's link lengths.
   const auto& model = robot_.model();
@@ -168,6 +172,43 @@ bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>&
   return false;
 }
 
+GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
+                                     RobotWorkspace& ws) const {
+  pinocchio::forwardKinematics(robot_.model(), ws.data, q);
+  const auto& bodies = robot_.collision().obbs();
+  const auto tool_fixed = [](std::size_t joint) { return joint == static_cast<std::size_t>(kArmDof); };
+  bool blocked = false;
+  for (const auto& obstacle : obstacles) {  // Blocked: a link OBB overlaps an obstacle
+    const Obb box = obstacle.at(t);
+    for (const auto& body : bodies) {
+      if (body.gripper && obstacle.ignore_gripper) continue;
+      const Obb link = body.box.transformed(Pose(ws.data.oMi[body.joint].toHomogeneousMatrix()));
+      if (!boxes_overlap(link, box, 0.0)) continue;
+      if (tool_fixed(body.joint)) return GoalClearance::ToolBlocked;
+      blocked = true;
+    }
+  }
+  if (blocked) return GoalClearance::Blocked;
+  bool arm_tight = false, tool_tight = false;  // Tight: a control sphere inside the optimizer's clearance
+  for (const auto& obstacle : obstacles) {
+    const Obb box = obstacle.at(t);
+    for (const ControlSphere& sphere : robot_.collision().spheres()) {
+      if (sphere.gripper && obstacle.ignore_gripper) continue;
+      const bool& already = tool_fixed(sphere.joint) ? tool_tight : arm_tight;
+      if (already) continue;
+      const double clearance = sphere.gripper ? obstacle.gripper_clearance_m : obstacle.clearance_m;
+      const double offset = sphere.gripper ? obstacle.gripper_distance_offset_m : obstacle.distance_offset_m;
+      const auto& M = ws.data.oMi[sphere.joint];
+      Vec3 normal;
+      const double gap = box_signed_distance(box, M.rotation() * sphere.center + M.translation(), normal) -
+                         sphere.radius + offset;
+      if (gap < clearance) (tool_fixed(sphere.joint) ? tool_tight : arm_tight) = true;
+    }
+  }
+  if (arm_tight) return GoalClearance::Tight;
+  return tool_tight ? GoalClearance::ToolTight : GoalClearance::Clear;
+}
+
 double Planner::clearance_bound(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                                 RobotWorkspace& ws) const {
   const PlannerSettings& s = settings_;
@@ -182,7 +223,7 @@ double Planner::clearance_bound(const Vec6& q, double t, const std::vector<Obsta
       const Vec3 excess = (box.rotation.transpose() * (center - box.center)).cwiseAbs() - box.half_extents;
       const double sphere_gap =
           excess.cwiseMax(0.0).norm() - body.box.half_extents.norm() - s.validation_margin_m;
-      if (sphere_gap >= s.validation_motion_m) {
+      if (sphere_gap >= kSphereGapEnough) {
         gap = std::min(gap, sphere_gap);
         continue;
       }
@@ -191,7 +232,7 @@ double Planner::clearance_bound(const Vec6& q, double t, const std::vector<Obsta
       link.rotation = M.rotation() * body.box.rotation;
       link.half_extents = body.box.half_extents;
       const double box_gap = boxes_separation(link, box) - s.validation_margin_m;
-      if (box_gap < s.validation_motion_m) return -1.0;
+      if (box_gap < s.validation_min_gap_m) return -1.0;
       gap = std::min(gap, box_gap);
     }
   }
@@ -235,8 +276,9 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
   // Collision sweep by conservative advancement: a sample at time t certifies [t, t + w] when every
   // point of the arm and of the obstacles moves less than the gap found at t (a bound of the arm's
   // speed from the control-point differences and the joints' lever arms, plus the obstacles' speed).
-  // Gaps come from the bodies' bounding spheres; a body within validation_motion_m of an obstacle is
-  // certified by the exact box overlap test grown by that much, for w = validation_motion_m / speed.
+  // Gaps come from the bodies' bounding spheres, and from the exact separation of the boxes for a
+  // body whose sphere comes within kSphereGapEnough of an obstacle; a gap below validation_min_gap_m
+  // is not certified (the trajectory is rejected as colliding), which also bounds the samples.
   double obstacle_speed = 0.0;
   for (const auto& o : request.obstacles) obstacle_speed = std::max(obstacle_speed, o.motion.max_speed());
   const double duration = trajectory.duration();
@@ -272,11 +314,7 @@ Candidate Planner::intersect(const PlanRequest& request, std::size_t index, Plan
   c.pregrasp_index = index;
   // Goals whose arm overlaps an obstacle at the meeting time cannot be planned to; goals inside the
   // optimizer's clearance keep a collision cost at the fixed end, so a clear branch is preferred.
-  const GoalCheck goal_ok = [&](const Vec6& q, double t) {
-    Vec6 gradient;
-    if (collision_cost(robot_, ws.collision, q, t, request.obstacles, gradient) == 0.0) return GoalClearance::Clear;
-    return in_collision(q, t, request.obstacles, 0.0, ws.robot) ? GoalClearance::Blocked : GoalClearance::Tight;
-  };
+  const GoalCheck goal_ok = [&](const Vec6& q, double t) { return goal_clearance(q, t, request.obstacles, ws.robot); };
   c.intersection = find_intersection(robot_, ws.robot, request.start, request.t_now, request.target,
                                      request.pregrasps[index], settings_, goal_ok);
   c.intersection_time_s = seconds_since(start_time);
@@ -374,22 +412,31 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   descend(x);
   const Eigen::VectorXd* reported = &x;
   Eigen::VectorXd x_first;
-  const bool budget_left = s.time_budget_s <= 0 || seconds_since(start_time) < s.time_budget_s;
-  if (c.status != PlanStatus::Ok && s.lifted_guess && budget_left &&
-      (c.status == PlanStatus::Collision || c.status == PlanStatus::LimitViolation)) {
-    // Local-minimum escape: the min-jerk path plus a smooth bump that raises the arm at mid-time.
-    const PlanStatus first_status = c.status;
-    UniformBspline first_trajectory = c.trajectory;
-    const LbfgsStop first_stop = c.stop;
-    x_first = x;
-    x = ws.cost.pack(fit_bspline(lifted_knots(knots, hit), request.start, goal, dt), hit.qdd_goal);
-    descend(x);
-    if (c.status != PlanStatus::Ok) {  // report the first guess's result (with the work of both)
-      c.status = first_status;
-      c.trajectory = std::move(first_trajectory);
-      c.stop = first_stop;
-      reported = &x_first;
+  const PlanStatus first_status = c.status;
+  UniformBspline first_trajectory;
+  const LbfgsStop first_stop = c.stop;
+  // Local-minimum escapes, in order: the min-jerk path plus a smooth bump that raises the arm at
+  // mid-time, or one that holds the tool back along its approach axis before the end.
+  const std::pair<bool, bool> guesses[] = {{s.lifted_guess, false}, {s.approach_guess, true}};
+  for (const auto& [enabled, approach] : guesses) {
+    const bool budget_left = s.time_budget_s <= 0 || seconds_since(start_time) < s.time_budget_s;
+    if (c.status == PlanStatus::Ok || !enabled || !budget_left ||
+        (first_status != PlanStatus::Collision && first_status != PlanStatus::LimitViolation)) {
+      continue;
     }
+    if (x_first.size() == 0) {
+      x_first = x;
+      first_trajectory = c.trajectory;
+    }
+    const auto guess = approach ? approach_knots(knots, hit, ws.robot) : lifted_knots(knots, hit);
+    x = ws.cost.pack(fit_bspline(guess, request.start, goal, dt), hit.qdd_goal);
+    descend(x);
+  }
+  if (c.status != PlanStatus::Ok && x_first.size() != 0) {  // report the first guess's result
+    c.status = first_status;                                 // (with the work of all)
+    c.trajectory = std::move(first_trajectory);
+    c.stop = first_stop;
+    reported = &x_first;
   }
   Eigen::VectorXd g;  // the cost terms of the reported spline (at the last weights used)
   ws.cost.evaluate(*reported, g);
@@ -415,6 +462,28 @@ Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::lifted_knots(
     lifted.col(m) += 64.0 * std::pow(u * (1.0 - u), 3) * raise;
   }
   return lifted;
+}
+
+Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::approach_knots(
+    const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knots, const Intersection& hit,
+    RobotWorkspace& ws) const {
+  // The joint step dq that moves the tool back by approach_guess_backoff_m along its approach axis
+  // at the goal (damped least squares), weighted by the bump u^a (1 - u)^3 (end states kept) that
+  // peaks at u* = 1 - lead / T (a = 3 u* / (1 - u*), u* >= 1/2).
+  const PlannerSettings& s = settings_;
+  Vec6 twist;
+  twist << -s.approach_guess_backoff_m * hit.pregrasp.linear().col(2), Vec3::Zero();
+  const Vec6 dq = dls_joint_velocity(robot_, ws, hit.q_goal, twist, s.dls_damping);
+  const double peak = std::max(0.5, 1.0 - s.approach_guess_lead_s / hit.duration);
+  const double a = 3.0 * peak / (1.0 - peak);
+  const double height = std::pow(peak, a) * std::pow(1.0 - peak, 3.0);
+  Eigen::Matrix<double, kArmDof, Eigen::Dynamic> held = knots;
+  const Eigen::Index K = knots.cols() - 1;
+  for (Eigen::Index m = 1; m < K; ++m) {
+    const double u = static_cast<double>(m) / static_cast<double>(K);
+    held.col(m) += (std::pow(u, a) * std::pow(1.0 - u, 3.0) / height) * dq;
+  }
+  return held;
 }
 
 std::unique_ptr<PlannerWorkspace> Planner::take_workspace() const {

@@ -334,8 +334,158 @@ def format_table(r: dict) -> str:
     )
 
 
+def corpus_settings() -> dict[str, PlannerSettings]:
+    """The planner settings compared on the corpus: the loop's own (``full`` with the measured-mode
+    budget, one setting for every method), and the shipped slow configuration of issue 15 (20
+    iterations, both restarts)."""
+    from seqspa.framework import EpisodeSettings
+    from seqspa.framework.methods import get_method, planner_settings
+
+    budget = EpisodeSettings().planner_time_budget_s
+    return {
+        "corpus": planner_settings(get_method("full"), budget),
+        "corpus_slow": dataclasses.replace(
+            planner_settings(get_method("full"), budget),
+            max_iterations=20,
+            collision_restart=True,
+            feasibility_restart_factor=30.0,
+        ),
+    }
+
+
+def run_corpus(path: Path, ompl_every: int = 1, limit: int | None = None) -> dict:
+    """Replay every request of a corpus with each of :func:`corpus_settings` and (every
+    ``ompl_every``-th request, 0 = none) with OMPL RRT-Connect + toppra, interleaved in one run."""
+    from seqspa.bench.corpus_replay import replay_request, summarize, toppra_duration
+    from seqspa.framework.requests import load_requests
+    from seqspa.grasping import PregraspFilter, load_object, load_pregrasps
+
+    requests, info = load_requests(path)
+    if limit is not None:
+        requests = requests[:limit]
+    robot = Robot()
+    verifier = TrajectoryVerifier(robot)
+    configs = corpus_settings()
+    planners = {name: Planner(robot, settings) for name, settings in configs.items()}
+    main_settings = configs["corpus"]
+    # the limits the planner's validation holds its trajectories to
+    v_limit = np.minimum(robot.limits.velocity, main_settings.limit_tolerance * main_settings.max_velocity)
+    a_limit = np.minimum(
+        robot.limits.acceleration, main_settings.limit_tolerance * main_settings.max_acceleration
+    )
+    filters = {}
+    ompl = None
+    if ompl_every > 0:
+        from baselines.ompl_toppra import OmplToppraPlanner, OmplToppraSettings
+
+        ompl = OmplToppraPlanner(
+            robot, OmplToppraSettings(stop_at_first_feasible=True), intersection_settings=main_settings
+        )
+    outcomes: dict[str, list] = {name: [] for name in planners}
+    outcomes["corpus_ompl"], paired = [], []
+    for i, request in enumerate(requests):
+        if request.object_name not in filters:
+            name = request.object_name
+            filters[name] = PregraspFilter(load_pregrasps(name), obj=load_object(name))
+        for name, planner in planners.items():
+            outcomes[name].append(
+                replay_request(
+                    request,
+                    planner,
+                    robot,
+                    verifier,
+                    filters[request.object_name],
+                    duration_reference=(lambda tr: toppra_duration(tr, v_limit, a_limit))
+                    if name == "corpus"
+                    else None,
+                )
+            )
+        if ompl is not None and i % ompl_every == 0:
+            outcomes["corpus_ompl"].append(
+                replay_request(request, ompl, robot, verifier, collision_planner=planners["corpus"])
+            )
+            paired.append(outcomes["corpus"][-1])
+    result = {"corpus_file": str(path), "corpus_info": info}
+    for name, values in outcomes.items():
+        result.update(summarize(values, name))
+    result.update(
+        {
+            "corpus_request_success_by_condition": _by_condition(requests, outcomes["corpus"]),
+            "corpus_slow_request_success_by_condition": _by_condition(requests, outcomes["corpus_slow"]),
+            "false_feasible_corpus": result["corpus_false_feasible"] + result["corpus_slow_false_feasible"],
+            "duration_ratio_to_toppra_median": result["corpus_duration_ratio_to_toppra_median"],
+            "corpus_loop_request_ms_median": result["corpus_loop_request_ms_median"],
+        }
+    )
+    if paired:
+        seqspa_same = summarize(paired, "seqspa_same")
+        result["corpus_seqspa_same_requests_success"] = seqspa_same["seqspa_same_request_success"]
+        result["corpus_seqspa_same_requests_call_ms_median"] = seqspa_same["seqspa_same_call_ms_median"]
+        result["corpus_ompl_call_ratio"] = (
+            result["corpus_ompl_call_ms_median"] / seqspa_same["seqspa_same_call_ms_median"]
+        )
+    return result
+
+
+def _by_condition(requests: list, outcomes: list) -> dict[str, float]:
+    by: dict[int, list[bool]] = {}
+    for request, outcome in zip(requests, outcomes, strict=True):
+        by.setdefault(request.condition, []).append(outcome.success)
+    return {str(c): sum(v) / len(v) for c, v in sorted(by.items())}
+
+
+def format_corpus_table(r: dict) -> str:
+    def row(label: str, prefix: str) -> str:
+        if not r.get(f"{prefix}_requests"):
+            return f"{label:<34} (not run)"
+        return (
+            f"{label:<34} {r[f'{prefix}_requests']:>6} {100 * r[f'{prefix}_request_success']:>8.1f} % "
+            f"{r[f'{prefix}_call_ms_median']:>9.2f} {r[f'{prefix}_call_ms_p90']:>9.2f} "
+            f"{r[f'{prefix}_loop_request_ms_median']:>9.2f} {r[f'{prefix}_false_feasible']:>6}"
+        )
+
+    info = r["corpus_info"]
+    lines = [
+        f"request corpus {r['corpus_file']}: {info.get('method')} episodes, seed {info.get('seed')}, "
+        f"conditions {info.get('conditions')}, {info.get('trials')} trial(s) per object",
+        f"{'planner (same requests)':<34} {'reqs':>6} {'success':>10} {'call med':>9} {'call p90':>9} "
+        f"{'loop med':>9} {'false':>6}   (ms; loop = filter + plan + grasp-stage check)",
+        row("seqspa (the loop's setting)", "corpus"),
+        row("seqspa 20 iterations + restarts", "corpus_slow"),
+        row("OMPL RRT-Connect + toppra", "corpus_ompl"),
+    ]
+    if "corpus_ompl_call_ratio" in r:
+        lines.append(
+            f"  on OMPL's {r['corpus_ompl_requests']} requests: seqspa "
+            f"{100 * r['corpus_seqspa_same_requests_success']:.1f} % in "
+            f"{r['corpus_seqspa_same_requests_call_ms_median']:.2f} ms median; OMPL + toppra / seqspa call "
+            f"time = {r['corpus_ompl_call_ratio']:.0f}x (both lazy: stop at the first feasible)"
+        )
+    lines += [
+        f"seqspa per condition: {r['corpus_request_success_by_condition']}",
+        f"slow per condition:   {r['corpus_slow_request_success_by_condition']}",
+        f"seqspa candidate statuses: {r['corpus_candidate_statuses']}",
+        f"slow candidate statuses:   {r['corpus_slow_candidate_statuses']}",
+        f"seqspa filter {r['corpus_filter_ms_median']:.2f} ms, grasp-stage check median "
+        f"{r['corpus_select_ms_median']:.2f} / p90 {r['corpus_select_ms_p90']:.2f} ms; chosen duration "
+        f"median {r['corpus_duration_s_median']:.2f} s = {r['duration_ratio_to_toppra_median']:.2f} x "
+        f"TOPP-RA of the same path; filter re-ranked differently on {r['corpus_filter_mismatches']} requests",
+    ]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--corpus",
+        default=None,
+        help="replay a request corpus (a file of python -m seqspa.bench.corpus, or 'default') as the "
+        "main table; the synthetic scenes follow as the second",
+    )
+    parser.add_argument(
+        "--ompl-every", type=int, default=1, help="corpus: OMPL + toppra on every n-th request (0: none)"
+    )
+    parser.add_argument("--corpus-limit", type=int, default=None, help="corpus: only the first n requests")
     parser.add_argument("--scenes", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0, help="first scene number")
     parser.add_argument(
@@ -350,14 +500,24 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--json", type=Path, default=None, help="also write the results as JSON")
     args = parser.parse_args(argv)
-    if args.scenes < 1:
-        parser.error("--scenes must be >= 1")
+    if args.scenes < 0:
+        parser.error("--scenes must be >= 0 (0: the corpus only)")
     if args.ompl_scenes is None:
         args.ompl_scenes = args.scenes
     if args.ompl_scenes < 0:
         parser.error("--ompl-scenes must be >= 0")
-    result = run(args.scenes, args.seed, args.reference_scenes, args.ompl_scenes)
-    print(format_table(result))
+    corpus = {}
+    if args.corpus is not None:
+        from seqspa.bench.corpus import default_corpus
+
+        path = default_corpus() if args.corpus == "default" else Path(args.corpus)
+        corpus = run_corpus(path, args.ompl_every, args.corpus_limit)
+        print(format_corpus_table(corpus))
+        print()
+    result = run(args.scenes, args.seed, args.reference_scenes, args.ompl_scenes) if args.scenes else {}
+    if result:
+        print(format_table(result))
+    result = {**corpus, **result}
     if args.json:
         args.json.write_text(json.dumps(result, indent=2))
     return 0

@@ -72,9 +72,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from seqspa.control.linear_move import LinearMove
-from seqspa.control.tracking import CartesianTracker, TrackingSettings, min_jerk_ramp, min_jerk_ramp_rate
+from seqspa.control.tracking import CartesianTracker, TrackingSettings, min_jerk_ramp_rate
+from seqspa.framework.grasp_stages import (
+    StageTiming,
+    cartesian_goal,
+    first_clear_candidate,
+    first_hit,
+    grasp_stage_configs,
+)
 from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
-from seqspa.framework.methods import MethodConfig, get_method
+from seqspa.framework.methods import MethodConfig, get_method, planner_settings
 from seqspa.framework.perception import Perception
 from seqspa.framework.trace import EpisodeTrace
 from seqspa.sim.conditions import BELT_END_X_M, EpisodeSpec
@@ -216,17 +223,10 @@ def _robot():
 
 
 @cache
-def _planner(time_budget_s: float, max_iterations: int = 6, restarts: bool = False):
-    """The seqspa planner with a wall-clock budget (s; 0: none) and an L-BFGS effort."""
+def _planner(settings):
+    """The seqspa planner of these PlannerSettings (one per settings, kept)."""
     from seqspa.planning.planner import Planner
-    from seqspa.planning.settings import PlannerSettings
 
-    settings = PlannerSettings(
-        time_budget_s=time_budget_s,
-        max_iterations=max_iterations,
-        collision_restart=restarts,
-        feasibility_restart_factor=30.0 if restarts else 1.0,
-    )
     return Planner(_robot(), settings)
 
 
@@ -284,6 +284,7 @@ def run_episode(
     seed: int | None = None,
     settings: EpisodeSettings | None = None,
     trace: EpisodeTrace | None = None,
+    requests: list | None = None,
 ) -> EpisodeResult:
     """Run one episode of ``method`` on ``spec`` in a headless pybullet world.
 
@@ -293,6 +294,8 @@ def run_episode(
         seed: the camera-noise seed (default: ``spec.seed``; common random numbers across methods).
         settings: harness settings (``charge_planning_time="fixed"`` for reproducible runs).
         trace: an :class:`~seqspa.framework.trace.EpisodeTrace` to fill (samples, plans, pictures).
+        requests: a list to which every planner request is appended as a
+            :class:`~seqspa.framework.requests.PlanningRequest` (the request corpus).
 
     Returns:
         The :class:`EpisodeResult`.
@@ -306,7 +309,7 @@ def run_episode(
     with World(spec, robot=_robot()) as world:
         camera = Camera(seed=seed)
         world.attach_camera(camera)
-        loop = _Loop(spec, config, settings, world, camera, seed, trace)
+        loop = _Loop(spec, config, settings, world, camera, seed, trace, requests)
         return loop.run()
 
 
@@ -314,16 +317,24 @@ class _Loop:
     """The state machine of one episode (see the module docstring)."""
 
     def __init__(
-        self, spec, config: MethodConfig, settings: EpisodeSettings, world, camera, seed: int, trace=None
+        self,
+        spec,
+        config: MethodConfig,
+        settings: EpisodeSettings,
+        world,
+        camera,
+        seed: int,
+        trace=None,
+        requests: list | None = None,
     ):
         self.spec, self.config, self.settings, self.trace = spec, config, settings, trace
         self.world, self.camera, self.seed = world, camera, seed
         self.robot = _robot()
         self.deterministic = settings.charge_planning_time == "fixed"
+        self.timing = StageTiming.of(settings)
+        self.requests = requests  # every planning request is appended here when given
         self.planner = _planner(
-            0.0 if self.deterministic else settings.planner_time_budget_s,
-            config.planner_iterations,
-            config.planner_restarts,
+            planner_settings(config, 0.0 if self.deterministic else settings.planner_time_budget_s)
         )
         # the trajectory planner (a baseline by name); self.planner also serves the collision checks
         self.trajectory_planner = _ompl_toppra_planner() if config.planner == "ompl_toppra" else self.planner
@@ -506,6 +517,8 @@ class _Loop:
         rotation = T_WO[:3, :3]
         obstacles = self._planning_obstacles(t_start, q0)
         poses = [_plan_for(r, None, motion).T_OP for r in ranked.ranked]
+        if self.requests is not None:
+            self._record_request(t, t_start, (q0, qd0, qdd0), motion, boxes, obstacles, ranked.ranked)
         if self.config.all_pregrasps:
             groups = [list(range(len(poses)))]
         elif (
@@ -548,23 +561,69 @@ class _Loop:
             self.n_feasible += 1
         self._charge(t, wall0, plan)
 
+    def _record_request(self, t: float, t_start: float, state, motion, boxes, obstacles, ranked) -> None:
+        """Append the request being made to ``self.requests``."""
+        from seqspa.framework.requests import ObservedBox, PlanningRequest
+
+        plans = [_plan_for(r, None, motion) for r in ranked]
+        if self.config.all_pregrasps:
+            calls = "all"
+        else:
+            calls = "first" if self.config.control_rate_hz is not None else "each"
+        target = self.perception.latest["target"]
+        self.requests.append(
+            PlanningRequest(
+                condition=self.spec.condition,
+                object_name=self.spec.object_name,
+                path=self.spec.path,
+                episode_seed=self.seed,
+                method=self.config.name,
+                index=self.n_requests - 1,
+                stage=self.stage,
+                t_request=t,
+                t_start=t_start,
+                q=np.array(state[0], dtype=np.float64),
+                qd=np.array(state[1], dtype=np.float64),
+                qdd=np.array(state[2], dtype=np.float64),
+                target_motion=motion,
+                target_rotation=np.array(target.rotation, dtype=np.float64),
+                target_half_extents=np.array(target.half_extents, dtype=np.float64),
+                boxes=tuple(ObservedBox(n, k, np.array(h), np.array(r), m) for n, k, h, r, m in boxes),
+                obstacles=tuple(obstacles),
+                pregrasp_index=tuple(p.pregrasp_index for p in plans),
+                T_OP=np.array([p.T_OP for p in plans]),
+                T_OG=np.array([p.T_OG for p in plans]),
+                backoff_m=np.array([p.backoff_m for p in plans], dtype=np.float64),
+                f=np.array([r.f for r in ranked], dtype=np.float64),
+                calls=calls,
+                planner_settings=dataclasses.asdict(self.planner.settings),
+                timing=self.timing,
+                check_margin_m=self.config.collision_check_margin_m,
+            )
+        )
+
     def _select(self, result, ranked: list, motion, t_start: float) -> _Plan | None:
         """The fastest feasible candidate whose APPROACH, CLOSE and LIFT stay clear of every observed
         obstacle box (predicted along their motions); None if there is none."""
-        feasible = sorted(
-            (c for c in result.candidates if c.feasible), key=lambda c: (c.arrival_time, c.pregrasp_index)
-        )
+        plans = [_plan_for(r, None, motion) for r in ranked]
         boxes = self._box_obstacles(t_start) if self.has_boxes else []
-        for candidate in feasible:
-            plan = _plan_for(ranked[candidate.pregrasp_index], candidate.trajectory, motion)
-            trajectory = candidate.trajectory
-            if boxes:
-                q_end = trajectory.sample(trajectory.t_end)[0]
-                if self._boxes_hit(self._after_trajectory(plan, trajectory.t_end, q_end), boxes):
-                    self.rejected_after_trajectory += 1
-                    continue
-            return plan
-        return None
+        chosen, rejected = first_clear_candidate(
+            result.candidates,
+            plans,
+            self.robot,
+            self.planner,
+            self.perception.target_pose,
+            boxes,
+            self.timing,
+            self.config.collision_check_margin_m,
+        )
+        self.rejected_after_trajectory += rejected
+        if chosen is None:
+            return None
+        candidate = result.candidates[chosen]
+        plan = plans[candidate.pregrasp_index]
+        plan.trajectory = candidate.trajectory
+        return plan
 
     def _charge(self, t: float, wall0: float, plan: _Plan | None, deliver: bool = True) -> None:
         wall = time.perf_counter() - wall0
@@ -716,17 +775,7 @@ class _Loop:
         lift_start: NDArray[np.float64] | None,
     ) -> NDArray[np.float64]:
         """Desired TCP pose (4, 4) ``elapsed`` s into a Cartesian stage, the target at X_O."""
-        s = self.settings
-        if stage == "approach":
-            local = np.eye(4)
-            local[2, 3] = plan.backoff_m * min_jerk_ramp(elapsed / s.approach_time_s)
-            return X_O @ plan.T_OP @ local
-        if stage == "close":
-            return X_O @ plan.T_OG
-        # lift: straight up from the pose at the stage's start
-        X_d = lift_start.copy()
-        X_d[2, 3] += s.lift_height_m * min_jerk_ramp(elapsed / s.lift_time_s)
-        return X_d
+        return cartesian_goal(stage, elapsed, X_O, plan, lift_start, self.timing)
 
     def _desired(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Desired TCP pose (4, 4) and its twist (6,) for the current Cartesian stage."""
@@ -826,10 +875,7 @@ class _Loop:
         """Time (s) of the first (t, q) of configs that overlaps an obstacle at t (link OBBs grown by
         margin_m, m; default the method's ``collision_check_margin_m``); inf if none does."""
         margin = self.config.collision_check_margin_m if margin_m is None else margin_m
-        for tc, q in configs:
-            if self.planner.in_collision(q, tc, obstacles, margin):
-                return tc
-        return math.inf
+        return first_hit(self.planner, configs, obstacles, margin)
 
     def _guard_cartesian_hold(self, t: float) -> None:
         """LIFT / HOLD / RETREAT, and WAIT at rest: when a moving obstacle's prediction hits the rest
@@ -867,31 +913,10 @@ class _Loop:
         self, plan: _Plan, t_end: float, q_end: NDArray[np.float64], t_from: float | None = None
     ) -> list[tuple[float, NDArray[np.float64]]]:
         """Predicted (time s, joints (6,) rad) of APPROACH, CLOSE and LIFT after a trajectory that ends
-        at t_end in q_end: the stages' TCP goals on the target's current prediction, through IK (nearest
-        branch, seeded along the way); from t_from (default t_end), every ``post_check_step_s``."""
-        s = self.settings
-        t_close_end = t_end + s.approach_time_s + s.close_time_s
-        lift_start = self.perception.target_pose(t_close_end) @ plan.T_OG
-        out = []
-        q = q_end
-        t_from = t_end if t_from is None else max(t_from, t_end)
-        for tc in np.arange(t_end, t_close_end + s.lift_time_s + 1e-9, s.post_check_step_s):
-            tc = float(tc)
-            elapsed = tc - t_end
-            if elapsed < s.approach_time_s:
-                stage, into = "approach", elapsed
-            elif tc < t_close_end:
-                stage, into = "close", elapsed - s.approach_time_s
-            else:
-                stage, into = "lift", tc - t_close_end
-            goal = self._cartesian_goal(stage, into, self.perception.target_pose(tc), plan, lift_start)
-            solution = self.robot.ik_nearest(goal, seed=q)
-            if solution is None:
-                continue
-            q = solution
-            if tc >= t_from - 1e-9:
-                out.append((tc, q))
-        return out
+        at t_end in q_end, on the target's current prediction (:func:`grasp_stage_configs`)."""
+        return grasp_stage_configs(
+            self.robot, self.perception.target_pose, plan, t_end, q_end, self.timing, t_from
+        )
 
     def _boxes_hit(self, configs, obstacles, margin_m: float | None = None) -> bool:
         """Whether any (t, q) of configs overlaps an obstacle at t (margin as in :meth:`_first_hit`)."""

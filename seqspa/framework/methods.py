@@ -12,6 +12,7 @@ __all__ = [
     "PAPER_METHODS",
     "MethodConfig",
     "get_method",
+    "planner_settings",
 ]
 
 PLANNERS = ("seqspa", "ompl_toppra")
@@ -128,3 +129,16 @@ def get_method(method: str | MethodConfig) -> MethodConfig:
         return METHODS[method]
     except KeyError:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}") from None
+
+
+def planner_settings(config: MethodConfig, time_budget_s: float):
+    """The :class:`~seqspa.planning.PlannerSettings` a method plans with: its L-BFGS effort, and a
+    wall-clock budget per trajectory (s; 0: none, the deterministic mode)."""
+    from seqspa.planning.settings import PlannerSettings
+
+    return PlannerSettings(
+        time_budget_s=time_budget_s,
+        max_iterations=config.planner_iterations,
+        collision_restart=config.planner_restarts,
+        feasibility_restart_factor=30.0 if config.planner_restarts else 1.0,
+    )

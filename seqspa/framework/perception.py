@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Perception"]
+__all__ = ["Perception", "predicted_pose"]
 
 
 def _rot_z(angle: float) -> NDArray[np.float64]:
@@ -23,6 +23,17 @@ def _rot_z(angle: float) -> NDArray[np.float64]:
 
 def _yaw_of(rotation: NDArray[np.float64]) -> float:
     return math.atan2(rotation[1, 0], rotation[0, 0])
+
+
+def predicted_pose(motion, observed_rotation: NDArray[np.float64], t: float) -> NDArray[np.float64]:
+    """A body's pose (4, 4) at t (s): the Motion's position and yaw (the observed yaw when it has
+    none), with the tilt of the observed rotation (3, 3) kept."""
+    tilt = _rot_z(-_yaw_of(observed_rotation)) @ observed_rotation
+    yaw = float(motion.yaw(t)) if motion.yaw_ref is not None else _yaw_of(observed_rotation)
+    pose = np.eye(4)
+    pose[:3, :3] = _rot_z(yaw) @ tilt
+    pose[:3, 3] = motion.position(t)
+    return pose
 
 
 class Perception:
@@ -90,14 +101,7 @@ class Perception:
 
     def target_pose(self, t: float) -> NDArray[np.float64]:
         """X_O(t) (4, 4): predicted position and yaw (upright tilt from the latest observation)."""
-        obs = self.latest["target"]
-        motion = self.motion("target", t)
-        tilt = _rot_z(-_yaw_of(obs.rotation)) @ obs.rotation
-        yaw = float(motion.yaw(t)) if motion.yaw_ref is not None else _yaw_of(obs.rotation)
-        pose = np.eye(4)
-        pose[:3, :3] = _rot_z(yaw) @ tilt
-        pose[:3, 3] = motion.position(t)
-        return pose
+        return predicted_pose(self.motion("target", t), self.latest["target"].rotation, t)
 
     def target_twist(self, t: float) -> NDArray[np.float64]:
         """(v; w) (6,) of the target frame at t: m/s, rad/s (no prediction: finite difference)."""

@@ -54,11 +54,14 @@ class PlannerSettings:
     feasibility_restart_factor: float = 1.0  # limits broken: rerun with this x feasibility_weight; 1: no
     lifted_guess: bool = True  # first guess failed: once more from a guess through a raised arm at mid-time
     lifted_elbow_rad: float = 1.0  # elbow |q3| of that raised arm (upper arm vertical), rad
+    approach_guess: bool = True  # guesses before failed: once more, the tool held back along its approach
+    approach_guess_backoff_m: float = 0.1  # how far back along the pregrasp's approach axis, m
+    approach_guess_lead_s: float = 0.6  # that far ahead of the end (at most mid-time), s
     accept_valid_initial: bool = True  # keep the initial spline if no collision/limit cost and it validates
 
     # Validation (METHOD 9).
     validation_margin_m: float = 0.005  # link OBBs grown by this much, m
-    validation_motion_m: float = 0.01  # displacement covered between two check samples, m
+    validation_min_gap_m: float = 0.001  # least certified gap beyond the margin (closer: a collision), m
     validation_max_step_s: float = 0.1  # longest time between two check samples, s
     limit_tolerance: float = 1.05  # velocity / acceleration may exceed the planning limit this much
     terminal_position_tolerance_m: float = 0.005

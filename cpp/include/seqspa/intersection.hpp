@@ -34,11 +34,18 @@ struct Intersection {
 
 /// How a goal configuration stands against the obstacles: its arm overlaps one (Blocked), is free but
 /// inside the clearance the optimizer keeps, so the collision cost cannot vanish at the fixed end
-/// (Tight), or is clear of every clearance (Clear).
-enum class GoalClearance { Blocked, Tight, Clear };
+/// (Tight), or is clear of every clearance (Clear). ToolBlocked and ToolTight: the same caused by the
+/// bodies on the last joint (wrist 3 and the gripper), whose pose the tool pose fixes, so every IK
+/// branch of the goal is at least as bad (no other branch is searched).
+enum class GoalClearance { Blocked, Tight, Clear, ToolBlocked, ToolTight };
 
 /// The clearance of goal configuration q (rad) at absolute time t (s).
 using GoalCheck = std::function<GoalClearance(const Vec6& q, double t)>;
+
+/// The damped least-squares joint velocity (rad/s) that moves the tool frame at q with `twist`
+/// (v; w: m/s, rad/s, world-aligned at the tool origin); damping mu.
+Vec6 dls_joint_velocity(const RobotModel& robot, RobotWorkspace& ws, const Vec6& q, const Vec6& twist,
+                        double damping);
 
 /// Searches meeting times T in [t_min, t_max] for the pregrasp object_T_tool placed on the target
 /// (world_T_tool(t) = [R_obj, p_obj(t)] * object_T_tool), from the arm state `start` at absolute time

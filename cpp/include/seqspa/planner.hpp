@@ -107,6 +107,12 @@ class Planner {
   Eigen::Matrix<double, kArmDof, Eigen::Dynamic> lifted_knots(
       const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knots, const Intersection& hit) const;
 
+  /// The knots of the approach-axis guess: `knots` plus a bump that holds the tool back by
+  /// approach_guess_backoff_m along the pregrasp's approach axis approach_guess_lead_s before the end.
+  Eigen::Matrix<double, kArmDof, Eigen::Dynamic> approach_knots(
+      const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knots, const Intersection& hit,
+      RobotWorkspace& ws) const;
+
   /// A copy of the request whose obstacles get distance offsets where the start's spheres lie inside
   /// their clearance; nullopt when none does.
   std::optional<PlanRequest> offset_start_clearance(const PlanRequest& request, CollisionWorkspace& ws) const;
@@ -118,6 +124,10 @@ class Planner {
   /// An offset end's gap counts as this much beyond the clearance, m.
   static constexpr double kOffsetSlack = 0.001;
 
+  /// A body whose bounding sphere keeps this far from an obstacle (beyond the margin) is certified by
+  /// the sphere's gap; nearer, by the exact separation of the boxes, m.
+  static constexpr double kSphereGapEnough = 0.02;
+
   /// The independent validation of METHOD 9: limits, terminal accuracy, and an OBB sweep by
   /// conservative advancement (each sample certifies the time its gap covers).
   PlanStatus validate(const UniformBspline& trajectory, const PlanRequest& request,
@@ -125,9 +135,15 @@ class Planner {
 
   /// A lower bound (m) of the gap between the arm's OBBs grown by validation_margin_m at q and the
   /// obstacles at time t (bounding spheres first, then the separating-axis gap of the boxes), or -1
-  /// when that gap is below validation_motion_m (the trajectory is rejected as in collision).
+  /// when that gap is below validation_min_gap_m (the trajectory is rejected as in collision).
   double clearance_bound(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                          RobotWorkspace& ws) const;
+
+  /// How goal q (rad) stands against the obstacles at time t (s): link OBBs overlapping one (Blocked),
+  /// a control sphere inside the optimizer's clearance (Tight; with the offsets), else Clear; Tool*
+  /// when only the bodies on the last joint cause it (the same at every IK branch of the tool pose).
+  GoalClearance goal_clearance(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
+                               RobotWorkspace& ws) const;
 
   /// True when the arm at q overlaps an obstacle (placed at time t) by OBBs grown by inflation_m.
   bool in_collision(const Vec6& q, double t, const std::vector<Obstacle>& obstacles, double inflation_m,

@@ -45,12 +45,16 @@ struct PlannerSettings {
   bool lifted_guess = true;  ///< when the first guess fails, optimize once more from a guess through a
                              ///< raised arm at mid-time (upper arm vertical, elbow |q3| <= lifted_elbow_rad)
   double lifted_elbow_rad = 1.0;  ///< elbow angle of the raised arm (UR convention: 0 = arm straight), rad
+  bool approach_guess = true;  ///< when the guesses before fail, once more from a guess that holds the
+                               ///< tool back along the pregrasp's approach axis before the end
+  double approach_guess_backoff_m = 0.1;  ///< how far back along the approach axis, m
+  double approach_guess_lead_s = 0.6;     ///< that far ahead of the end (at most mid-time), s
   bool accept_valid_initial = true;  ///< keep the initial spline (0 iterations) when it has no collision,
                                      ///< feasibility or joint-limit cost and passes validation
 
   // Validation (METHOD 9).
   double validation_margin_m = 0.005;       ///< link OBBs grown by this much, m
-  double validation_motion_m = 0.01;        ///< displacement covered between two check samples, m
+  double validation_min_gap_m = 0.001;      ///< least certified gap beyond the margin (closer: a collision), m
   double validation_max_step_s = 0.1;       ///< longest time between two check samples, s
   double limit_tolerance = 1.05;            ///< velocity / acceleration may exceed the planning limit this much
   double terminal_position_tolerance_m = 0.005;

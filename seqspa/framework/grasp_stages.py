@@ -1,0 +1,148 @@
+"""The Cartesian stages after a trajectory (APPROACH, CLOSE, LIFT), predicted and checked.
+
+A trajectory ends at the pregrasp; the arm then approaches, closes and lifts. These functions predict
+those stages' joint configurations on the target's prediction (TCP goals through IK) and check them
+against obstacle boxes. The loop runs them on every feasible candidate before it takes one (METHOD 11;
+``EpisodeResult.rejected_after_trajectory``), and the request benchmark measures the same code.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from seqspa.control.tracking import min_jerk_ramp
+
+__all__ = ["GraspPlan", "StageTiming", "cartesian_goal", "first_hit", "grasp_stage_configs"]
+
+Pose = NDArray[np.float64]
+Configs = list[tuple[float, NDArray[np.float64]]]
+
+
+@dataclass(frozen=True)
+class StageTiming:
+    """Durations and steps of the Cartesian stages (the fields of ``EpisodeSettings`` they use)."""
+
+    approach_time_s: float = 0.5  # T_app, s
+    close_time_s: float = 0.5  # T_close, s
+    lift_time_s: float = 1.0  # lift duration, s
+    lift_height_m: float = 0.2  # lift distance, m
+    post_check_step_s: float = 0.05  # step of the predicted stage configurations, s
+
+    @classmethod
+    def of(cls, settings: object) -> StageTiming:
+        """The timing of an object with these fields (an ``EpisodeSettings``)."""
+        return cls(**{name: float(getattr(settings, name)) for name in cls.__dataclass_fields__})
+
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Where the gripper goes relative to the target: pregrasp T_OP and grasp T_OG (4, 4), object
+    frame; backoff_m (m) the approach's length along the pregrasp's z axis."""
+
+    T_OP: Pose
+    T_OG: Pose
+    backoff_m: float
+
+
+def cartesian_goal(
+    stage: str,
+    elapsed_s: float,
+    X_O: Pose,
+    plan: GraspPlan,
+    lift_start: Pose | None,
+    timing: StageTiming,
+) -> Pose:
+    """Desired TCP pose (4, 4) ``elapsed_s`` into a Cartesian stage ("approach", "close", "lift"),
+    the target at X_O (4, 4); LIFT rises straight up from ``lift_start`` (4, 4)."""
+    if stage == "approach":
+        local = np.eye(4)
+        local[2, 3] = plan.backoff_m * min_jerk_ramp(elapsed_s / timing.approach_time_s)
+        return X_O @ plan.T_OP @ local
+    if stage == "close":
+        return X_O @ plan.T_OG
+    X_d = lift_start.copy()
+    X_d[2, 3] += timing.lift_height_m * min_jerk_ramp(elapsed_s / timing.lift_time_s)
+    return X_d
+
+
+def grasp_stage_configs(
+    robot,
+    target_pose: Callable[[float], Pose],
+    plan: GraspPlan,
+    t_end: float,
+    q_end: NDArray[np.float64],
+    timing: StageTiming,
+    t_from: float | None = None,
+) -> Configs:
+    """Predicted (time s, joints (6,) rad) of APPROACH, CLOSE and LIFT after a trajectory that ends
+    at t_end (s) in q_end: the stages' TCP goals on ``target_pose(t)`` (the target's predicted pose,
+    4x4), through IK (nearest branch, seeded along the way); from t_from (default t_end), every
+    ``post_check_step_s``. Unreachable goals are skipped."""
+    t_close_end = t_end + timing.approach_time_s + timing.close_time_s
+    lift_start = target_pose(t_close_end) @ plan.T_OG
+    out: Configs = []
+    q = q_end
+    t_from = t_end if t_from is None else max(t_from, t_end)
+    for tc in np.arange(t_end, t_close_end + timing.lift_time_s + 1e-9, timing.post_check_step_s):
+        tc = float(tc)
+        elapsed = tc - t_end
+        if elapsed < timing.approach_time_s:
+            stage, into = "approach", elapsed
+        elif tc < t_close_end:
+            stage, into = "close", elapsed - timing.approach_time_s
+        else:
+            stage, into = "lift", tc - t_close_end
+        goal = cartesian_goal(stage, into, target_pose(tc), plan, lift_start, timing)
+        solution = robot.ik_nearest(goal, seed=q)
+        if solution is None:
+            continue
+        q = solution
+        if tc >= t_from - 1e-9:
+            out.append((tc, q))
+    return out
+
+
+def first_hit(planner, configs: Configs, obstacles: Sequence, margin_m: float) -> float:
+    """Time (s) of the first (t, q) of configs whose link OBBs, grown by margin_m (m), overlap an
+    obstacle at t (``planner.in_collision``); inf if none does."""
+    for tc, q in configs:
+        if planner.in_collision(q, tc, obstacles, margin_m):
+            return tc
+    return math.inf
+
+
+def first_clear_candidate(
+    candidates: Sequence,
+    plans: Sequence[GraspPlan],
+    robot,
+    planner,
+    target_pose: Callable[[float], Pose],
+    boxes: Sequence,
+    timing: StageTiming,
+    margin_m: float,
+) -> tuple[int | None, int]:
+    """The fastest feasible candidate (``Candidate`` of a :class:`PlanResult`; ties: pregrasp index)
+    whose APPROACH, CLOSE and LIFT stay clear of ``boxes`` (moved along their motions, link OBBs grown
+    by margin_m, m); plans[i] belongs to pregrasp i. Returns (its position in ``candidates`` or None,
+    how many feasible candidates were rejected for their grasp stages)."""
+    feasible = sorted(
+        (i for i, c in enumerate(candidates) if c.feasible),
+        key=lambda i: (candidates[i].arrival_time, candidates[i].pregrasp_index),
+    )
+    rejected = 0
+    for i in feasible:
+        trajectory = candidates[i].trajectory
+        if boxes:
+            q_end = trajectory.sample(trajectory.t_end)[0]
+            plan = plans[candidates[i].pregrasp_index]
+            configs = grasp_stage_configs(robot, target_pose, plan, trajectory.t_end, q_end, timing)
+            if first_hit(planner, configs, boxes, margin_m) < math.inf:
+                rejected += 1
+                continue
+        return i, rejected
+    return None, rejected
