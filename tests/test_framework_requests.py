@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from seqspa.bench.corpus_replay import replay_request, toppra_duration
 from seqspa.framework import EpisodeSettings, EpisodeTrace, run_episode
 from seqspa.framework.requests import CORPUS_FORMAT, PlanningRequest, load_requests, save_requests
 from seqspa.grasping import PregraspFilter, load_object, load_pregrasps
-from seqspa.planning import Planner, PlannerSettings
+from seqspa.planning import Obstacle, Planner, PlannerSettings
 from seqspa.planning.verify import TrajectoryVerifier
 from seqspa.sim.conditions import make_episode
 
@@ -133,3 +134,49 @@ def test_toppra_times_a_path_no_slower_than_its_own_timing(recorded, robot) -> N
     assert 0.0 < fastest <= trajectory.duration * 1.001
     faster = toppra_duration(trajectory, [2 * v] * 6, [4 * a] * 6)
     assert faster < 0.8 * fastest
+
+
+def test_the_grasp_stage_check_equals_its_per_sample_definition(recorded, robot) -> None:
+    """grasp_stage_poses (vectorized) is cartesian_goal at every time, and first_hit_along (C++) is
+    IK nearest the last solution plus the OBB test, sample by sample."""
+    from seqspa.framework.grasp_stages import cartesian_goal, grasp_stage_hit, grasp_stage_poses
+
+    requests, _ = recorded
+    request = requests[0]
+    timing = request.timing
+    planner = Planner(robot, PlannerSettings(**request.planner_settings))
+    t_end = request.t_start + 2.0
+    t_close_end = t_end + timing.approach_time_s + timing.close_time_s
+    for plan in request.grasp_plans()[:3]:
+        times, poses = grasp_stage_poses(request.target_poses, plan, t_end, timing)
+        lift_start = request.target_pose(t_close_end) @ plan.T_OG
+        for t, pose in zip(times, poses, strict=True):
+            elapsed = t - t_end
+            if elapsed < timing.approach_time_s:
+                stage, into = "approach", elapsed
+            elif t < t_close_end:
+                stage, into = "close", elapsed - timing.approach_time_s
+            else:
+                stage, into = "lift", t - t_close_end
+            expected = cartesian_goal(stage, into, request.target_pose(t), plan, lift_start, timing)
+            np.testing.assert_allclose(pose, expected, atol=1e-12)
+    # the hit time against the per-sample loop, with a box placed where the lift passes
+    plan = request.grasp_plans()[0]
+    times, poses = grasp_stage_poses(request.target_poses, plan, t_end, timing)
+    q = robot.ik_nearest(poses[0], seed=request.q)
+    assert q is not None
+    lift_top = poses[-1][:3, 3]
+    box = Obstacle.box(lift_top + [0.0, 0.0, 0.05], [0.05, 0.05, 0.05])
+    for obstacles, margin in (([box], 0.0), ([box], 0.02), (list(request.box_obstacles()), 0.01)):
+        expected, seed = math.inf, q
+        for t, pose in zip(times, poses, strict=True):
+            solution = robot.ik_nearest(pose, seed=seed)
+            if solution is None:
+                continue
+            seed = solution
+            if planner.in_collision(seed, t, obstacles, margin):
+                expected = t
+                break
+        got = grasp_stage_hit(planner, request.target_poses, plan, t_end, q, obstacles, margin, timing)
+        assert got == expected
+    assert grasp_stage_hit(planner, request.target_poses, plan, t_end, q, [box], 0.0, timing) < math.inf

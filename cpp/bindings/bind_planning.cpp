@@ -36,10 +36,10 @@ Mat3 to_rotation(const Eigen::Matrix3d& R, const char* what) {
 
 using PoseArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-std::vector<Pose> to_poses(const Real<PoseArray>& pregrasps) {
-  const PoseArray& poses = pregrasps.value;
+std::vector<Pose> to_poses(const Real<PoseArray>& array, const std::string& name = "pregrasps") {
+  const PoseArray& poses = array.value;
   if (poses.ndim() != 3 || poses.shape(1) != 4 || poses.shape(2) != 4) {
-    throw Error("pregrasps must have shape (k, 4, 4)");
+    throw Error(name + " must have shape (k, 4, 4)");
   }
   std::vector<Pose> out;
   auto view = poses.unchecked<3>();
@@ -47,7 +47,7 @@ std::vector<Pose> to_poses(const Real<PoseArray>& pregrasps) {
     Eigen::Matrix4d T;
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) T(r, c) = view(k, r, c);
-    out.push_back(pose_from_matrix(T, "pregrasps[" + std::to_string(k) + "]"));
+    out.push_back(pose_from_matrix(T, name + "[" + std::to_string(k) + "]"));
   }
   return out;
 }
@@ -246,7 +246,29 @@ void bind_planning(py::module_& m) {
             return p.planner.in_collision(to_vec6(q, "q"), finite_time(t), obstacles, inflation(inflation_m), ws);
           },
           py::arg("q"), py::arg("t"), py::arg("obstacles"), py::arg("inflation_m") = 0.0,
-          "True when the link OBBs (grown by inflation_m) overlap an obstacle at time t");
+          "True when the link OBBs (grown by inflation_m) overlap an obstacle at time t")
+      .def(
+          "first_hit_along",
+          [](const PyPlanner& p, const Real<PoseArray>& poses, const RealVector& times, const RealVector& seed,
+             double t_from, const std::vector<Obstacle>& obstacles, double inflation_m) {
+            const std::vector<Pose> tool = to_poses(poses, "poses");
+            require_finite(times.value, "times");
+            if (static_cast<std::size_t>(times.value.size()) != tool.size()) {
+              throw Error("times must hold one time per pose");
+            }
+            const std::vector<double> t(times.value.data(), times.value.data() + times.value.size());
+            const Vec6 q0 = to_vec6(seed, "seed");
+            const double from = finite_time(t_from), grow = inflation(inflation_m);
+            for (std::size_t k = 0; k < obstacles.size(); ++k) validate_obstacle(obstacles[k], k);
+            py::gil_scoped_release release;
+            RobotWorkspace ws = p.planner.robot().make_workspace();
+            return p.planner.first_hit_along(tool, t, q0, from, obstacles, grow, ws);
+          },
+          py::arg("poses"), py::arg("times"), py::arg("seed"), py::arg("t_from"), py::arg("obstacles"),
+          py::arg("inflation_m") = 0.0,
+          "Follow tool poses (k,4,4) at times (k,) s through IK (each branch nearest the last, from seed; "
+          "unreachable poses skipped): the first time >= t_from whose link OBBs (grown by inflation_m) "
+          "overlap an obstacle, or inf");
 
   py::class_<CostFunction>(m, "TrajectoryCost", "The optimizer's objective J(x), for tests and tools.")
       .def(py::init([](const PyRobotModel& robot, const PlannerSettings& settings, std::vector<Obstacle> obstacles,

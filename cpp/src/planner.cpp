@@ -172,6 +172,19 @@ bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>&
   return false;
 }
 
+double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times,
+                                const Vec6& seed, double t_from, const std::vector<Obstacle>& obstacles,
+                                double inflation_m, RobotWorkspace& ws) const {
+  Vec6 q = seed;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const std::optional<Vec6> solution = robot_.ik().solve_nearest(poses[k], q, Vec6::Ones());
+    if (!solution) continue;
+    q = *solution;
+    if (times[k] >= t_from - 1e-9 && in_collision(q, times[k], obstacles, inflation_m, ws)) return times[k];
+  }
+  return INFINITY;
+}
+
 GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                                      RobotWorkspace& ws) const {
   pinocchio::forwardKinematics(robot_.model(), ws.data, q);

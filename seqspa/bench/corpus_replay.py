@@ -116,9 +116,8 @@ def replay_request(
             index, _ = first_clear_candidate(
                 result.candidates,
                 [plans[i] for i in remaining],
-                robot,
                 checker,
-                request.target_pose,
+                request.target_poses,
                 boxes,
                 request.timing,
                 request.check_margin_m,

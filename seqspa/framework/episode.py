@@ -78,7 +78,7 @@ from seqspa.framework.grasp_stages import (
     cartesian_goal,
     first_clear_candidate,
     first_hit,
-    grasp_stage_configs,
+    grasp_stage_hit,
 )
 from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
 from seqspa.framework.methods import MethodConfig, get_method, planner_settings
@@ -610,9 +610,8 @@ class _Loop:
         chosen, rejected = first_clear_candidate(
             result.candidates,
             plans,
-            self.robot,
             self.planner,
-            self.perception.target_pose,
+            self.perception.target_poses,
             boxes,
             self.timing,
             self.config.collision_check_margin_m,
@@ -707,11 +706,11 @@ class _Loop:
             if self._boxes_hit(self._rest_of_trajectory(t) if rest is None else rest, obstacles):
                 return True
             q_end = traj.sample(traj.t_end)[0]
-            return self._boxes_hit(self._after_trajectory(self.plan, traj.t_end, q_end), obstacles)
+            return self._grasp_stages_hit(self.plan, traj.t_end, q_end, obstacles)
         if self.stage in ("approach", "close"):  # the Cartesian stages: their rest, from here
             start = self.stage_start - (self.settings.approach_time_s if self.stage == "close" else 0.0)
             q_now = self.tracker.q_cmd
-            return self._boxes_hit(self._after_trajectory(self.plan, start, q_now, t_from=t), obstacles)
+            return self._grasp_stages_hit(self.plan, start, q_now, obstacles, t_from=t)
         return False
 
     # -- perception tick ----------------------------------------------------------------------------
@@ -909,14 +908,16 @@ class _Loop:
             self.replan_flag = True
             self._set_stage("retreat", t)
 
-    def _after_trajectory(
-        self, plan: _Plan, t_end: float, q_end: NDArray[np.float64], t_from: float | None = None
-    ) -> list[tuple[float, NDArray[np.float64]]]:
-        """Predicted (time s, joints (6,) rad) of APPROACH, CLOSE and LIFT after a trajectory that ends
-        at t_end in q_end, on the target's current prediction (:func:`grasp_stage_configs`)."""
-        return grasp_stage_configs(
-            self.robot, self.perception.target_pose, plan, t_end, q_end, self.timing, t_from
+    def _grasp_stages_hit(
+        self, plan: _Plan, t_end: float, q_end: NDArray[np.float64], obstacles, t_from: float | None = None
+    ) -> bool:
+        """Whether APPROACH, CLOSE and LIFT after a trajectory that ends at t_end in q_end, predicted on
+        the target's current prediction (from t_from on), hit an obstacle (:func:`grasp_stage_hit`)."""
+        margin = self.config.collision_check_margin_m
+        hit = grasp_stage_hit(
+            self.planner, self.perception.target_poses, plan, t_end, q_end, obstacles, margin, self.timing, t_from
         )
+        return hit < math.inf
 
     def _boxes_hit(self, configs, obstacles, margin_m: float | None = None) -> bool:
         """Whether any (t, q) of configs overlaps an obstacle at t (margin as in :meth:`_first_hit`)."""

@@ -17,7 +17,15 @@ from numpy.typing import NDArray
 
 from seqspa.control.tracking import min_jerk_ramp
 
-__all__ = ["GraspPlan", "StageTiming", "cartesian_goal", "first_hit", "grasp_stage_configs"]
+__all__ = [
+    "GraspPlan",
+    "StageTiming",
+    "cartesian_goal",
+    "first_clear_candidate",
+    "first_hit",
+    "grasp_stage_hit",
+    "grasp_stage_poses",
+]
 
 Pose = NDArray[np.float64]
 Configs = list[tuple[float, NDArray[np.float64]]]
@@ -70,41 +78,52 @@ def cartesian_goal(
     return X_d
 
 
-def grasp_stage_configs(
-    robot,
-    target_pose: Callable[[float], Pose],
+def grasp_stage_poses(
+    target_poses: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    plan: GraspPlan,
+    t_end: float,
+    timing: StageTiming,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Times (k,) s and TCP goals (k, 4, 4) of APPROACH, CLOSE and LIFT after a trajectory that ends
+    at t_end (s), every ``post_check_step_s``, on the target's predicted poses (``target_poses(times)``,
+    (k, 4, 4)): :func:`cartesian_goal` at every time, vectorized."""
+    t_close_end = t_end + timing.approach_time_s + timing.close_time_s
+    times = np.arange(t_end, t_close_end + timing.lift_time_s + 1e-9, timing.post_check_step_s)
+    X_O = target_poses(np.append(times, t_close_end))
+    lift_start = X_O[-1] @ plan.T_OG
+    X_O = X_O[:-1]
+    elapsed = times - t_end
+    approach = elapsed < timing.approach_time_s
+    lift = times >= t_close_end
+    ramp = np.clip(elapsed / timing.approach_time_s, 0.0, 1.0)
+    local = np.tile(np.eye(4), (len(times), 1, 1))
+    local[:, 2, 3] = plan.backoff_m * ramp**3 * (10.0 + ramp * (-15.0 + 6.0 * ramp))  # min_jerk_ramp
+    goals = np.where(approach[:, None, None], X_O @ plan.T_OP @ local, X_O @ plan.T_OG)
+    rise = np.clip((times - t_close_end) / timing.lift_time_s, 0.0, 1.0)
+    lifted = np.tile(lift_start, (len(times), 1, 1))
+    lifted[:, 2, 3] += timing.lift_height_m * rise**3 * (10.0 + rise * (-15.0 + 6.0 * rise))
+    goals[lift] = lifted[lift]
+    return times, goals
+
+
+def grasp_stage_hit(
+    planner,
+    target_poses: Callable[[NDArray[np.float64]], NDArray[np.float64]],
     plan: GraspPlan,
     t_end: float,
     q_end: NDArray[np.float64],
+    obstacles: Sequence,
+    margin_m: float,
     timing: StageTiming,
     t_from: float | None = None,
-) -> Configs:
-    """Predicted (time s, joints (6,) rad) of APPROACH, CLOSE and LIFT after a trajectory that ends
-    at t_end (s) in q_end: the stages' TCP goals on ``target_pose(t)`` (the target's predicted pose,
-    4x4), through IK (nearest branch, seeded along the way); from t_from (default t_end), every
-    ``post_check_step_s``. Unreachable goals are skipped."""
-    t_close_end = t_end + timing.approach_time_s + timing.close_time_s
-    lift_start = target_pose(t_close_end) @ plan.T_OG
-    out: Configs = []
-    q = q_end
+) -> float:
+    """The first time (s, from t_from, default t_end) at which APPROACH, CLOSE or LIFT after a
+    trajectory ending at t_end in q_end (rad) overlap an obstacle (link OBBs grown by margin_m, m),
+    the stages' TCP goals (:func:`grasp_stage_poses`) followed through IK from q_end (each the
+    branch nearest the last; unreachable goals skipped); inf if none does."""
+    times, poses = grasp_stage_poses(target_poses, plan, t_end, timing)
     t_from = t_end if t_from is None else max(t_from, t_end)
-    for tc in np.arange(t_end, t_close_end + timing.lift_time_s + 1e-9, timing.post_check_step_s):
-        tc = float(tc)
-        elapsed = tc - t_end
-        if elapsed < timing.approach_time_s:
-            stage, into = "approach", elapsed
-        elif tc < t_close_end:
-            stage, into = "close", elapsed - timing.approach_time_s
-        else:
-            stage, into = "lift", tc - t_close_end
-        goal = cartesian_goal(stage, into, target_pose(tc), plan, lift_start, timing)
-        solution = robot.ik_nearest(goal, seed=q)
-        if solution is None:
-            continue
-        q = solution
-        if tc >= t_from - 1e-9:
-            out.append((tc, q))
-    return out
+    return planner.first_hit_along(poses, times, q_end, t_from, obstacles, margin_m)
 
 
 def first_hit(planner, configs: Configs, obstacles: Sequence, margin_m: float) -> float:
@@ -119,17 +138,16 @@ def first_hit(planner, configs: Configs, obstacles: Sequence, margin_m: float) -
 def first_clear_candidate(
     candidates: Sequence,
     plans: Sequence[GraspPlan],
-    robot,
     planner,
-    target_pose: Callable[[float], Pose],
+    target_poses: Callable[[NDArray[np.float64]], NDArray[np.float64]],
     boxes: Sequence,
     timing: StageTiming,
     margin_m: float,
 ) -> tuple[int | None, int]:
     """The fastest feasible candidate (``Candidate`` of a :class:`PlanResult`; ties: pregrasp index)
     whose APPROACH, CLOSE and LIFT stay clear of ``boxes`` (moved along their motions, link OBBs grown
-    by margin_m, m); plans[i] belongs to pregrasp i. Returns (its position in ``candidates`` or None,
-    how many feasible candidates were rejected for their grasp stages)."""
+    by margin_m, m; :func:`grasp_stage_hit`); plans[i] belongs to pregrasp i. Returns (its position in
+    ``candidates`` or None, how many feasible candidates were rejected for their grasp stages)."""
     feasible = sorted(
         (i for i, c in enumerate(candidates) if c.feasible),
         key=lambda i: (candidates[i].arrival_time, candidates[i].pregrasp_index),
@@ -140,8 +158,8 @@ def first_clear_candidate(
         if boxes:
             q_end = trajectory.sample(trajectory.t_end)[0]
             plan = plans[candidates[i].pregrasp_index]
-            configs = grasp_stage_configs(robot, target_pose, plan, trajectory.t_end, q_end, timing)
-            if first_hit(planner, configs, boxes, margin_m) < math.inf:
+            hit = grasp_stage_hit(planner, target_poses, plan, trajectory.t_end, q_end, boxes, margin_m, timing)
+            if hit < math.inf:
                 rejected += 1
                 continue
         return i, rejected

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Perception", "predicted_pose"]
+__all__ = ["Perception", "predicted_pose", "predicted_poses"]
 
 
 def _rot_z(angle: float) -> NDArray[np.float64]:
@@ -25,15 +25,26 @@ def _yaw_of(rotation: NDArray[np.float64]) -> float:
     return math.atan2(rotation[1, 0], rotation[0, 0])
 
 
+def predicted_poses(motion, observed_rotation: NDArray[np.float64], times) -> NDArray[np.float64]:
+    """A body's poses (k, 4, 4) at times (k,) s: the Motion's position and yaw (the observed yaw when
+    it has none), with the tilt of the observed rotation (3, 3) kept."""
+    ts = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    observed_yaw = _yaw_of(observed_rotation)
+    tilt = _rot_z(-observed_yaw) @ observed_rotation
+    yaw = motion.yaw(ts) if motion.yaw_ref is not None else np.full(ts.shape, observed_yaw)
+    c, s = np.cos(yaw), np.sin(yaw)
+    rot_z = np.zeros((len(ts), 3, 3))
+    rot_z[:, 0, 0], rot_z[:, 0, 1], rot_z[:, 1, 0], rot_z[:, 1, 1], rot_z[:, 2, 2] = c, -s, s, c, 1.0
+    poses = np.zeros((len(ts), 4, 4))
+    poses[:, :3, :3] = rot_z @ tilt
+    poses[:, :3, 3] = np.asarray(motion.position(ts)).reshape(-1, 3)
+    poses[:, 3, 3] = 1.0
+    return poses
+
+
 def predicted_pose(motion, observed_rotation: NDArray[np.float64], t: float) -> NDArray[np.float64]:
-    """A body's pose (4, 4) at t (s): the Motion's position and yaw (the observed yaw when it has
-    none), with the tilt of the observed rotation (3, 3) kept."""
-    tilt = _rot_z(-_yaw_of(observed_rotation)) @ observed_rotation
-    yaw = float(motion.yaw(t)) if motion.yaw_ref is not None else _yaw_of(observed_rotation)
-    pose = np.eye(4)
-    pose[:3, :3] = _rot_z(yaw) @ tilt
-    pose[:3, 3] = motion.position(t)
-    return pose
+    """A body's pose (4, 4) at t (s) (:func:`predicted_poses` at one time)."""
+    return predicted_poses(motion, observed_rotation, [float(t)])[0]
 
 
 class Perception:
@@ -102,6 +113,11 @@ class Perception:
     def target_pose(self, t: float) -> NDArray[np.float64]:
         """X_O(t) (4, 4): predicted position and yaw (upright tilt from the latest observation)."""
         return predicted_pose(self.motion("target", t), self.latest["target"].rotation, t)
+
+    def target_poses(self, times) -> NDArray[np.float64]:
+        """X_O (k, 4, 4) at times (k,) s: :meth:`target_pose` at many times at once."""
+        ts = np.atleast_1d(np.asarray(times, dtype=np.float64))
+        return predicted_poses(self.motion("target", float(ts[0])), self.latest["target"].rotation, ts)
 
     def target_twist(self, t: float) -> NDArray[np.float64]:
         """(v; w) (6,) of the target frame at t: m/s, rad/s (no prediction: finite difference)."""

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from seqspa.framework.grasp_stages import GraspPlan, StageTiming
-from seqspa.framework.perception import predicted_pose
+from seqspa.framework.perception import predicted_pose, predicted_poses
 from seqspa.planning.obstacles import Obstacle
 from seqspa.prediction import Motion
 
@@ -120,6 +120,10 @@ class PlanningRequest:
     def target_pose(self, t: float) -> Array:
         """The target's predicted pose X_O(t) (4, 4), as the loop's perception gives it."""
         return predicted_pose(self.target_motion, self.target_rotation, t)
+
+    def target_poses(self, times) -> Array:
+        """X_O (k, 4, 4) at times (k,) s."""
+        return predicted_poses(self.target_motion, self.target_rotation, times)
 
     def grasp_plans(self) -> list[GraspPlan]:
         """One :class:`GraspPlan` per ranked pregrasp, in rank order."""

@@ -179,3 +179,26 @@ class Planner:
                 _as_vector(q, "q"), float(t), [o.to_core() for o in obstacles], inflation_m
             )
         )
+
+    def first_hit_along(
+        self,
+        poses: ArrayLike,
+        times: ArrayLike,
+        seed: ArrayLike,
+        t_from: float,
+        obstacles: Sequence[Obstacle],
+        inflation_m: float = 0.0,
+    ) -> float:
+        """Follow tool poses (k, 4, 4) at times (k,) s through IK (each the branch nearest the last,
+        from seed (6,) rad; unreachable poses skipped): the first time >= t_from (s) whose link OBBs,
+        grown by inflation_m (m), overlap an obstacle; inf if none does."""
+        return float(
+            self._core.first_hit_along(
+                real_array(poses, "poses"),
+                real_array(times, "times"),
+                _as_vector(seed, "seed"),
+                float(t_from),
+                [o.to_core() for o in obstacles],
+                inflation_m,
+            )
+        )

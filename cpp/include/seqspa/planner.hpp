@@ -145,6 +145,13 @@ class Planner {
   GoalClearance goal_clearance(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                                RobotWorkspace& ws) const;
 
+  /// Follows tool poses (at `times`, s) through IK, each the branch nearest the previous solution
+  /// (from `seed`; unreachable poses are skipped), and returns the first time >= t_from (s) at which
+  /// the link OBBs grown by inflation_m overlap an obstacle; inf if none does.
+  double first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times, const Vec6& seed,
+                         double t_from, const std::vector<Obstacle>& obstacles, double inflation_m,
+                         RobotWorkspace& ws) const;
+
   /// True when the arm at q overlaps an obstacle (placed at time t) by OBBs grown by inflation_m.
   bool in_collision(const Vec6& q, double t, const std::vector<Obstacle>& obstacles, double inflation_m,
                     RobotWorkspace& ws) const;
