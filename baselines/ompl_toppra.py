@@ -97,8 +97,8 @@ class OmplToppraSettings:
     waypoint_spacing_rad: float = 0.3  # longest waypoint gap handed to the spline, rad
     gridpoints: int = 50  # toppra grid size along the path
     limit_retries: int = 2  # toppra re-runs with tighter limits when samples between grid points exceed them
-    velocity_scale: float = 0.95  # toppra velocity limit as a fraction of the robot's (sampling room)
-    acceleration_scale: float = 0.95  # toppra acceleration limit as a fraction of the robot's
+    velocity_scale: float = 0.9  # toppra velocity limit as a fraction of the robot's (seqspa's too)
+    acceleration_scale: float = 0.9  # toppra acceleration limit as a fraction of the robot's
     duration_tolerance_s: float = 1e-3  # arrival may be this much later than the meeting time, s
     validation_step_s: float = 0.01  # timed collision check period, s
     validation_margin_m: float = 0.005  # OBB growth in the timed check, m (as seqspa's validation)

@@ -33,8 +33,8 @@ class PbvsSettings:
     max_linear_speed: float = 0.3  # clip of |v|, m/s
     max_angular_speed: float = 1.0  # clip of |w|, rad/s
     damping: float = 0.01  # mu of the damped least-squares pseudo-inverse
-    velocity_scale: float = 1.0  # fraction of the robot's joint velocity limits
-    acceleration_scale: float = 1.0  # fraction of the robot's joint acceleration limits
+    velocity_scale: float = 0.9  # fraction of the robot's joint velocity limits (seqspa plans at 0.9 too)
+    acceleration_scale: float = 0.9  # fraction of the robot's joint acceleration limits
     tolerance: GoalTolerance = GoalTolerance()
 
     def __post_init__(self) -> None:

@@ -34,8 +34,8 @@ class RuckigReactiveSettings:
     """Limits and behaviour of :class:`RuckigReactive`."""
 
     jerk_limit: float = 40.0  # per joint, rad/s^3
-    velocity_scale: float = 1.0  # fraction of the robot's velocity limits
-    acceleration_scale: float = 1.0  # fraction of the robot's acceleration limits
+    velocity_scale: float = 0.9  # fraction of the robot's velocity limits (seqspa plans at 0.9 too)
+    acceleration_scale: float = 0.9  # fraction of the robot's acceleration limits
     target_velocity_fraction: float = 0.95  # the goal's joint velocity is clipped to this fraction of v_max
     damping: float = 0.01  # mu of the DLS goal velocity
     resync_error_rad: float = 0.1  # restart from the measured state beyond this command error, rad

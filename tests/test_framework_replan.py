@@ -71,8 +71,8 @@ def test_an_obstacle_moving_onto_the_plan_triggers_a_replan(scene):
 
 
 def test_the_arm_brakes_when_no_replan_clears_the_predicted_collision(scene):
-    # a box large enough (24 cm) that no replan clears the path it moves onto
-    slow, t_switch = _with_box(scene, -0.1, half_m=0.12)
+    # a box large enough (16 cm) and fast enough that no replan clears the path it moves onto
+    slow, t_switch = _with_box(scene, -0.2, half_m=0.08)
     # the obstacle trigger alone: with the target's trigger too, an early refit of the target replans
     # before the box moves, onto a path the box no longer blocks
     obstacle_trigger_only = dataclasses.replace(get_method("full"), replan_on_target_hit=False)

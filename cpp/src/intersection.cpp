@@ -168,7 +168,7 @@ Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, cons
                                const PlannerSettings& s, const GoalCheck& goal_ok) {
   // Coarse pass every 4 steps, then a fine pass around the coarse winner. The coarse pass stops once
   // IK has failed intersection_ik_failures_to_stop times in a row after a success (the target is
-  // leaving the workspace), or 1.5 s after the best time so far while the score keeps rising.
+  // leaving the workspace), or intersection_patience_s after the best time so far while the score rises.
   Intersection best;
   best.score = INFINITY;
   const double coarse = 4.0 * s.intersection_step_s;
@@ -192,7 +192,7 @@ Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, cons
       best = candidate;
       if (s.intersection_earliest) break;
     }
-    if (best.found && T > best.duration + 1.5 && raw_score(candidate) > raw_score(best)) break;
+    if (best.found && T > best.duration + s.intersection_patience_s && raw_score(candidate) > raw_score(best)) break;
   }
   if (best.found && !s.intersection_earliest) {
     const double center = best.duration;

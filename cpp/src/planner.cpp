@@ -63,6 +63,7 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
       {"intersection_t_min_s", s.intersection_t_min_s},
       {"intersection_t_max_s", s.intersection_t_max_s},
       {"intersection_step_s", s.intersection_step_s},
+      {"intersection_patience_s", s.intersection_patience_s},
       {"intersection_time_weight", s.intersection_time_weight},
       {"intersection_feasibility", s.intersection_feasibility},
       {"min_abs_sin_wrist", s.min_abs_sin_wrist},
@@ -95,6 +96,7 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
   for (const auto& [name, value] : reals) {
     require(std::isfinite(value), std::string("PlannerSettings: ") + name + " must be finite");
   }
+  require(s.intersection_patience_s >= 0, "PlannerSettings: intersection_patience_s must be >= 0");
   require(s.intersection_time_weight >= 0 && s.intersection_feasibility > 0 && s.min_abs_sin_wrist >= 0 &&
               s.dls_damping >= 0 && s.intersection_ik_failures_to_stop >= 1,
           "PlannerSettings: need intersection_time_weight >= 0, intersection_feasibility > 0, "
@@ -188,36 +190,42 @@ double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vecto
 GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                                      RobotWorkspace& ws) const {
   pinocchio::forwardKinematics(robot_.model(), ws.data, q);
-  const auto& bodies = robot_.collision().obbs();
+  const CollisionModel& model = robot_.collision();
   const auto tool_fixed = [](std::size_t joint) { return joint == static_cast<std::size_t>(kArmDof); };
-  bool blocked = false;
-  for (const auto& obstacle : obstacles) {  // Blocked: a link OBB overlaps an obstacle
+  // The largest per-axis excess of a point over the box: a lower bound of its distance to the box.
+  const auto excess = [](const Obb& box, const Vec3& x) {
+    return ((box.rotation.transpose() * (x - box.center)).cwiseAbs() - box.half_extents).maxCoeff();
+  };
+  bool blocked = false, arm_tight = false, tool_tight = false;
+  for (const auto& obstacle : obstacles) {
     const Obb box = obstacle.at(t);
-    for (const auto& body : bodies) {
+    for (const auto& body : model.obbs()) {  // Blocked: a link OBB overlaps the box
       if (body.gripper && obstacle.ignore_gripper) continue;
-      const Obb link = body.box.transformed(Pose(ws.data.oMi[body.joint].toHomogeneousMatrix()));
-      if (!boxes_overlap(link, box, 0.0)) continue;
+      const auto& M = ws.data.oMi[body.joint];
+      if (excess(box, M.rotation() * body.box.center + M.translation()) > body.box.half_extents.norm()) continue;
+      if (!boxes_overlap(body.box.transformed(Pose(M.toHomogeneousMatrix())), box, 0.0)) continue;
       if (tool_fixed(body.joint)) return GoalClearance::ToolBlocked;
       blocked = true;
     }
-  }
-  if (blocked) return GoalClearance::Blocked;
-  bool arm_tight = false, tool_tight = false;  // Tight: a control sphere inside the optimizer's clearance
-  for (const auto& obstacle : obstacles) {
-    const Obb box = obstacle.at(t);
-    for (const ControlSphere& sphere : robot_.collision().spheres()) {
-      if (sphere.gripper && obstacle.ignore_gripper) continue;
-      const bool& already = tool_fixed(sphere.joint) ? tool_tight : arm_tight;
-      if (already) continue;
-      const double clearance = sphere.gripper ? obstacle.gripper_clearance_m : obstacle.clearance_m;
-      const double offset = sphere.gripper ? obstacle.gripper_distance_offset_m : obstacle.distance_offset_m;
-      const auto& M = ws.data.oMi[sphere.joint];
-      Vec3 normal;
-      const double gap = box_signed_distance(box, M.rotation() * sphere.center + M.translation(), normal) -
-                         sphere.radius + offset;
-      if (gap < clearance) (tool_fixed(sphere.joint) ? tool_tight : arm_tight) = true;
+    if (blocked) continue;
+    for (const SphereGroup& group : model.sphere_groups()) {  // Tight: a sphere inside the clearance
+      if (group.gripper && obstacle.ignore_gripper) continue;
+      bool& tight = tool_fixed(group.joint) ? tool_tight : arm_tight;
+      const double clearance = group.gripper ? obstacle.gripper_clearance_m : obstacle.clearance_m;
+      const double offset = group.gripper ? obstacle.gripper_distance_offset_m : obstacle.distance_offset_m;
+      const auto& M = ws.data.oMi[group.joint];
+      if (tight || excess(box, M.rotation() * group.center + M.translation()) - group.radius + offset >= clearance)
+        continue;
+      for (std::size_t m = group.first; m < group.first + group.count && !tight; ++m) {
+        const ControlSphere& sphere = model.spheres()[m];
+        Vec3 normal;
+        const double gap = box_signed_distance(box, M.rotation() * sphere.center + M.translation(), normal) -
+                           sphere.radius + offset;
+        tight = gap < clearance;
+      }
     }
   }
+  if (blocked) return GoalClearance::Blocked;
   if (arm_tight) return GoalClearance::Tight;
   return tool_tight ? GoalClearance::ToolTight : GoalClearance::Clear;
 }
@@ -352,7 +360,15 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   goal.q = hit.q_goal;
   goal.qd = hit.qd_goal;
   goal.qdd = hit.qdd_goal;
-  const ControlPoints initial = fit_bspline(knots, request.start, goal, dt);
+  const ControlPoints plain = fit_bspline(knots, request.start, goal, dt);
+  // A guess through other knots, blended toward the plain spline as far as the limits require.
+  const auto guess_points = [&](const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& other) {
+    return blend_within_limits(plain, fit_bspline(other, request.start, goal, dt), dt);
+  };
+  // The first guess: the min-jerk path, its tool held back along the approach axis before the end.
+  const Eigen::Matrix<double, kArmDof, Eigen::Dynamic> first_knots =
+      s.approach_guess ? approach_knots(knots, hit, ws.robot) : knots;
+  const ControlPoints initial = s.approach_guess ? guess_points(first_knots) : plain;
 
   // A goal inside an obstacle's clearance keeps a collision cost at the fixed end that no spline can
   // remove: for this candidate, that obstacle's distances are offset as for the start.
@@ -428,10 +444,10 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   const PlanStatus first_status = c.status;
   UniformBspline first_trajectory;
   const LbfgsStop first_stop = c.stop;
-  // Local-minimum escapes, in order: the min-jerk path plus a smooth bump that raises the arm at
-  // mid-time, or one that holds the tool back along its approach axis before the end.
+  // Local-minimum escapes, in order: the first guess plus a smooth bump that raises the arm at
+  // mid-time, then the plain min-jerk path (when the first guess was not plain).
   const std::pair<bool, bool> guesses[] = {{s.lifted_guess, false}, {s.approach_guess, true}};
-  for (const auto& [enabled, approach] : guesses) {
+  for (const auto& [enabled, use_plain] : guesses) {
     const bool budget_left = s.time_budget_s <= 0 || seconds_since(start_time) < s.time_budget_s;
     if (c.status == PlanStatus::Ok || !enabled || !budget_left ||
         (first_status != PlanStatus::Collision && first_status != PlanStatus::LimitViolation)) {
@@ -441,8 +457,8 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
       x_first = x;
       first_trajectory = c.trajectory;
     }
-    const auto guess = approach ? approach_knots(knots, hit, ws.robot) : lifted_knots(knots, hit);
-    x = ws.cost.pack(fit_bspline(guess, request.start, goal, dt), hit.qdd_goal);
+    const ControlPoints guess = use_plain ? plain : guess_points(lifted_knots(first_knots, hit));
+    x = ws.cost.pack(guess, hit.qdd_goal);
     descend(x);
   }
   if (c.status != PlanStatus::Ok && x_first.size() != 0) {  // report the first guess's result
@@ -475,6 +491,29 @@ Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::lifted_knots(
     lifted.col(m) += 64.0 * std::pow(u * (1.0 - u), 3) * raise;
   }
   return lifted;
+}
+
+ControlPoints Planner::blend_within_limits(const ControlPoints& base, const ControlPoints& other, double dt) const {
+  // Velocities and accelerations of the control points are linear in alpha: |d0 + alpha d1| <= cap.
+  const PlannerSettings& s = settings_;
+  const ControlPoints delta = other - base;
+  double alpha = 1.0;
+  const auto bound = [&alpha](double d0, double d1, double cap) {
+    if (std::abs(d0) > cap) return;  // already beyond the cap in the base: not this blend's doing
+    if (d1 > 0.0) alpha = std::min(alpha, (cap - d0) / d1);
+    if (d1 < 0.0) alpha = std::min(alpha, (cap + d0) / -d1);
+  };
+  for (Eigen::Index i = 0; i + 1 < base.cols(); ++i) {
+    for (int j = 0; j < kArmDof; ++j) {
+      bound((base(j, i + 1) - base(j, i)) / dt, (delta(j, i + 1) - delta(j, i)) / dt, s.max_velocity);
+      if (i + 2 < base.cols()) {
+        const double d0 = (base(j, i + 2) - 2.0 * base(j, i + 1) + base(j, i)) / (dt * dt);
+        const double d1 = (delta(j, i + 2) - 2.0 * delta(j, i + 1) + delta(j, i)) / (dt * dt);
+        bound(d0, d1, s.max_acceleration);
+      }
+    }
+  }
+  return base + std::max(0.0, alpha) * delta;
 }
 
 Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::approach_knots(

@@ -119,7 +119,8 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
     solve_ms, multi_ms, multi2_ms, multi_all_ms, iterations, stage_ms = [], [], [], [], [], []
     reference_ms, reference_pair_ms = [], []
     single_ok = 0
-    counts = {"solvable": 0, "success": 0, "false_feasible": 0, "start_in_collision": 0}
+    single_verified: dict[int, list[bool]] = {}  # by number of extra obstacles
+    counts = {"solvable": 0, "success": 0, "false_feasible": 0, "start_in_collision": 0, "false_feasible_single": 0}
     statuses: dict[str, int] = {}
     for index in range(seed, seed + scenes):
         scene = make_scene(index)
@@ -137,6 +138,9 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
             if c.status not in ("start_in_collision", "no_intersection"):
                 solve_ms.append(single.wall_time_s * 1e3)
                 single_ok += int(c.status == "ok")
+                ok = c.status == "ok" and verified(verifier, scene, c)
+                single_verified.setdefault(len(scene.kinds), []).append(ok)
+                counts["false_feasible_single"] += int(c.status == "ok" and not ok)
                 iterations.append(c.iterations)
                 stage_ms.append(
                     (c.intersection_time_s * 1e3, c.optimization_time_s * 1e3, c.validation_time_s * 1e3)
@@ -200,6 +204,12 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
         "candidate_statuses": statuses,
         "single_calls": len(solve_ms),
         "single_ok_fraction": single_ok / max(1, len(solve_ms)),
+        # one-pregrasp calls with a meeting time: a trajectory the exact verifier accepts
+        "one_pregrasp_success": float(np.mean([v for vs in single_verified.values() for v in vs])),
+        "one_pregrasp_success_by_obstacles": {
+            str(k): float(np.mean(v)) for k, v in sorted(single_verified.items())
+        },
+        "one_pregrasp_false_feasible": counts["false_feasible_single"],
         "solve_ms_median": float(np.median(solve_ms)),
         "solve_ms_p90": float(np.percentile(solve_ms, 90)),
         "intersection_ms_median": float(np.median(stages[:, 0])),
@@ -306,6 +316,9 @@ def format_table(r: dict) -> str:
                 r["solve_ms_p90"],
                 f"   {r['single_calls']} one-pregrasp calls, {100 * r['single_ok_fraction']:.0f}% feasible",
             ),
+            f"one-pregrasp verified success {100 * r['one_pregrasp_success']:.1f} %, by extra obstacles "
+            + ", ".join(f"{k}: {100 * v:.1f} %" for k, v in r["one_pregrasp_success_by_obstacles"].items())
+            + f" (false feasible {r['one_pregrasp_false_feasible']})",
             _row("  intersection search", r["intersection_ms_median"]),
             _row("  L-BFGS", r["optimization_ms_median"], r["optimization_ms_p90"]),
             _row("  validation", r["validation_ms_median"]),
@@ -339,13 +352,13 @@ def corpus_settings() -> dict[str, PlannerSettings]:
     budget, one setting for every method), and the shipped slow configuration of issue 15 (20
     iterations, both restarts)."""
     from seqspa.framework import EpisodeSettings
-    from seqspa.framework.methods import get_method, planner_settings
+    from seqspa.framework.methods import planner_settings
 
     budget = EpisodeSettings().planner_time_budget_s
     return {
-        "corpus": planner_settings(get_method("full"), budget),
+        "corpus": planner_settings(budget),
         "corpus_slow": dataclasses.replace(
-            planner_settings(get_method("full"), budget),
+            planner_settings(budget),
             max_iterations=20,
             collision_restart=True,
             feasibility_restart_factor=30.0,
@@ -517,7 +530,14 @@ def main(argv: list[str] | None = None) -> int:
     result = run(args.scenes, args.seed, args.reference_scenes, args.ompl_scenes) if args.scenes else {}
     if result:
         print(format_table(result))
-    result = {**corpus, **result}
+    merged = {**corpus, **result}
+    # seqspa's false feasible trajectories over everything this run verified
+    merged["false_feasible"] = (
+        corpus.get("false_feasible_corpus", 0)
+        + result.get("false_feasible", 0)
+        + result.get("one_pregrasp_false_feasible", 0)
+    )
+    result = merged
     if args.json:
         args.json.write_text(json.dumps(result, indent=2))
     return 0

@@ -334,7 +334,7 @@ class _Loop:
         self.timing = StageTiming.of(settings)
         self.requests = requests  # every planning request is appended here when given
         self.planner = _planner(
-            planner_settings(config, 0.0 if self.deterministic else settings.planner_time_budget_s)
+            planner_settings(0.0 if self.deterministic else settings.planner_time_budget_s)
         )
         # the trajectory planner (a baseline by name); self.planner also serves the collision checks
         self.trajectory_planner = _ompl_toppra_planner() if config.planner == "ompl_toppra" else self.planner

@@ -46,10 +46,6 @@ class MethodConfig:
     approach_tolerance_rad: float = 0.0524  # ... and this angle (3 deg), rad
     approach_speed_tolerance_mps: float = 0.05  # ... moving at the target's velocity within this, m/s
     max_tracking_error_m: float = 0.03  # abort APPROACH/TRACK back to PREGRASP above this error, m
-    # seqspa planner effort: a plan made on a trigger can afford long L-BFGS runs with both restarts;
-    # a controller-mode method keeps the planner's short default (6 iterations, no restarts)
-    planner_iterations: int = 6  # L-BFGS iterations per run (PlannerSettings.max_iterations)
-    planner_restarts: bool = False  # the collision and feasibility restarts (PlannerSettings)
     planner: str = "seqspa"  # "seqspa" (the B-spline optimizer) or "ompl_toppra" (baselines/)
     controller: str | None = None  # "ruckig" or "pbvs": a reactive baseline drives PREGRASP, no planner
 
@@ -66,21 +62,15 @@ class MethodConfig:
             raise ValueError("MethodConfig.prediction_error_threshold_m must be > 0")
         if not self.target_check_margin_m >= 0.0:
             raise ValueError("MethodConfig.target_check_margin_m must be >= 0")
-        if self.planner_iterations < 1:
-            raise ValueError(f"MethodConfig.planner_iterations must be >= 1, got {self.planner_iterations}")
         if not self.evasion_margin_m >= 0.0:
             raise ValueError("MethodConfig.evasion_margin_m must be >= 0")
 
 
 METHODS: dict[str, MethodConfig] = {
-    # 20 iterations + restarts ([R], measured on the Table 1 failures of conditions 3-5: 3 of 6
-    # episodes the short default left without a plan were grasped; planning 20-50 ms per request)
-    "full": MethodConfig(
-        "full", use_prediction=True, all_pregrasps=True, planner_iterations=20, planner_restarts=True
-    ),
-    "one_grasp": MethodConfig(
-        "one_grasp", use_prediction=True, all_pregrasps=False, planner_iterations=20, planner_restarts=True
-    ),
+    # every method plans with the same PlannerSettings (planner_settings below): a comparison of
+    # methods compares prediction and pregrasp choice, not optimizer budgets
+    "full": MethodConfig("full", use_prediction=True, all_pregrasps=True),
+    "one_grasp": MethodConfig("one_grasp", use_prediction=True, all_pregrasps=False),
     "no_prediction": MethodConfig(
         "no_prediction", use_prediction=False, all_pregrasps=True, control_rate_hz=50.0
     ),
@@ -131,14 +121,10 @@ def get_method(method: str | MethodConfig) -> MethodConfig:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}") from None
 
 
-def planner_settings(config: MethodConfig, time_budget_s: float):
-    """The :class:`~seqspa.planning.PlannerSettings` a method plans with: its L-BFGS effort, and a
-    wall-clock budget per trajectory (s; 0: none, the deterministic mode)."""
+def planner_settings(time_budget_s: float):
+    """The :class:`~seqspa.planning.PlannerSettings` every method plans with (one setting, so that a
+    comparison of methods is not one of optimizer budgets): the planner's defaults with a wall-clock
+    budget per trajectory (s; 0: none, the deterministic mode)."""
     from seqspa.planning.settings import PlannerSettings
 
-    return PlannerSettings(
-        time_budget_s=time_budget_s,
-        max_iterations=config.planner_iterations,
-        collision_restart=config.planner_restarts,
-        feasibility_restart_factor=30.0 if config.planner_restarts else 1.0,
-    )
+    return PlannerSettings(time_budget_s=time_budget_s)

@@ -25,6 +25,7 @@ class PlannerSettings:
     min_abs_sin_wrist: float = 0.05  # |sin q5| below this is too near the wrist singularity
     intersection_ik_failures_to_stop: int = 5  # consecutive IK failures (after a success) end the search
     intersection_earliest: bool = False  # take the earliest feasible time instead of the best score
+    intersection_patience_s: float = 0.5  # coarse pass stops this long after the best time (score rising), s
     dls_damping: float = 0.01  # mu of the damped least squares end velocity
 
     # B-spline (METHOD 7.4, 8.1).
@@ -38,8 +39,8 @@ class PlannerSettings:
     terminal_weight: float = 1.0
     joint_limit_weight: float = 1.0
     jerk_reference: float = 20.0  # j_ref of the smoothness term, rad/s^3
-    max_velocity: float = 1.5  # planning velocity limit per joint, rad/s
-    max_acceleration: float = 3.0  # planning acceleration limit per joint, rad/s^2
+    max_velocity: float = 2.83  # planning velocity limit per joint, rad/s (0.9 x the UR5's pi)
+    max_acceleration: float = 4.5  # planning acceleration limit per joint, rad/s^2 (0.9 x 5)
     exact_terminal: bool = True  # end state met exactly (else the penalty below)
     terminal_position_sigma: float = 0.01  # rad (penalty terminal only)
     terminal_velocity_sigma: float = 0.05  # rad/s (penalty terminal only)
@@ -54,9 +55,9 @@ class PlannerSettings:
     feasibility_restart_factor: float = 1.0  # limits broken: rerun with this x feasibility_weight; 1: no
     lifted_guess: bool = True  # first guess failed: once more from a guess through a raised arm at mid-time
     lifted_elbow_rad: float = 1.0  # elbow |q3| of that raised arm (upper arm vertical), rad
-    approach_guess: bool = True  # guesses before failed: once more, the tool held back along its approach
+    approach_guess: bool = True  # first guess: the tool held back along its approach axis before the end
     approach_guess_backoff_m: float = 0.1  # how far back along the pregrasp's approach axis, m
-    approach_guess_lead_s: float = 0.6  # that far ahead of the end (at most mid-time), s
+    approach_guess_lead_s: float = 1.0  # that far ahead of the end (at most mid-time), s
     accept_valid_initial: bool = True  # keep the initial spline if no collision/limit cost and it validates
 
     # Validation (METHOD 9).

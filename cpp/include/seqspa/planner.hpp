@@ -107,6 +107,10 @@ class Planner {
   Eigen::Matrix<double, kArmDof, Eigen::Dynamic> lifted_knots(
       const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knots, const Intersection& hit) const;
 
+  /// base + alpha (other - base) with the largest alpha in [0, 1] that keeps the control points'
+  /// velocities and accelerations within max_velocity and max_acceleration (where base is).
+  ControlPoints blend_within_limits(const ControlPoints& base, const ControlPoints& other, double dt) const;
+
   /// The knots of the approach-axis guess: `knots` plus a bump that holds the tool back by
   /// approach_guess_backoff_m along the pregrasp's approach axis approach_guess_lead_s before the end.
   Eigen::Matrix<double, kArmDof, Eigen::Dynamic> approach_knots(

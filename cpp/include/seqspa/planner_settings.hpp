@@ -14,6 +14,7 @@ struct PlannerSettings {
   double min_abs_sin_wrist = 0.05;          ///< |sin q5| below this is too near the wrist singularity
   int intersection_ik_failures_to_stop = 5; ///< consecutive IK failures (after a success) end the search
   bool intersection_earliest = false;       ///< take the earliest feasible time instead of the best score
+  double intersection_patience_s = 0.5;     ///< the coarse pass stops this long after the best time while the score rises, s
   double dls_damping = 0.01;                ///< mu of the damped least squares end velocity
 
   // B-spline (METHOD 7.4, 8.1).
@@ -27,15 +28,15 @@ struct PlannerSettings {
   double terminal_weight = 1.0;
   double joint_limit_weight = 1.0;
   double jerk_reference = 20.0;            ///< j_ref of the smoothness term, rad/s^3
-  double max_velocity = 1.5;               ///< planning velocity limit per joint, rad/s
-  double max_acceleration = 3.0;           ///< planning acceleration limit per joint, rad/s^2
+  double max_velocity = 2.83;              ///< planning velocity limit per joint, rad/s (0.9 x the UR5's pi)
+  double max_acceleration = 4.5;           ///< planning acceleration limit per joint, rad/s^2 (0.9 x 5)
   bool exact_terminal = true;              ///< end state met exactly (else the penalty below)
   double terminal_position_sigma = 0.01;   ///< rad (penalty terminal only)
   double terminal_velocity_sigma = 0.05;   ///< rad/s (penalty terminal only)
 
   // L-BFGS (METHOD 8.7).
   int lbfgs_memory = 16;
-  int max_iterations = 6;  ///< per L-BFGS run: short runs from two guesses beat long runs from one (README)
+  int max_iterations = 6;  ///< per L-BFGS run: short runs from several guesses beat long runs from one (README)
   double gradient_tolerance = 1e-4;        ///< stop when |grad|_inf falls below this
   double relative_decrease_tolerance = 1e-6; ///< stop when an iteration lowers the cost less than this
   double time_budget_s = 0.002;            ///< wall-clock cap per trajectory; the best iterate is kept
@@ -45,10 +46,10 @@ struct PlannerSettings {
   bool lifted_guess = true;  ///< when the first guess fails, optimize once more from a guess through a
                              ///< raised arm at mid-time (upper arm vertical, elbow |q3| <= lifted_elbow_rad)
   double lifted_elbow_rad = 1.0;  ///< elbow angle of the raised arm (UR convention: 0 = arm straight), rad
-  bool approach_guess = true;  ///< when the guesses before fail, once more from a guess that holds the
-                               ///< tool back along the pregrasp's approach axis before the end
+  bool approach_guess = true;  ///< the first guess holds the tool back along the pregrasp's approach
+                               ///< axis before the end (the plain min-jerk path becomes the last guess)
   double approach_guess_backoff_m = 0.1;  ///< how far back along the approach axis, m
-  double approach_guess_lead_s = 0.6;     ///< that far ahead of the end (at most mid-time), s
+  double approach_guess_lead_s = 1.0;     ///< that far ahead of the end (at most mid-time), s
   bool accept_valid_initial = true;  ///< keep the initial spline (0 iterations) when it has no collision,
                                      ///< feasibility or joint-limit cost and passes validation
 

@@ -1,0 +1,50 @@
+"""The planner benchmark: the shipped request corpus as its main table, the synthetic scenes second."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from seqspa.bench import planner as bench
+from seqspa.bench.corpus import default_corpus
+from seqspa.framework.requests import load_requests
+
+FIELDS = (
+    "corpus_requests",
+    "corpus_request_success",
+    "corpus_call_ms_median",
+    "corpus_call_ms_p90",
+    "corpus_slow_request_success",
+    "corpus_ompl_request_success",
+    "corpus_ompl_call_ms_median",
+    "corpus_loop_request_ms_median",
+    "false_feasible",
+    "duration_ratio_to_toppra_median",
+    "one_pregrasp_success",
+    "one_pregrasp_success_by_obstacles",
+)
+
+
+def test_the_shipped_corpus_is_the_documented_one() -> None:
+    requests, info = load_requests(default_corpus())
+    assert len(requests) == 1432
+    assert info["method"] == "full" and info["seed"] == 1 and info["trials"] == 4
+    assert {r.condition for r in requests} == set(range(1, 8))
+    assert {r.calls for r in requests} == {"all"}
+
+
+def test_the_benchmark_replays_the_corpus_and_writes_every_field(tmp_path, capsys) -> None:
+    out = tmp_path / "planner.json"
+    argv = ["--corpus", "default", "--corpus-limit", "4", "--ompl-every", "4", "--scenes", "2"]
+    assert bench.main([*argv, "--ompl-scenes", "0", "--reference-scenes", "0", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    for name in FIELDS:
+        assert name in result, name
+    assert result["corpus_requests"] == 4 and result["corpus_ompl_requests"] == 1
+    assert 0.0 <= result["corpus_request_success"] <= 1.0
+    assert result["false_feasible"] == 0
+    assert result["corpus_call_ms_median"] > 0.0
+    assert result["corpus_loop_request_ms_median"] >= result["corpus_call_ms_median"]
+    assert math.isnan(result["duration_ratio_to_toppra_median"]) or result["duration_ratio_to_toppra_median"] > 0.5
+    text = capsys.readouterr().out
+    assert "request corpus" in text and "OMPL RRT-Connect + toppra" in text and "one-pregrasp" in text
