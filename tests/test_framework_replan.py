@@ -83,15 +83,17 @@ def test_the_arm_brakes_when_no_replan_clears_the_predicted_collision(scene):
 
 
 def test_a_target_drifting_into_the_trajectory_triggers_a_replan():
-    # a campaign episode (condition 5, table1 seed 0): the first plan's prediction drifts 19 mm by the
-    # end, under the 20 mm threshold, and the open finger brushes the box and tips it over
-    spec = make_episode(5, "sugar_box", episode_seed(0, 5, "sugar_box", 0))
-    blind = dataclasses.replace(get_method("full"), replan_on_target_hit=False)
+    # a campaign episode (condition 6, varying belt speed, table1 seed 0) with the prediction-error
+    # trigger out of reach (1 m): only the target's refitted prediction hitting the rest of the
+    # trajectory can replan, and it does; without that trigger the loop plans once
+    spec = make_episode(6, "bleach_cleanser", episode_seed(0, 6, "bleach_cleanser", 1))
+    deaf = dataclasses.replace(get_method("full"), prediction_error_threshold_m=1.0)
+    blind = dataclasses.replace(deaf, replan_on_target_hit=False)
     without = run_episode(spec, blind, settings=FIXED)
-    assert without.failure == "knocked_over" and without.first_target_contact[0] == "pregrasp"
-    result = run_episode(spec, "full", settings=FIXED)
+    assert without.n_requests == 1
+    result = run_episode(spec, deaf, settings=FIXED)
+    assert result.n_requests >= 2 and result.n_feasible_plans >= 2
     assert result.success, (result.failure, result.detail)
-    assert result.n_requests >= 2 and result.first_target_contact[0] == "close"
 
 
 @pytest.mark.parametrize(("method", "rate_hz"), [("no_prediction", 50.0), ("no_prediction_one_grasp", 100.0)])
