@@ -366,9 +366,10 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
     return blend_within_limits(plain, fit_bspline(other, request.start, goal, dt), dt);
   };
   // The first guess: the min-jerk path, its tool held back along the approach axis before the end.
+  const bool approach_first = s.approach_guess && s.approach_guess_first;
   const Eigen::Matrix<double, kArmDof, Eigen::Dynamic> first_knots =
-      s.approach_guess ? approach_knots(knots, hit, ws.robot) : knots;
-  const ControlPoints initial = s.approach_guess ? guess_points(first_knots) : plain;
+      approach_first ? approach_knots(knots, hit, ws.robot) : knots;
+  const ControlPoints initial = approach_first ? guess_points(first_knots) : plain;
 
   // A goal inside an obstacle's clearance keeps a collision cost at the fixed end that no spline can
   // remove: for this candidate, that obstacle's distances are offset as for the start.
@@ -447,7 +448,7 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   // Local-minimum escapes, in order: the first guess plus a smooth bump that raises the arm at
   // mid-time, then the plain min-jerk path (when the first guess was not plain).
   const std::pair<bool, bool> guesses[] = {{s.lifted_guess, false}, {s.approach_guess, true}};
-  for (const auto& [enabled, use_plain] : guesses) {
+  for (const auto& [enabled, other] : guesses) {
     const bool budget_left = s.time_budget_s <= 0 || seconds_since(start_time) < s.time_budget_s;
     if (c.status == PlanStatus::Ok || !enabled || !budget_left ||
         (first_status != PlanStatus::Collision && first_status != PlanStatus::LimitViolation)) {
@@ -457,7 +458,10 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
       x_first = x;
       first_trajectory = c.trajectory;
     }
-    const ControlPoints guess = use_plain ? plain : guess_points(lifted_knots(first_knots, hit));
+    // the other of the plain and the approach-held guess, or the lifted first guess
+    const ControlPoints guess = !other          ? guess_points(lifted_knots(first_knots, hit))
+                                : approach_first ? plain
+                                                 : guess_points(approach_knots(knots, hit, ws.robot));
     x = ws.cost.pack(guess, hit.qdd_goal);
     descend(x);
   }

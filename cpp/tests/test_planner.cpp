@@ -354,3 +354,118 @@ TEST(Planner, TheIntersectionPrefersABranchWhoseGoalIsClear) {
                                  request.pregrasps[0], s, all_blocked)
                    .found);
 }
+
+namespace {
+
+// A small box just below the gripper at home (it points down there), `gap` (m) beyond the validation
+// margin from the lowest of its OBBs.
+Obstacle box_below_tool(double gap, const PlannerSettings& s) {
+  RobotWorkspace ws = robot().make_workspace();
+  robot().forward_kinematics(home(), ws);
+  double lowest = INFINITY;
+  Vec3 at = Vec3::Zero();
+  for (const auto& body : robot().collision().obbs()) {
+    if (!body.gripper) continue;
+    const Obb link = body.box.transformed(Pose(ws.data.oMi[body.joint].toHomogeneousMatrix()));
+    const double bottom = link.center.z() - (link.rotation.row(2).cwiseAbs() * link.half_extents).value();
+    if (bottom < lowest) {
+      lowest = bottom;
+      at = link.center;
+    }
+  }
+  Obstacle box;
+  box.half_extents = Vec3::Constant(0.02);
+  box.motion = BodyMotion::fixed(Vec3(at.x(), at.y(), lowest - s.validation_margin_m - gap - 0.02));
+  return box;
+}
+
+}  // namespace
+
+TEST(Planner, ValidationCertifiesGapsDownToTheMinimumBeyondTheMargin) {
+  const PlannerSettings s = deterministic_settings();
+  const Planner planner(robot(), s);
+  RobotWorkspace ws = robot().make_workspace();
+  PlanRequest request = simple_request(1);
+  const PlanResult free_plan = planner.plan(request);
+  ASSERT_GE(free_plan.best, 0);
+  const Candidate& c = free_plan.candidates[static_cast<std::size_t>(free_plan.best)];
+  // A box the trajectory never comes near, then one the start (at rest at home) keeps 3 mm from
+  // beyond the margin (certified: more than validation_min_gap_m), then 0.5 mm (not certified).
+  request.obstacles = {box_below_tool(0.5, s)};
+  EXPECT_EQ(planner.validate(c.trajectory, request, c.intersection, ws), PlanStatus::Ok);
+  request.obstacles = {box_below_tool(0.003, s)};
+  EXPECT_GT(planner.clearance_bound(home(), 0.0, request.obstacles, ws), s.validation_min_gap_m);
+  request.obstacles = {box_below_tool(0.0005, s)};
+  EXPECT_EQ(planner.clearance_bound(home(), 0.0, request.obstacles, ws), -1.0);
+  EXPECT_EQ(planner.validate(c.trajectory, request, c.intersection, ws), PlanStatus::Collision);
+}
+
+TEST(Planner, AGoalTightOnlyAtTheToolIsToolTightAndAnOverlappingToolIsToolBlocked) {
+  const PlannerSettings s = deterministic_settings();
+  const Planner planner(robot(), s);
+  RobotWorkspace ws = robot().make_workspace();
+  Obstacle near = box_below_tool(0.003, s);  // 3 mm under the gripper: inside its 10 mm clearance
+  EXPECT_EQ(planner.goal_clearance(home(), 0.0, {near}, ws), GoalClearance::ToolTight);
+  near.gripper_clearance_m = 0.001;  // ... not inside a 1 mm one
+  EXPECT_EQ(planner.goal_clearance(home(), 0.0, {near}, ws), GoalClearance::Clear);
+  Obstacle through = box_below_tool(-0.03, s);  // 2.5 cm into the gripper's box
+  EXPECT_EQ(planner.goal_clearance(home(), 0.0, {through}, ws), GoalClearance::ToolBlocked);
+  through.ignore_gripper = true;  // the grasp target: the gripper may touch it
+  EXPECT_NE(planner.goal_clearance(home(), 0.0, {through}, ws), GoalClearance::ToolBlocked);
+  // beside the elbow (an arm body): Tight, a state another IK branch may avoid
+  robot().forward_kinematics(home(), ws);
+  Obstacle elbow;
+  elbow.half_extents = Vec3::Constant(0.03);
+  elbow.motion = BodyMotion::fixed(ws.data.oMi[3].translation() + Vec3(0.0, 0.0, -0.16));
+  EXPECT_EQ(planner.goal_clearance(home(), 0.0, {elbow}, ws), GoalClearance::Tight);
+}
+
+TEST(Planner, TheBlendOfTwoGuessesKeepsTheControlPointsWithinTheLimits) {
+  const PlannerSettings s = deterministic_settings();
+  const Planner planner(robot(), s);
+  const double dt = 0.1;
+  ControlPoints base = ControlPoints::Zero(kArmDof, 20);
+  for (Eigen::Index i = 0; i < base.cols(); ++i) base.col(i).setConstant(0.05 * static_cast<double>(i) * dt);
+  ControlPoints other = base;
+  other.col(10).array() += 0.5;  // a spike far beyond the acceleration limit
+  const ControlPoints blend = planner.blend_within_limits(base, other, dt);
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i + 2 < blend.cols(); ++i) {
+    worst = std::max(worst, ((blend.col(i + 2) - 2.0 * blend.col(i + 1) + blend.col(i)) / (dt * dt)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, s.max_acceleration + 1e-9);
+  EXPECT_NEAR(worst, s.max_acceleration, 1e-9);  // the largest share that fits: the cap is met
+  const double share = (blend(0, 10) - base(0, 10)) / 0.5;
+  EXPECT_GT(share, 0.0);
+  EXPECT_LT(share, 1.0);
+  // a guess already within the limits is taken whole
+  ControlPoints gentle = base;
+  gentle.col(10).array() += 0.001;
+  EXPECT_TRUE(planner.blend_within_limits(base, gentle, dt).isApprox(gentle));
+}
+
+TEST(Planner, TheApproachGuessKeepsTheEndsAndHoldsTheToolBackBeforeTheEnd) {
+  const PlannerSettings s = deterministic_settings();
+  const Planner planner(robot(), s);
+  PlannerWorkspace pws(robot(), s);
+  const PlanRequest request = simple_request(1);
+  const Candidate c = planner.intersect(request, 0, pws);
+  ASSERT_TRUE(c.intersection.found);
+  const Intersection& hit = c.intersection;
+  const int K = 30;
+  Eigen::Matrix<double, kArmDof, Eigen::Dynamic> knots(kArmDof, K + 1);
+  for (int m = 0; m <= K; ++m)
+    for (int j = 0; j < kArmDof; ++j) knots(j, m) = hit.primitives[j].position(m * hit.duration / K);
+  const auto held = planner.approach_knots(knots, hit, pws.robot);
+  EXPECT_TRUE(held.col(0).isApprox(knots.col(0)));
+  EXPECT_TRUE(held.col(K).isApprox(knots.col(K)));
+  // at the bump's peak the tool is backed off along the pregrasp's approach axis (z), by about
+  // approach_guess_backoff_m (a first-order step from the goal)
+  const double peak = std::max(0.5, 1.0 - s.approach_guess_lead_s / hit.duration);
+  const int m = static_cast<int>(std::lround(peak * K));
+  const Vec3 moved = robot().tool_pose(held.col(m), pws.robot).translation() -
+                     robot().tool_pose(knots.col(m), pws.robot).translation();
+  const Vec3 approach = hit.pregrasp.linear().col(2);
+  EXPECT_LT(moved.dot(approach), -0.5 * s.approach_guess_backoff_m);
+  EXPECT_GT(moved.dot(approach), -1.5 * s.approach_guess_backoff_m);
+}
