@@ -59,7 +59,7 @@ bench: setup
 	mkdir -p build/bench
 	$(PY) -m seqspa.bench.kinematics --binary $(BUILD_DIR)/seqspa_bench --json build/bench/kinematics.json
 	$(PY) -m seqspa.bench.prediction --json build/bench/prediction.json
-	$(PY) -m seqspa.bench.planner --scenes 200 --seed 0 --json build/bench/planner.json
+	$(PY) -m seqspa.bench.planner --corpus default --scenes 200 --seed 0 --json build/bench/planner.json
 	$(PY) -m seqspa.bench.grasping --json build/bench/grasping.json
 
 # Table 1: every method (the paper's four and the baselines) on every condition and object, resumable.

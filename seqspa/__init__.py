@@ -8,27 +8,9 @@ planning, the framework and the simulator build on these.
 from __future__ import annotations
 
 import logging
-import sysconfig
-from pathlib import Path
 
-
-def _use_installed_core() -> None:
-    """In a source checkout (``python -m seqspa...`` from its root puts the checkout first on
-    sys.path), the package has no built extension: take ``_core`` from the installed seqspa of this
-    interpreter (``make setup`` installs it from the same sources)."""
-    here = Path(__file__).resolve().parent
-    if any(here.glob("_core*.so")) or any(here.glob("_core*.pyd")):
-        return
-    for key in ("platlib", "purelib"):
-        installed = Path(sysconfig.get_paths()[key]) / "seqspa"
-        if installed.resolve() != here and any(installed.glob("_core*")):
-            __path__.append(str(installed))  # noqa: F821 (the package's own search path)
-            return
-
-
-_use_installed_core()
-
-from seqspa._core import SeqspaError  # noqa: E402
+import seqspa._checkout  # noqa: F401 (first: in a source checkout, finds the built _core)
+from seqspa._core import SeqspaError
 from seqspa.prediction import (
     BezierPredictor,
     BezierPredictorSettings,

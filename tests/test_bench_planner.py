@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 from seqspa.bench import planner as bench
 from seqspa.bench.corpus import default_corpus
@@ -45,6 +48,21 @@ def test_the_benchmark_replays_the_corpus_and_writes_every_field(tmp_path, capsy
     assert result["false_feasible"] == 0
     assert result["corpus_call_ms_median"] > 0.0
     assert result["corpus_loop_request_ms_median"] >= result["corpus_call_ms_median"]
-    assert math.isnan(result["duration_ratio_to_toppra_median"]) or result["duration_ratio_to_toppra_median"] > 0.5
+    assert (
+        math.isnan(result["duration_ratio_to_toppra_median"])
+        or result["duration_ratio_to_toppra_median"] > 0.5
+    )
     text = capsys.readouterr().out
     assert "request corpus" in text and "OMPL RRT-Connect + toppra" in text and "one-pregrasp" in text
+
+
+def test_the_documented_python_m_commands_run_from_the_checkout_root() -> None:
+    """``python -m seqspa...`` from the root imports the checkout's sources (sys.path[0] is the
+    working directory), which carry no built extension: seqspa then takes the installed _core."""
+    root = Path(__file__).resolve().parents[1]
+    for module in ("seqspa.bench.planner", "seqspa.bench.corpus"):
+        done = subprocess.run(
+            [sys.executable, "-m", module, "--help"], cwd=root, capture_output=True, text=True, timeout=120
+        )
+        assert done.returncode == 0, done.stderr
+        assert "usage" in done.stdout

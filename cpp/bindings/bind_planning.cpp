@@ -132,7 +132,7 @@ void bind_planning(py::module_& m) {
       .def_readwrite("feasibility_restart_factor", &PlannerSettings::feasibility_restart_factor, "if the result breaks the limits, rerun once with feasibility_weight times this (1 = no restart)")
       .def_readwrite("lifted_guess", &PlannerSettings::lifted_guess, "when the first guess fails, optimize once more from a guess through a raised arm at mid-time")
       .def_readwrite("lifted_elbow_rad", &PlannerSettings::lifted_elbow_rad, "elbow |q3| of the raised arm of the lifted guess, rad")
-      .def_readwrite("approach_guess", &PlannerSettings::approach_guess, "the first guess holds the tool back along its approach axis before the end")
+      .def_readwrite("approach_guess", &PlannerSettings::approach_guess, "a guess that holds the tool back along its approach axis before the end")
       .def_readwrite("approach_guess_first", &PlannerSettings::approach_guess_first, "the approach-held guess is the first (else the last, after the lifted one)")
       .def_readwrite("approach_guess_backoff_m", &PlannerSettings::approach_guess_backoff_m, "how far back along the approach axis, m")
       .def_readwrite("approach_guess_lead_s", &PlannerSettings::approach_guess_lead_s, "that far ahead of the end (at most mid-time), s")

@@ -365,7 +365,8 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   const auto guess_points = [&](const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& other) {
     return blend_within_limits(plain, fit_bspline(other, request.start, goal, dt), dt);
   };
-  // The first guess: the min-jerk path, its tool held back along the approach axis before the end.
+  // The first guess: the min-jerk path (or, approach_guess_first, with its tool held back along the
+  // approach axis before the end).
   const bool approach_first = s.approach_guess && s.approach_guess_first;
   const Eigen::Matrix<double, kArmDof, Eigen::Dynamic> first_knots =
       approach_first ? approach_knots(knots, hit, ws.robot) : knots;
@@ -446,7 +447,7 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   UniformBspline first_trajectory;
   const LbfgsStop first_stop = c.stop;
   // Local-minimum escapes, in order: the first guess plus a smooth bump that raises the arm at
-  // mid-time, then the plain min-jerk path (when the first guess was not plain).
+  // mid-time, then the other of the plain and the approach-held guess.
   const std::pair<bool, bool> guesses[] = {{s.lifted_guess, false}, {s.approach_guess, true}};
   for (const auto& [enabled, other] : guesses) {
     const bool budget_left = s.time_budget_s <= 0 || seconds_since(start_time) < s.time_budget_s;

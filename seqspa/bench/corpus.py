@@ -95,7 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     requests, info = build_corpus(
         args.out, parse_conditions(args.conditions), args.trials, args.seed, args.workers, args.method
     )
-    print(f"{len(requests)} requests from {info['episodes']} episodes in {info['build_wall_s']} s -> {args.out}")
+    print(
+        f"{len(requests)} requests from {info['episodes']} episodes in {info['build_wall_s']} s -> {args.out}"
+    )
     return 0
 
 

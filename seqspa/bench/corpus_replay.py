@@ -126,7 +126,9 @@ def replay_request(
             if index is not None:
                 chosen = result.candidates[index]
             else:  # the planner skips what a valid candidate beats; if that one was rejected, their turn
-                remaining = [remaining[c.pregrasp_index] for c in result.candidates if c.status == "not_planned"]
+                remaining = [
+                    remaining[c.pregrasp_index] for c in result.candidates if c.status == "not_planned"
+                ]
         if chosen is not None:
             break
     if chosen is None:
@@ -135,7 +137,9 @@ def replay_request(
     trajectory = out.trajectory = chosen.trajectory
     out.duration_s = float(trajectory.duration)
     if verifier is not None:
-        report = verifier.verify(trajectory, request.obstacles, chosen.pregrasp_pose, chosen.pregrasp_velocity)
+        report = verifier.verify(
+            trajectory, request.obstacles, chosen.pregrasp_pose, chosen.pregrasp_velocity
+        )
         out.verified = bool(report.ok)
     else:
         out.verified = True

@@ -120,7 +120,13 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
     reference_ms, reference_pair_ms = [], []
     single_ok = 0
     single_verified: dict[int, list[bool]] = {}  # by number of extra obstacles
-    counts = {"solvable": 0, "success": 0, "false_feasible": 0, "start_in_collision": 0, "false_feasible_single": 0}
+    counts = {
+        "solvable": 0,
+        "success": 0,
+        "false_feasible": 0,
+        "start_in_collision": 0,
+        "false_feasible_single": 0,
+    }
     statuses: dict[str, int] = {}
     for index in range(seed, seed + scenes):
         scene = make_scene(index)

@@ -73,6 +73,7 @@ from numpy.typing import NDArray
 
 from seqspa.control.linear_move import LinearMove
 from seqspa.control.tracking import CartesianTracker, TrackingSettings, min_jerk_ramp_rate
+from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
 from seqspa.framework.grasp_stages import (
     StageTiming,
     cartesian_goal,
@@ -80,7 +81,6 @@ from seqspa.framework.grasp_stages import (
     first_hit,
     grasp_stage_hit,
 )
-from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
 from seqspa.framework.methods import MethodConfig, get_method, planner_settings
 from seqspa.framework.perception import Perception
 from seqspa.framework.trace import EpisodeTrace
@@ -915,7 +915,15 @@ class _Loop:
         the target's current prediction (from t_from on), hit an obstacle (:func:`grasp_stage_hit`)."""
         margin = self.config.collision_check_margin_m
         hit = grasp_stage_hit(
-            self.planner, self.perception.target_poses, plan, t_end, q_end, obstacles, margin, self.timing, t_from
+            self.planner,
+            self.perception.target_poses,
+            plan,
+            t_end,
+            q_end,
+            obstacles,
+            margin,
+            self.timing,
+            t_from,
         )
         return hit < math.inf
 

@@ -158,7 +158,9 @@ def first_clear_candidate(
         if boxes:
             q_end = trajectory.sample(trajectory.t_end)[0]
             plan = plans[candidates[i].pregrasp_index]
-            hit = grasp_stage_hit(planner, target_poses, plan, trajectory.t_end, q_end, boxes, margin_m, timing)
+            hit = grasp_stage_hit(
+                planner, target_poses, plan, trajectory.t_end, q_end, boxes, margin_m, timing
+            )
             if hit < math.inf:
                 rejected += 1
                 continue

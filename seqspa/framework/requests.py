@@ -322,7 +322,9 @@ def load_requests(path: str | Path) -> tuple[list[PlanningRequest], dict[str, An
     if not isinstance(header, dict) or header.get("format") != CORPUS_FORMAT:
         raise ValueError(f"{path}: not a {CORPUS_FORMAT} file")
     if header.get("version") != CORPUS_VERSION:
-        raise ValueError(f"{path}: corpus version {header.get('version')}, this seqspa reads {CORPUS_VERSION}")
+        raise ValueError(
+            f"{path}: corpus version {header.get('version')}, this seqspa reads {CORPUS_VERSION}"
+        )
     try:
         requests = [PlanningRequest.from_tree(_decode(tree, data)) for tree in header["requests"]]
     except (KeyError, TypeError) as error:

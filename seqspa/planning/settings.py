@@ -55,8 +55,8 @@ class PlannerSettings:
     feasibility_restart_factor: float = 1.0  # limits broken: rerun with this x feasibility_weight; 1: no
     lifted_guess: bool = True  # first guess failed: once more from a guess through a raised arm at mid-time
     lifted_elbow_rad: float = 1.0  # elbow |q3| of that raised arm (upper arm vertical), rad
-    approach_guess: bool = True  # first guess: the tool held back along its approach axis before the end
-    approach_guess_first: bool = True  # it is the first guess (else the last, after the lifted one)
+    approach_guess: bool = True  # a guess with the tool held back along its approach axis before the end
+    approach_guess_first: bool = False  # it is the first guess (else the last, after the lifted one)
     approach_guess_backoff_m: float = 0.1  # how far back along the pregrasp's approach axis, m
     approach_guess_lead_s: float = 1.0  # that far ahead of the end (at most mid-time), s
     accept_valid_initial: bool = True  # keep the initial spline if no collision/limit cost and it validates

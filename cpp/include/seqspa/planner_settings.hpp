@@ -46,9 +46,9 @@ struct PlannerSettings {
   bool lifted_guess = true;  ///< when the first guess fails, optimize once more from a guess through a
                              ///< raised arm at mid-time (upper arm vertical, elbow |q3| <= lifted_elbow_rad)
   double lifted_elbow_rad = 1.0;  ///< elbow angle of the raised arm (UR convention: 0 = arm straight), rad
-  bool approach_guess = true;  ///< the first guess holds the tool back along the pregrasp's approach
-                               ///< axis before the end (the plain min-jerk path becomes the last guess)
-  bool approach_guess_first = true;  ///< it is the first guess (else the last, after the lifted one)
+  bool approach_guess = true;  ///< a guess that holds the tool back along the pregrasp's approach axis
+                               ///< before the end (the last guess, or the first: approach_guess_first)
+  bool approach_guess_first = false;  ///< it is the first guess (else the last, after the lifted one)
   double approach_guess_backoff_m = 0.1;  ///< how far back along the approach axis, m
   double approach_guess_lead_s = 1.0;     ///< that far ahead of the end (at most mid-time), s
   bool accept_valid_initial = true;  ///< keep the initial spline (0 iterations) when it has no collision,
