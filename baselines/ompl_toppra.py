@@ -235,7 +235,9 @@ def _densify(points: NDArray[np.float64], spacing: float) -> NDArray[np.float64]
     return np.array(out)
 
 
-def _unit(v: NDArray[np.float64], fallback: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
+def direction_and_speed(
+    v: NDArray[np.float64], fallback: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], float]:
     """(direction, speed): v's direction and norm, or the fallback's direction and 0 when v ~ 0."""
     speed = float(np.linalg.norm(v))
     if speed > 1e-9:
@@ -521,8 +523,8 @@ class OmplToppraPlanner:
         ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))])
         if waypoints.shape[0] < 2 or ss[-1] < 1e-9:  # already at the goal: no path to time
             return None, "parameterization_failed"
-        d0, sd0 = _unit(qd0, waypoints[1] - waypoints[0])
-        d1, sd1 = _unit(qd_goal, waypoints[-1] - waypoints[-2])
+        d0, sd0 = direction_and_speed(qd0, waypoints[1] - waypoints[0])
+        d1, sd1 = direction_and_speed(qd_goal, waypoints[-1] - waypoints[-2])
         path = toppra.SplineInterpolator(ss, waypoints, bc_type=((1, d0), (1, d1)))
         scale, grid_size, refined = 1.0, s.gridpoints, False
         for _attempt in range(s.limit_retries + 2):

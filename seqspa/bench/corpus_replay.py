@@ -161,6 +161,8 @@ def toppra_duration(
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
+    from baselines.ompl_toppra import direction_and_speed
+
     times = trajectory.t_start + np.linspace(0.0, trajectory.duration, samples)
     q, qd, _ = trajectory.sample(times)
     # chord-length parameter (a path by time has P' = 0 at a start at rest, a point toppra rejects)
@@ -169,8 +171,8 @@ def toppra_duration(
     q, ss = q[keep], ss[keep]
     if len(ss) < 2:
         return math.nan
-    d0, sd0 = _unit(qd[0], q[1] - q[0])
-    d1, sd1 = _unit(qd[-1], q[-1] - q[-2])
+    d0, sd0 = direction_and_speed(qd[0], q[1] - q[0])
+    d1, sd1 = direction_and_speed(qd[-1], q[-1] - q[-2])
     path = toppra.SplineInterpolator(ss, q, bc_type=((1, d0), (1, d1)))
     instance = algo.TOPPRA(
         [
@@ -187,14 +189,6 @@ def toppra_duration(
     if timed is None:
         return math.nan
     return float(timed.duration)
-
-
-def _unit(v: np.ndarray, fallback: np.ndarray) -> tuple[np.ndarray, float]:
-    """(direction, speed) of a joint velocity (6,); the fallback's direction at rest."""
-    speed = float(np.linalg.norm(v))
-    if speed > 1e-9:
-        return v / speed, speed
-    return fallback / max(float(np.linalg.norm(fallback)), 1e-12), 0.0
 
 
 def summarize(outcomes: Sequence[RequestOutcome], prefix: str) -> dict:

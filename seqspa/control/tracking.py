@@ -42,8 +42,12 @@ class TrackingSettings:
                 raise ValueError(f"TrackingSettings.{name} must be > 0, got {getattr(self, name)}")
 
 
-def min_jerk_ramp(s: float) -> float:
-    """sigma(s) = 10 s^3 - 15 s^4 + 6 s^5 for s clipped to [0, 1] (dimensionless)."""
+def min_jerk_ramp(s: float | NDArray[np.float64]) -> float | NDArray[np.float64]:
+    """sigma(s) = 10 s^3 - 15 s^4 + 6 s^5 for s clipped to [0, 1] (dimensionless; a float, or an
+    array of them elementwise)."""
+    if np.ndim(s):
+        u = np.clip(np.asarray(s, dtype=np.float64), 0.0, 1.0)
+        return u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
     s = min(max(float(s), 0.0), 1.0)
     return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 

@@ -95,13 +95,11 @@ def grasp_stage_poses(
     elapsed = times - t_end
     approach = elapsed < timing.approach_time_s
     lift = times >= t_close_end
-    ramp = np.clip(elapsed / timing.approach_time_s, 0.0, 1.0)
     local = np.tile(np.eye(4), (len(times), 1, 1))
-    local[:, 2, 3] = plan.backoff_m * ramp**3 * (10.0 + ramp * (-15.0 + 6.0 * ramp))  # min_jerk_ramp
+    local[:, 2, 3] = plan.backoff_m * min_jerk_ramp(elapsed / timing.approach_time_s)
     goals = np.where(approach[:, None, None], X_O @ plan.T_OP @ local, X_O @ plan.T_OG)
-    rise = np.clip((times - t_close_end) / timing.lift_time_s, 0.0, 1.0)
     lifted = np.tile(lift_start, (len(times), 1, 1))
-    lifted[:, 2, 3] += timing.lift_height_m * rise**3 * (10.0 + rise * (-15.0 + 6.0 * rise))
+    lifted[:, 2, 3] += timing.lift_height_m * min_jerk_ramp((times - t_close_end) / timing.lift_time_s)
     goals[lift] = lifted[lift]
     return times, goals
 
