@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from seqspa.framework.grasp_stages import first_clear_candidate
-from seqspa.framework.requests import PlanningRequest
+from seqspa.framework.requests import PlanningRequest, call_groups
 
 __all__ = ["RequestOutcome", "replay_request", "toppra_duration", "summarize"]
 
@@ -91,9 +91,7 @@ def replay_request(
     rotation = request.target_pose(request.t_start)[:3, :3]
     checker = collision_planner if collision_planner is not None else planner
     k = len(plans)
-    groups = [list(range(k))] if request.calls == "all" else [[i] for i in range(k)]
-    if request.calls == "first":
-        groups = groups[:1]
+    groups = call_groups(request.calls, k)
     chosen = None
     for group in groups:
         remaining = group

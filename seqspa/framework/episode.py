@@ -83,6 +83,7 @@ from seqspa.framework.grasp_stages import (
 )
 from seqspa.framework.methods import MethodConfig, get_method, planner_settings
 from seqspa.framework.perception import Perception
+from seqspa.framework.requests import ObservedBox, PlanningRequest, call_groups, method_calls
 from seqspa.framework.trace import EpisodeTrace
 from seqspa.sim.conditions import BELT_END_X_M, EpisodeSpec
 
@@ -519,14 +520,9 @@ class _Loop:
         poses = [_plan_for(r, None, motion).T_OP for r in ranked.ranked]
         if self.requests is not None:
             self._record_request(t, t_start, (q0, qd0, qdd0), motion, boxes, obstacles, ranked.ranked)
-        if self.config.all_pregrasps:
-            groups = [list(range(len(poses)))]
-        elif (
-            self.config.control_rate_hz is not None
-        ):  # controller mode: the best-f pregrasp, next cycle again
-            groups = [[0]]
-        else:  # one grasp: the best-f pregrasp; on failure the next in rank order (METHOD 12.3)
-            groups = [[i] for i in range(len(poses))]
+        # all pregrasps in one call; controller mode: the best-f one, next cycle again; one grasp:
+        # the best-f one, on failure the next in rank order (METHOD 12.3)
+        groups = call_groups(method_calls(self.config), len(poses))
         for group in groups:
             remaining = list(group)
             while remaining:
@@ -563,13 +559,7 @@ class _Loop:
 
     def _record_request(self, t: float, t_start: float, state, motion, boxes, obstacles, ranked) -> None:
         """Append the request being made to ``self.requests``."""
-        from seqspa.framework.requests import ObservedBox, PlanningRequest
-
         plans = [_plan_for(r, None, motion) for r in ranked]
-        if self.config.all_pregrasps:
-            calls = "all"
-        else:
-            calls = "first" if self.config.control_rate_hz is not None else "each"
         target = self.perception.latest["target"]
         self.requests.append(
             PlanningRequest(
@@ -595,7 +585,7 @@ class _Loop:
                 T_OG=np.array([p.T_OG for p in plans]),
                 backoff_m=np.array([p.backoff_m for p in plans], dtype=np.float64),
                 f=np.array([r.f for r in ranked], dtype=np.float64),
-                calls=calls,
+                calls=method_calls(self.config),
                 planner_settings=dataclasses.asdict(self.planner.settings),
                 timing=self.timing,
                 check_margin_m=self.config.collision_check_margin_m,

@@ -32,7 +32,9 @@ __all__ = [
     "CORPUS_VERSION",
     "ObservedBox",
     "PlanningRequest",
+    "call_groups",
     "load_requests",
+    "method_calls",
     "save_requests",
 ]
 
@@ -43,6 +45,21 @@ CALLS = ("all", "each", "first")
 rank order until one succeeds (``one_grasp``), or the best-ranked one only (controller modes)."""
 
 Array = NDArray[np.float64]
+
+
+def method_calls(config) -> str:
+    """How a :class:`~seqspa.framework.methods.MethodConfig` calls the planner (:data:`CALLS`)."""
+    if config.all_pregrasps:
+        return "all"
+    return "first" if config.control_rate_hz is not None else "each"
+
+
+def call_groups(calls: str, k: int) -> list[list[int]]:
+    """The pregrasp indices of each planner call for k ranked pregrasps: all in one call, one per
+    call in rank order, or the best-ranked one only."""
+    if calls == "all":
+        return [list(range(k))]
+    return [[i] for i in range(k if calls == "each" else min(k, 1))]
 
 
 @dataclass(frozen=True)
