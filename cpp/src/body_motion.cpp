@@ -7,16 +7,33 @@ namespace seqspa {
 
 namespace {
 
-// De Casteljau evaluation of a Bezier curve with control points `p` (rows) at s in [0, 1].
-Vec3 de_casteljau(const Eigen::Matrix<double, Eigen::Dynamic, 3>& p, double s) {
-  constexpr int kMaxPoints = 10;
-  Vec3 work[kMaxPoints];
-  const int n = static_cast<int>(p.rows());
-  for (int i = 0; i < n; ++i) work[i] = p.row(i).transpose();
-  for (int level = n - 1; level > 0; --level) {
-    for (int i = 0; i < level; ++i) work[i] = (1.0 - s) * work[i] + s * work[i + 1];
+// The power-basis coefficients (row k: of s^k) of the Bezier curve with control points `p` (rows):
+// c_k = C(n, k) sum_i (-1)^(k-i) C(k, i) p_i.
+Eigen::Matrix<double, Eigen::Dynamic, 3> power_basis(const Eigen::Matrix<double, Eigen::Dynamic, 3>& p) {
+  const int n = static_cast<int>(p.rows()) - 1;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> c = Eigen::Matrix<double, Eigen::Dynamic, 3>::Zero(n + 1, 3);
+  double n_choose_k = 1.0;
+  for (int k = 0; k <= n; ++k) {
+    double k_choose_i = 1.0;
+    for (int i = 0; i <= k; ++i) {
+      c.row(k) += (((k - i) % 2 == 0) ? 1.0 : -1.0) * k_choose_i * p.row(i);
+      k_choose_i = k_choose_i * (k - i) / (i + 1);
+    }
+    c.row(k) *= n_choose_k;
+    n_choose_k = n_choose_k * (n - k) / (k + 1);
   }
-  return work[0];
+  return c;
+}
+
+// Horner evaluation of the power-basis polynomial with coefficient rows `c` at s in (0, 1); the end
+// points `p` exactly at s = 0 and 1.
+Vec3 horner(const Eigen::Matrix<double, Eigen::Dynamic, 3>& c, const Eigen::Matrix<double, Eigen::Dynamic, 3>& p,
+            double s) {
+  if (s <= 0.0) return p.row(0).transpose();
+  if (s >= 1.0) return p.row(p.rows() - 1).transpose();
+  Vec3 v = c.row(c.rows() - 1).transpose();
+  for (Eigen::Index k = c.rows() - 2; k >= 0; --k) v = v * s + c.row(k).transpose();
+  return v;
 }
 
 }  // namespace
@@ -26,6 +43,8 @@ BodyMotion BodyMotion::fixed(const Vec3& position) {
   BodyMotion m;
   m.points_ = position.transpose();
   m.derivative_ = Eigen::Matrix<double, 1, 3>::Zero();
+  m.power_ = m.points_;
+  m.derivative_power_ = m.derivative_;
   return m;
 }
 
@@ -48,13 +67,15 @@ BodyMotion::BodyMotion(const Eigen::Matrix<double, Eigen::Dynamic, 3>& control_p
     derivative_ = (points_.bottomRows(n) - points_.topRows(n)) * (n / duration_);
   }
   max_speed_ = derivative_.rowwise().norm().maxCoeff();
+  power_ = power_basis(points_);
+  derivative_power_ = power_basis(derivative_);
   if (!std::isfinite(max_speed_)) throw Error("BodyMotion speed overflows (control points too far apart for the duration)");
 }
 
 Vec3 BodyMotion::position(double t) const {
   const double tau = t - t_start_;
   const double s = std::clamp(tau / duration_, 0.0, 1.0);
-  Vec3 p = de_casteljau(points_, s);
+  Vec3 p = horner(power_, points_, s);
   if (tau < 0.0) p += tau * derivative_.row(0).transpose();
   if (tau > duration_) p += (tau - duration_) * derivative_.row(derivative_.rows() - 1).transpose();
   return p;
@@ -62,7 +83,7 @@ Vec3 BodyMotion::position(double t) const {
 
 Vec3 BodyMotion::velocity(double t) const {
   const double s = std::clamp((t - t_start_) / duration_, 0.0, 1.0);
-  return de_casteljau(derivative_, s);
+  return horner(derivative_power_, derivative_, s);
 }
 
 }  // namespace seqspa

@@ -151,6 +151,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
   seed = *q;
   if (!within_limits || (score >= best_score && !s.intersection_earliest)) return true;
   candidate.found = true;
+  candidate.branch = branch;
   candidate.duration = T;
   candidate.q_goal = *q;
   candidate.qd_goal = qd;
@@ -165,10 +166,11 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
 
 Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, const JointState& start,
                                double t_now, const TargetState& target, const Pose& object_T_tool,
-                               const PlannerSettings& s, const GoalCheck& goal_ok) {
-  // Coarse pass every 4 steps, then a fine pass around the coarse winner. The coarse pass stops once
-  // IK has failed intersection_ik_failures_to_stop times in a row after a success (the target is
-  // leaving the workspace), or intersection_patience_s after the best time so far while the score rises.
+                               const PlannerSettings& s, const GoalCheck& goal_ok, bool refine) {
+  // Coarse pass every 4 steps (then, with `refine`, the fine pass of refine_intersection). The coarse
+  // pass stops once IK has failed intersection_ik_failures_to_stop times in a row after a success (the
+  // target is leaving the workspace), or intersection_patience_s after the best time so far while the
+  // score rises.
   Intersection best;
   best.score = INFINITY;
   const double coarse = 4.0 * s.intersection_step_s;
@@ -194,24 +196,36 @@ Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, cons
     }
     if (best.found && T > best.duration + s.intersection_patience_s && raw_score(candidate) > raw_score(best)) break;
   }
-  if (best.found && !s.intersection_earliest) {
-    const double center = best.duration;
-    for (int k = -3; k <= 3; ++k) {
-      const double T = center + k * s.intersection_step_s;
-      if (k == 0 || T < s.intersection_t_min_s - 1e-9 || T > s.intersection_t_max_s + 1e-9) continue;
-      ++samples;
-      Vec6 fine_seed = best.q_goal;
-      int fine_branch = branch;
-      if (try_meeting_time(robot, ws, start, t_now, target, object_T_tool, s, T, fine_seed, fine_branch,
-                           best.score, goal_ok, candidate) &&
-          candidate.found && candidate.score < best.score) {
-        best = candidate;
-      }
-    }
-  }
+  best.refined = !best.found || s.intersection_earliest;
   if (!best.found) best.score = 0.0;
   best.samples = samples;
+  if (refine) refine_intersection(robot, ws, start, t_now, target, object_T_tool, s, goal_ok, best);
   return best;
+}
+
+void refine_intersection(const RobotModel& robot, RobotWorkspace& ws, const JointState& start, double t_now,
+                         const TargetState& target, const Pose& object_T_tool, const PlannerSettings& s,
+                         const GoalCheck& goal_ok, Intersection& best) {
+  if (best.refined) return;
+  const double center = best.duration;
+  const int coarse_branch = best.branch;
+  const Vec6 coarse_goal = best.q_goal;
+  int samples = best.samples;
+  Intersection candidate;
+  for (int k = -kFineSteps; k <= kFineSteps; ++k) {
+    const double T = center + k * s.intersection_step_s;
+    if (k == 0 || T < s.intersection_t_min_s - 1e-9 || T > s.intersection_t_max_s + 1e-9) continue;
+    ++samples;
+    Vec6 fine_seed = coarse_goal;
+    int fine_branch = coarse_branch;
+    if (try_meeting_time(robot, ws, start, t_now, target, object_T_tool, s, T, fine_seed, fine_branch,
+                         best.score, goal_ok, candidate) &&
+        candidate.found && candidate.score < best.score) {
+      best = candidate;
+    }
+  }
+  best.refined = true;
+  best.samples = samples;
 }
 
 }  // namespace seqspa

@@ -43,30 +43,43 @@ double MinJerkAxis::max_abs_acceleration() const {
 }
 
 double MinJerkAxis::max_abs_velocity() const {
-  constexpr int kSamples = 16;  // brackets: a cubic has at most 3 sign changes
+  // The acceleration (a cubic) is monotonic between the roots of the jerk, so each of those at most
+  // three intervals holds at most one root of it, a velocity extremum: found by Newton steps kept
+  // inside the interval's bracket (bisection when a step leaves it).
   double best = std::max(std::abs(v0), std::abs(velocity(T)));
-  double previous = acceleration(0.0);
-  for (int k = 1; k <= kSamples; ++k) {
-    const double t = T * k / kSamples;
-    const double current = acceleration(t);
-    if ((previous <= 0.0) != (current <= 0.0)) {  // a sign change brackets a velocity extremum
-      double lo = T * (k - 1) / kSamples, hi = t, a_lo = previous, a_hi = current;
-      for (int it = 0; it < 10; ++it) {  // bisection to bracket / 2^10 ...
-        const double mid = 0.5 * (lo + hi);
-        const double a_mid = acceleration(mid);
-        if ((a_lo <= 0.0) == (a_mid <= 0.0)) {
-          lo = mid;
-          a_lo = a_mid;
-        } else {
-          hi = mid;
-          a_hi = a_mid;
-        }
+  double breaks[4] = {0.0, T, T, T};
+  int count = 1;
+  const double a = alpha / 2.0, b = beta, c = gamma;  // jerk = a t^2 + b t + c
+  if (std::abs(a) < 1e-15) {
+    if (std::abs(b) > 1e-15 && -c / b > 0.0 && -c / b < T) breaks[count++] = -c / b;
+  } else if (const double disc = b * b - 4 * a * c; disc > 0.0) {
+    const double r = std::sqrt(disc);
+    double t1 = (-b - r) / (2 * a), t2 = (-b + r) / (2 * a);
+    if (t1 > t2) std::swap(t1, t2);
+    if (t1 > 0.0 && t1 < T) breaks[count++] = t1;
+    if (t2 > 0.0 && t2 < T) breaks[count++] = t2;
+  }
+  breaks[count] = T;
+  for (int k = 0; k < count; ++k) {
+    double lo = breaks[k], hi = breaks[k + 1];
+    double a_lo = acceleration(lo);
+    const double a_hi = acceleration(hi);
+    if ((a_lo < 0.0) == (a_hi < 0.0) && a_lo != 0.0 && a_hi != 0.0) continue;  // no root inside
+    double t = 0.5 * (lo + hi);
+    for (int it = 0; it < 40 && hi - lo > 1e-12 * std::max(1.0, T); ++it) {
+      const double a_t = acceleration(t);
+      if (a_t == 0.0) break;
+      if ((a_t < 0.0) == (a_lo < 0.0)) {
+        lo = t;
+        a_lo = a_t;
+      } else {
+        hi = t;
       }
-      // ... then the secant root of the (locally linear) acceleration: the extremum to O(bracket^2).
-      const double root = a_hi != a_lo ? lo - a_lo * (hi - lo) / (a_hi - a_lo) : 0.5 * (lo + hi);
-      best = std::max(best, std::abs(velocity(std::clamp(root, lo, hi))));
+      const double j = jerk(t);
+      const double newton = j != 0.0 ? t - a_t / j : lo - 1.0;
+      t = newton > lo && newton < hi ? newton : 0.5 * (lo + hi);
     }
-    previous = current;
+    best = std::max(best, std::abs(velocity(t)));
   }
   return best;
 }

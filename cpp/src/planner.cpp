@@ -329,7 +329,8 @@ Candidate Planner::plan_one(const PlanRequest& request, std::size_t index, Plann
   return c;
 }
 
-Candidate Planner::intersect(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws) const {
+Candidate Planner::intersect(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws,
+                             bool refine) const {
   const auto start_time = Clock::now();
   Candidate c;
   c.pregrasp_index = index;
@@ -337,7 +338,7 @@ Candidate Planner::intersect(const PlanRequest& request, std::size_t index, Plan
   // optimizer's clearance keep a collision cost at the fixed end, so a clear branch is preferred.
   const GoalCheck goal_ok = [&](const Vec6& q, double t) { return goal_clearance(q, t, request.obstacles, ws.robot); };
   c.intersection = find_intersection(robot_, ws.robot, request.start, request.t_now, request.target,
-                                     request.pregrasps[index], settings_, goal_ok);
+                                     request.pregrasps[index], settings_, goal_ok, refine);
   c.intersection_time_s = seconds_since(start_time);
   c.solve_time_s = c.intersection_time_s;
   c.status = c.intersection.found ? PlanStatus::NotPlanned : PlanStatus::NoIntersection;
@@ -345,7 +346,19 @@ Candidate Planner::intersect(const PlanRequest& request, std::size_t index, Plan
   return c;
 }
 
+void Planner::refine(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
+  if (!c.intersection.found || c.intersection.refined) return;
+  const auto start_time = Clock::now();
+  const GoalCheck goal_ok = [&](const Vec6& q, double t) { return goal_clearance(q, t, request.obstacles, ws.robot); };
+  refine_intersection(robot_, ws.robot, request.start, request.t_now, request.target,
+                      request.pregrasps[c.pregrasp_index], settings_, goal_ok, c.intersection);
+  c.intersection_time_s += seconds_since(start_time);
+  c.solve_time_s = c.intersection_time_s;
+  c.arrival_time = request.t_now + c.intersection.duration;
+}
+
 void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
+  refine(request, c, ws);
   const auto start_time = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(c.intersection_time_s));
   const PlannerSettings& s = settings_;
@@ -639,7 +652,10 @@ PlanResult Planner::plan(const PlanRequest& given) const {
   if (settings_.plan_all) {
     parallel(n, [&](std::size_t k, PlannerWorkspace& ws) { result.candidates[k] = plan_one(request, k, ws); });
   } else {
-    parallel(n, [&](std::size_t k, PlannerWorkspace& ws) { result.candidates[k] = intersect(request, k, ws); });
+    // The coarse meeting times first; a candidate's fine pass runs only when it is about to be optimized.
+    parallel(n, [&](std::size_t k, PlannerWorkspace& ws) {
+      result.candidates[k] = intersect(request, k, ws, false);
+    });
     std::vector<std::size_t> order;
     for (std::size_t k = 0; k < n; ++k)
       if (result.candidates[k].intersection.found) order.push_back(k);
@@ -647,24 +663,37 @@ PlanResult Planner::plan(const PlanRequest& given) const {
       const double ta = result.candidates[a].arrival_time, tb = result.candidates[b].arrival_time;
       return ta < tb || (ta == tb && a < b);
     });
-    // Optimized in arrival order, candidate k cannot win once a valid w is known with an arrival more
-    // than 0.05 s before k's, or with w < k (w arrives no later than k: if w misses the 0.05 s window
-    // of the earliest valid arrival, so does k). Both conditions only grow stronger as results come in.
+    // Candidate k, arriving at or after `arrival`, cannot win once a valid candidate is known that
+    // arrives more than 0.05 s before it, or a valid w < k that arrives no later (if w misses the
+    // 0.05 s window of the earliest valid arrival, so does k). Before its fine pass, k's arrival is
+    // known to within the fine pass's range. Both conditions only grow stronger as results come in.
     std::mutex mutex;
     double earliest_ok = INFINITY;
-    std::size_t lowest_ok = n;
+    std::vector<std::pair<std::size_t, double>> valid;  // (k, arrival) of the valid candidates so far
+    const auto cannot_win = [&](std::size_t k, double arrival) {
+      if (arrival > earliest_ok + 0.05) return true;
+      for (const auto& [w, arrival_w] : valid)
+        if (w < k && arrival_w <= arrival) return true;
+      return false;
+    };
+    const double coarse_slack = kFineSteps * settings_.intersection_step_s + 1e-9;
     parallel(order.size(), [&](std::size_t position, PlannerWorkspace& ws) {
       const std::size_t k = order[position];
       Candidate& c = result.candidates[k];
       {
         const std::lock_guard<std::mutex> lock(mutex);
-        if (c.arrival_time > earliest_ok + 0.05 || k > lowest_ok) return;
+        if (cannot_win(k, c.arrival_time - (c.intersection.refined ? 0.0 : coarse_slack))) return;
+      }
+      refine(request, c, ws);
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (cannot_win(k, c.arrival_time)) return;
       }
       optimize(request, c, ws);
       if (c.status != PlanStatus::Ok) return;
       const std::lock_guard<std::mutex> lock(mutex);
       earliest_ok = std::min(earliest_ok, c.arrival_time);
-      lowest_ok = std::min(lowest_ok, k);
+      valid.emplace_back(k, c.arrival_time);
     });
   }
   // The earliest valid arrival; within 0.05 s the earlier pregrasp in the request (lower f) wins.

@@ -33,6 +33,7 @@ class BodyMotion {
   BodyMotion() = default;
   Eigen::Matrix<double, Eigen::Dynamic, 3> points_;
   Eigen::Matrix<double, Eigen::Dynamic, 3> derivative_;  // control points of the derivative, m/s
+  Eigen::Matrix<double, Eigen::Dynamic, 3> power_, derivative_power_;  // the same in the power basis of s
   double t_start_ = 0.0, duration_ = 1.0, max_speed_ = 0.0;
 };
 

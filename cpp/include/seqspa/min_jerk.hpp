@@ -19,7 +19,8 @@ struct MinJerkAxis {
   /// (1/T) int_0^T jerk^2 dt, closed form 16 (20 dp^2 - 15 T dp dv + 3 T^2 dv^2) / T^6, rad^2/s^6.
   double cost() const;
   double max_abs_acceleration() const;  ///< exact: endpoints and the roots of the jerk
-  double max_abs_velocity() const;      ///< endpoints, the roots of the acceleration (a cubic, bracketed on 16 intervals and bisected)
+  double max_abs_velocity() const;      ///< endpoints and the roots of the acceleration (a cubic, one per
+                                        ///< interval between the jerk's roots; safeguarded Newton)
 };
 
 /// The primitive from (q0, v0, a0) to (qf, vf) in time T (> 0), end acceleration free.

@@ -25,7 +25,8 @@ enum class PlanStatus {
   LimitViolation,    ///< joint position, velocity or acceleration limits broken
   TerminalMismatch,  ///< the end state misses the pregrasp pose or velocity
   NotPlanned,        ///< an intersection exists, but a valid candidate that it cannot beat was found
-                     ///< first (PlannerSettings::plan_all = false); its trajectory is not optimized
+                     ///< first (PlannerSettings::plan_all = false); its trajectory is not optimized, and
+                     ///< its meeting time may be the coarse search's (Intersection::refined)
 };
 std::string to_string(PlanStatus status);
 
@@ -93,10 +94,15 @@ class Planner {
   /// Plans pregrasp `index` of a request already checked by validate_request.
   Candidate plan_one(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws) const;
 
-  /// The intersection search of pregrasp `index` (status NoIntersection, or NotPlanned until optimized).
-  Candidate intersect(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws) const;
+  /// The intersection search of pregrasp `index` (status NoIntersection, or NotPlanned until optimized);
+  /// without `refine`, only its coarse pass (refine() or optimize() run the fine pass).
+  Candidate intersect(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws,
+                      bool refine = true) const;
 
-  /// Spline fit, L-BFGS and validation of a candidate whose intersection was found.
+  /// The fine pass of a candidate's intersection search, if it has not run (updates arrival_time).
+  void refine(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
+
+  /// Spline fit, L-BFGS and validation of a candidate whose intersection was found (refined first).
   void optimize(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
 
   /// Throws Error naming the offending field.
