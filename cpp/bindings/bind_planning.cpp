@@ -211,7 +211,20 @@ void bind_planning(py::module_& m) {
       .def_readonly("intersection_time_s", &Candidate::intersection_time_s)
       .def_readonly("optimization_time_s", &Candidate::optimization_time_s)
       .def_readonly("validation_time_s", &Candidate::validation_time_s)
-      .def_readonly("arrival_time", &Candidate::arrival_time);
+      .def_readonly("arrival_time", &Candidate::arrival_time)
+      .def("fields",
+           [](const Candidate& c) {
+             const Intersection& i = c.intersection;
+             return py::make_tuple(
+                 to_string(c.status), c.pregrasp_index,
+                 c.trajectory.points().cols() == 0 ? RowPoints(0, kArmDof) : RowPoints(c.trajectory.points().transpose()),
+                 c.trajectory.dt(), c.arrival_time, i.q_goal, i.qd_goal, Eigen::Matrix4d(i.pregrasp.matrix()),
+                 i.pregrasp_velocity, breakdown_dict(c.cost), c.iterations, c.evaluations, c.solve_time_s,
+                 c.intersection_time_s, c.optimization_time_s, c.validation_time_s);
+           },
+           "(status, pregrasp_index, control_points, dt, arrival_time, q_goal, qd_goal, pregrasp_pose, "
+           "pregrasp_velocity, cost, iterations, evaluations, solve_time_s, intersection_time_s, "
+           "optimization_time_s, validation_time_s) in one call");
 
   py::class_<PlanResult>(m, "PlanResult")
       .def_readonly("candidates", &PlanResult::candidates)

@@ -177,9 +177,15 @@ bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>&
 double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times,
                                 const Vec6& seed, double t_from, const std::vector<Obstacle>& obstacles,
                                 double inflation_m, RobotWorkspace& ws) const {
+  // The previous pose's branch answers a small step (no other branch comes that near, except where
+  // branches meet at a singularity, and there they agree); a larger one takes the nearest of all.
+  constexpr double kSmallStepRad = 0.2;
   Vec6 q = seed;
+  int branch = -1;
   for (std::size_t k = 0; k < poses.size(); ++k) {
-    const std::optional<Vec6> solution = robot_.ik().solve_nearest(poses[k], q, Vec6::Ones());
+    std::optional<Vec6> solution = branch >= 0 ? robot_.ik().solve_in_branch(poses[k], branch, q) : std::nullopt;
+    if (!solution || (*solution - q).cwiseAbs().maxCoeff() > kSmallStepRad)
+      solution = robot_.ik().solve_nearest(poses[k], q, Vec6::Ones(), &branch);
     if (!solution) continue;
     q = *solution;
     if (times[k] >= t_from - 1e-9 && in_collision(q, times[k], obstacles, inflation_m, ws)) return times[k];

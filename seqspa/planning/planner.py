@@ -88,23 +88,40 @@ class PlanResult:
 
 
 def _candidate(core: _core.Candidate, t_now: float) -> Candidate:
-    points = np.asarray(core.control_points)
+    (
+        status,
+        index,
+        points,
+        dt,
+        arrival,
+        q_goal,
+        qd_goal,
+        pose,
+        velocity,
+        cost,
+        iterations,
+        evaluations,
+        solve_s,
+        intersection_s,
+        optimization_s,
+        validation_s,
+    ) = core.fields()  # one crossing, not sixteen
     return Candidate(
-        status=core.status,
-        pregrasp_index=int(core.pregrasp_index),
-        trajectory=Trajectory(points, core.dt, t_now) if points.shape[0] >= 4 else None,
-        arrival_time=float(core.arrival_time),
-        q_goal=np.asarray(core.q_goal),
-        qd_goal=np.asarray(core.qd_goal),
-        pregrasp_pose=np.asarray(core.pregrasp_pose),
-        pregrasp_velocity=np.asarray(core.pregrasp_velocity),
-        cost=dict(core.cost),
-        iterations=int(core.iterations),
-        evaluations=int(core.evaluations),
-        solve_time_s=float(core.solve_time_s),
-        intersection_time_s=float(core.intersection_time_s),
-        optimization_time_s=float(core.optimization_time_s),
-        validation_time_s=float(core.validation_time_s),
+        status=status,
+        pregrasp_index=index,
+        trajectory=Trajectory.from_planner(points, dt, t_now) if points.shape[0] >= 4 else None,
+        arrival_time=arrival,
+        q_goal=q_goal,
+        qd_goal=qd_goal,
+        pregrasp_pose=pose,
+        pregrasp_velocity=velocity,
+        cost=cost,
+        iterations=iterations,
+        evaluations=evaluations,
+        solve_time_s=solve_s,
+        intersection_time_s=intersection_s,
+        optimization_time_s=optimization_s,
+        validation_time_s=validation_s,
     )
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,19 @@ class Trajectory:
         points.setflags(write=False)
         object.__setattr__(self, "control_points", points)
 
+    @classmethod
+    def from_planner(cls, control_points: NDArray[np.float64], dt: float, t_start: float) -> Trajectory:
+        """A trajectory over a fresh (n >= 4, 6) float64 array from the C++ planner, taken without a
+        copy; only its finiteness is checked (a non-finite one raises as the constructor does)."""
+        if not (math.isfinite(float(control_points.sum())) and math.isfinite(dt) and dt > 0):
+            return cls(control_points, dt, t_start)  # raises the constructor's error
+        trajectory = object.__new__(cls)
+        control_points.setflags(write=False)
+        object.__setattr__(trajectory, "control_points", control_points)
+        object.__setattr__(trajectory, "dt", float(dt))
+        object.__setattr__(trajectory, "t_start", float(t_start))
+        return trajectory
+
     @property
     def segments(self) -> int:
         """Number of knot spans."""
@@ -51,6 +65,34 @@ class Trajectory:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(q, qd, qdd) at absolute time(s) t, clamped to the trajectory: (6,) each for a float, (k, 6)
         for (k,) times; rad, rad/s, rad/s^2."""
+        if isinstance(t, (float, int)):  # one time: the four basis weights in plain floats, one product
+            u = min(max((t - self.t_start) / self.dt, 0.0), float(self.segments))
+            m = min(int(u), self.segments - 1)
+            s = u - m
+            weights = np.array(
+                [
+                    [
+                        (1 - s) ** 3 / 6,
+                        (3 * s**3 - 6 * s**2 + 4) / 6,
+                        (-3 * s**3 + 3 * s**2 + 3 * s + 1) / 6,
+                        s**3 / 6,
+                    ],
+                    [
+                        -((1 - s) ** 2) / (2 * self.dt),
+                        (3 * s**2 - 4 * s) / (2 * self.dt),
+                        (-3 * s**2 + 2 * s + 1) / (2 * self.dt),
+                        s**2 / (2 * self.dt),
+                    ],
+                    [
+                        (1 - s) / self.dt**2,
+                        (3 * s - 2) / self.dt**2,
+                        (1 - 3 * s) / self.dt**2,
+                        s / self.dt**2,
+                    ],
+                ]
+            )
+            q, qd, qdd = weights @ self.control_points[m : m + 4]
+            return q, qd, qdd
         ts = np.asarray(t, dtype=np.float64)
         scalar = ts.ndim == 0
         u = np.clip((np.atleast_1d(ts) - self.t_start) / self.dt, 0.0, self.segments)
