@@ -469,3 +469,71 @@ TEST(Planner, TheApproachGuessKeepsTheEndsAndHoldsTheToolBackBeforeTheEnd) {
   EXPECT_LT(moved.dot(approach), -0.5 * s.approach_guess_backoff_m);
   EXPECT_GT(moved.dot(approach), -1.5 * s.approach_guess_backoff_m);
 }
+
+TEST(Planner, AFinePassRunLaterGivesTheIntersectionOfOneRunAtOnce) {
+  const PlannerSettings s = deterministic_settings();
+  const Planner planner(robot(), s);
+  PlannerWorkspace pws(robot(), s);
+  PlanRequest request = simple_request(4);
+  Obstacle post;
+  post.half_extents = Vec3(0.03, 0.03, 0.2);
+  post.motion = BodyMotion::fixed(Vec3(-0.45, -0.3, 0.2));
+  request.obstacles.push_back(post);
+  int moved = 0;
+  for (std::size_t k = 0; k < request.pregrasps.size(); ++k) {
+    const Candidate at_once = planner.intersect(request, k, pws);
+    Candidate later = planner.intersect(request, k, pws, false);
+    ASSERT_TRUE(at_once.intersection.found && later.intersection.found) << k;
+    EXPECT_TRUE(at_once.intersection.refined);
+    EXPECT_FALSE(later.intersection.refined);
+    // the coarse meeting time lies within the fine pass's range of the refined one
+    EXPECT_LE(std::abs(later.intersection.duration - at_once.intersection.duration),
+              kFineSteps * s.intersection_step_s + 1e-9) << k;
+    moved += later.intersection.duration != at_once.intersection.duration;
+    planner.refine(request, later, pws);
+    EXPECT_TRUE(later.intersection.refined);
+    EXPECT_TRUE(same_bits(later.intersection.duration, at_once.intersection.duration)) << k;
+    EXPECT_TRUE(same_bits(later.intersection.q_goal, at_once.intersection.q_goal)) << k;
+    EXPECT_TRUE(same_bits(later.intersection.qd_goal, at_once.intersection.qd_goal)) << k;
+    EXPECT_TRUE(same_bits(later.intersection.score, at_once.intersection.score)) << k;
+    EXPECT_TRUE(same_bits(later.arrival_time, at_once.arrival_time)) << k;
+    EXPECT_EQ(later.intersection.samples, at_once.intersection.samples) << k;
+  }
+  EXPECT_GE(moved, 1) << "the fine pass should move at least one meeting time";
+}
+
+TEST(Planner, TheGraspStageCheckFollowsTheNearestIkSolutionAtEveryPose) {
+  // Tool poses along a joint-space sweep from home (small steps, then one jump), and a box that the
+  // arm meets on the way: first_hit_along gives the time the nearest-solution walk does.
+  const PlannerSettings s = deterministic_settings();
+  const Planner planner(robot(), s);
+  RobotWorkspace ws = robot().make_workspace();
+  Vec6 far = home();
+  far << 1.2, -1.2, 1.0, -1.4, -1.6, 0.5;
+  std::vector<Pose> poses;
+  std::vector<double> times;
+  for (int k = 0; k <= 40; ++k) {
+    const double u = k <= 30 ? k / 60.0 : 0.75 + (k - 30) / 100.0;  // a jump (0.26 in u) after k = 30
+    poses.push_back(robot().tool_pose(home() + u * (far - home()), ws));
+    times.push_back(0.05 * k);
+  }
+  const Vec6 probe = home() + 0.8 * (far - home());
+  Obstacle box;
+  box.half_extents = Vec3(0.05, 0.05, 0.05);
+  box.motion = BodyMotion::fixed(robot().tool_pose(probe, ws).translation());
+  const std::vector<Obstacle> obstacles{box};
+  double expected = INFINITY;
+  Vec6 q = home();
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const std::optional<Vec6> next = robot().ik().solve_nearest(poses[k], q, Vec6::Ones());
+    ASSERT_TRUE(next.has_value()) << k;
+    q = *next;
+    if (planner.in_collision(q, times[k], obstacles, 0.0, ws)) {
+      expected = times[k];
+      break;
+    }
+  }
+  ASSERT_TRUE(std::isfinite(expected));
+  EXPECT_EQ(planner.first_hit_along(poses, times, home(), 0.0, obstacles, 0.0, ws), expected);
+  EXPECT_EQ(planner.first_hit_along(poses, times, home(), expected + 1e-6, {}, 0.0, ws), INFINITY);
+}
