@@ -103,6 +103,8 @@ void bind_planning(py::module_& m) {
       .def_readwrite("intersection_t_min_s", &PlannerSettings::intersection_t_min_s, "earliest meeting time tried, s")
       .def_readwrite("intersection_t_max_s", &PlannerSettings::intersection_t_max_s, "latest meeting time tried, s")
       .def_readwrite("intersection_step_s", &PlannerSettings::intersection_step_s, "step between tried meeting times, s")
+      .def_readwrite("intersection_coarse_steps", &PlannerSettings::intersection_coarse_steps,
+                     "the coarse pass tries every this many steps, the fine pass coarse_steps - 1 on each side")
       .def_readwrite("intersection_time_weight", &PlannerSettings::intersection_time_weight, "rho in J(T) + rho T, (rad/s^3)^2 per s")
       .def_readwrite("intersection_feasibility", &PlannerSettings::intersection_feasibility, "primitives must stay within this fraction of the limits")
       .def_readwrite("min_abs_sin_wrist", &PlannerSettings::min_abs_sin_wrist, "|sin q5| below this is too near the wrist singularity")

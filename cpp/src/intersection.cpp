@@ -167,13 +167,13 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
 Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, const JointState& start,
                                double t_now, const TargetState& target, const Pose& object_T_tool,
                                const PlannerSettings& s, const GoalCheck& goal_ok, bool refine) {
-  // Coarse pass every 4 steps (then, with `refine`, the fine pass of refine_intersection). The coarse
-  // pass stops once IK has failed intersection_ik_failures_to_stop times in a row after a success (the
-  // target is leaving the workspace), or intersection_patience_s after the best time so far while the
-  // score rises.
+  // Coarse pass every intersection_coarse_steps steps (then, with `refine`, the fine pass of
+  // refine_intersection). The coarse pass stops once IK has failed intersection_ik_failures_to_stop
+  // times in a row after a success (the target is leaving the workspace), or intersection_patience_s
+  // after the best time so far while the score rises.
   Intersection best;
   best.score = INFINITY;
-  const double coarse = 4.0 * s.intersection_step_s;
+  const double coarse = s.intersection_coarse_steps * s.intersection_step_s;
   Vec6 seed = start.q;
   int branch = -1;
   bool had_success = false;
@@ -212,7 +212,7 @@ void refine_intersection(const RobotModel& robot, RobotWorkspace& ws, const Join
   const Vec6 coarse_goal = best.q_goal;
   int samples = best.samples;
   Intersection candidate;
-  for (int k = -kFineSteps; k <= kFineSteps; ++k) {
+  for (int k = -fine_steps(s); k <= fine_steps(s); ++k) {
     const double T = center + k * s.intersection_step_s;
     if (k == 0 || T < s.intersection_t_min_s - 1e-9 || T > s.intersection_t_max_s + 1e-9) continue;
     ++samples;

@@ -47,6 +47,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
   require(s.intersection_t_min_s > 0 && s.intersection_t_max_s >= s.intersection_t_min_s &&
               s.intersection_step_s > 0,
           "PlannerSettings: need 0 < intersection_t_min_s <= intersection_t_max_s and intersection_step_s > 0");
+  require(s.intersection_coarse_steps >= 1 && s.intersection_coarse_steps <= 100,
+          "PlannerSettings: intersection_coarse_steps must be in [1, 100]");
   require(s.segment_duration_s > 0 && s.min_segments >= 4, "PlannerSettings: segment_duration_s > 0, min_segments >= 4");
   require(s.max_velocity > 0 && s.max_acceleration > 0 && s.jerk_reference > 0,
           "PlannerSettings: max_velocity, max_acceleration and jerk_reference must be > 0");
@@ -682,7 +684,7 @@ PlanResult Planner::plan(const PlanRequest& given) const {
         if (w < k && arrival_w <= arrival) return true;
       return false;
     };
-    const double coarse_slack = kFineSteps * settings_.intersection_step_s + 1e-9;
+    const double coarse_slack = fine_steps(settings_) * settings_.intersection_step_s + 1e-9;
     parallel(order.size(), [&](std::size_t position, PlannerWorkspace& ws) {
       const std::size_t k = order[position];
       Candidate& c = result.candidates[k];

@@ -488,7 +488,7 @@ TEST(Planner, AFinePassRunLaterGivesTheIntersectionOfOneRunAtOnce) {
     EXPECT_FALSE(later.intersection.refined);
     // the coarse meeting time lies within the fine pass's range of the refined one
     EXPECT_LE(std::abs(later.intersection.duration - at_once.intersection.duration),
-              kFineSteps * s.intersection_step_s + 1e-9) << k;
+              fine_steps(s) * s.intersection_step_s + 1e-9) << k;
     moved += later.intersection.duration != at_once.intersection.duration;
     planner.refine(request, later, pws);
     EXPECT_TRUE(later.intersection.refined);

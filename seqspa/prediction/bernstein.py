@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -32,9 +33,18 @@ def bernstein_basis(degree: int, s: ArrayLike) -> NDArray[np.float64]:
         (k, n + 1) basis values.
     """
     s_arr = np.asarray(s, dtype=np.float64).reshape(-1, 1)
+    i, binom = _powers_and_binomials(degree)
+    return binom * s_arr**i * (1.0 - s_arr) ** (degree - i)
+
+
+@functools.lru_cache(maxsize=32)
+def _powers_and_binomials(degree: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """i = 0..n and C(n, i) as float arrays (read-only, shared)."""
     i = np.arange(degree + 1, dtype=np.float64)
     binom = np.array([math.comb(degree, k) for k in range(degree + 1)], dtype=np.float64)
-    return binom * s_arr**i * (1.0 - s_arr) ** (degree - i)
+    i.setflags(write=False)
+    binom.setflags(write=False)
+    return i, binom
 
 
 def bernstein_gram(degree: int) -> NDArray[np.float64]:

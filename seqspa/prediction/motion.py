@@ -236,7 +236,7 @@ class Motion:
         ts = np.asarray(t, dtype=np.float64)
         if ts.ndim > 1:
             raise ValueError(f"times must be a float or a (k,) array, got shape {ts.shape}")
-        if not np.all(np.isfinite(ts)):
+        if not math.isfinite(float(ts.sum())):  # a sum is non-finite iff an entry is
             raise ValueError("times must be finite")
         return np.atleast_1d(ts), ts.ndim == 0
 
@@ -246,10 +246,11 @@ class Motion:
         s = np.clip(tau / self.duration, 0.0, 1.0)
         if order == 0:
             out = bernstein_basis(self.degree, s) @ self.control_points
-            before, after = tau < 0.0, tau > self.duration
-            if np.any(before):
+            if tau.min() < 0.0:
+                before = tau < 0.0
                 out[before] += tau[before, None] * self._deriv1[0]
-            if np.any(after):
+            if tau.max() > self.duration:
+                after = tau > self.duration
                 out[after] += (tau[after] - self.duration)[:, None] * self._deriv1[-1]
         elif order == 1:
             out = bernstein_basis(self.degree - 1, s) @ self._deriv1

@@ -31,11 +31,11 @@ struct Intersection {
   bool tight = false;  ///< the goal is free but inside an obstacle's clearance (its score is penalized)
   int samples = 0;  ///< meeting times tried
   int branch = -1;  ///< IK branch of q_goal
-  bool refined = false;  ///< the fine pass ran (else duration is the coarse pass's, within kFineSteps steps)
+  bool refined = false;  ///< the fine pass ran (else duration is the coarse pass's, within fine_steps steps)
 };
 
 /// The fine pass tries this many intersection_step_s steps on each side of the coarse winner.
-constexpr int kFineSteps = 3;
+inline int fine_steps(const PlannerSettings& s) { return s.intersection_coarse_steps - 1; }
 
 /// How a goal configuration stands against the obstacles: its arm overlaps one (Blocked), is free but
 /// inside the clearance the optimizer keeps, so the collision cost cannot vanish at the fixed end
@@ -59,13 +59,13 @@ Vec6 dls_joint_velocity(const RobotModel& robot, RobotWorkspace& ws, const Vec6&
 /// fraction. At a sample that would win, a goal that is not Clear is replaced by the best-scoring
 /// branch whose goal is Clear, else the best-scoring one that is not Blocked (none: not a candidate);
 /// a Tight goal's score carries a large penalty, so any Clear meeting time wins over it. The coarse pass
-/// samples every 4 steps; `refine` then runs refine_intersection (else the result is left unrefined).
+/// samples every intersection_coarse_steps steps; `refine` then runs refine_intersection (else the result is left unrefined).
 Intersection find_intersection(const RobotModel& robot, RobotWorkspace& ws, const JointState& start,
                                double t_now, const TargetState& target, const Pose& object_T_tool,
                                const PlannerSettings& settings, const GoalCheck& goal_ok = nullptr,
                                bool refine = true);
 
-/// The fine pass: kFineSteps steps on each side of an unrefined coarse winner `best` (from its goal and
+/// The fine pass: fine_steps steps on each side of an unrefined coarse winner `best` (from its goal and
 /// IK branch), which it replaces by a better-scoring sample; nothing to do once refined.
 void refine_intersection(const RobotModel& robot, RobotWorkspace& ws, const JointState& start, double t_now,
                          const TargetState& target, const Pose& object_T_tool, const PlannerSettings& settings,
