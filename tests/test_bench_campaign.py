@@ -369,15 +369,28 @@ def test_report_bolds_the_best_breaks_ties_by_time_and_leaves_empty_cells() -> N
     assert summary["by_object"]["success_rate"]["sugar_box"]["no_prediction"] == 0.0
     markdown = table1_markdown(summary)
     lines = markdown.splitlines()
-    assert "| 1 linear | 66.7 % / 5.00 s | **66.7 % / 4.00 s** | 33.3 % / 3.00 s |" in lines
-    assert "| 2 linear_static_obstacles | **100.0 % / 4.00 s** | **100.0 % / 4.00 s** | – |" in lines
-    assert "| 3 linear_belt_obstacle | 0.0 % / – | 0.0 % / – | 0.0 % / – |" in lines
+    assert (
+        "| 1 linear | 66.7 % [20.8, 93.9] / 5.00 s | **66.7 % [20.8, 93.9] / 4.00 s** "
+        "| 33.3 % [6.1, 79.2] / 3.00 s |"
+    ) in lines
+    assert (
+        "| 2 linear_static_obstacles | **100.0 % [20.7, 100.0] / 4.00 s** "
+        "| **100.0 % [20.7, 100.0] / 4.00 s** | – |"
+    ) in lines
+    assert (
+        "| 3 linear_belt_obstacle | 0.0 % [0.0, 79.3] / – | 0.0 % [0.0, 79.3] / – | 0.0 % [0.0, 79.3] / – |"
+        in lines
+    )
+    assert summary["success_ci95"]["1"]["full"] == pytest.approx([0.2077, 0.9385], abs=1e-4)
+    assert summary["success_ci95"]["4"]["full"] is None
     assert "| 4 linear_external_obstacle | – | – | – |" in lines
     assert "1 episodes ended in an error" in markdown
     assert "| 3 linear_belt_obstacle | timeout 1 | collision 1 | error 1 |" in lines
     csv_lines = table1_csv(summary).splitlines()
-    assert csv_lines[1] == "1,linear,66.67,5.0000,3,66.67,4.0000,3,33.33,3.0000,3"
-    assert csv_lines[4] == "4,linear_external_obstacle,,,0,,,0,,,0"
+    assert csv_lines[1] == (
+        "1,linear,66.67,5.0000,3,20.77,93.85,66.67,4.0000,3,20.77,93.85,33.33,3.0000,3,6.15,79.23"
+    )
+    assert csv_lines[4] == "4,linear_external_obstacle,,,0,,,,,0,,,,,0,,"
 
 
 def test_make_report_on_synthetic_rows_without_successes(tmp_path: Path) -> None:

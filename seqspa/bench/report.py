@@ -3,15 +3,17 @@
 ``make_report(out_dir)`` (CLI: ``seqspa bench report DIR``) reads the rows written by
 :func:`seqspa.bench.campaign.run_campaign` and writes into ``out_dir``:
 
-- ``table1.md``: rows = working conditions, columns = methods; each cell "success rate % / mean
-  dynamic grasping time s" (the mean over the successful episodes only, METHOD 12.4). The best
+- ``table1.md``: rows = working conditions, columns = methods; each cell "success rate % [its Wilson
+  95 % interval] / mean dynamic grasping time s" (the mean over the successful episodes only, METHOD
+  12.4). The best
   method of each condition is in bold: the highest success rate, ties broken by the lower mean grasp
   time, both compared as displayed (0.1 % and 0.01 s); methods still tied are all bold, and nothing is
   bold when no method succeeded. A cell with no episodes shows "–". Then the same per object (all
   conditions pooled) and the failure causes per cell.
-- ``table1.csv``: the same table, one line per condition, three columns per method (success %, mean
-  grasp time s, episodes).
+- ``table1.csv``: the same table, one line per condition, five columns per method (success %, mean
+  grasp time s, episodes, the interval's low and high %).
 - ``summary.json``: ``success_rate[condition][method]`` (fraction, None without episodes),
+  ``success_ci95[condition][method]`` ([low, high] fractions, Wilson 95 %; None without episodes),
   ``grasp_time_s[condition][method]`` (mean s, None without successes), the median and standard
   deviation of the grasp time, ``n_episodes``, ``n_success``, ``failures[condition][method][cause]``,
   ``best[condition]``, and the same per object under ``by_object``. JSON keys are strings.
@@ -34,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from seqspa.bench.campaign import EPISODES_FILE, ERROR_FAILURE, CampaignError, read_campaign, read_episodes
+from seqspa.bench.intervals import wilson_interval
 from seqspa.sim.conditions import CONDITION_NAMES
 
 __all__ = ["make_report", "summarize", "table1_csv", "table1_markdown"]
@@ -76,6 +79,7 @@ def _cell_stats(group: list[dict[str, Any]]) -> dict[str, Any]:
         "n": n,
         "n_success": n_success,
         "success_rate": n_success / n if n else None,
+        "success_ci95": list(wilson_interval(n_success, n)) if n else None,
         "grasp_time_s": mean,
         "grasp_time_median_s": median,
         "grasp_time_std_s": std,
@@ -132,6 +136,7 @@ def summarize(
 
         return {
             "success_rate": field("success_rate"),
+            "success_ci95": field("success_ci95"),
             "grasp_time_s": field("grasp_time_s"),
             "grasp_time_median_s": field("grasp_time_median_s"),
             "grasp_time_std_s": field("grasp_time_std_s"),
@@ -162,8 +167,9 @@ def _cell_text(summary_block: dict[str, Any], row: str, method: str) -> str:
     if not n:
         return EMPTY_CELL
     rate = 100.0 * summary_block["success_rate"][row][method]
+    low, high = (100.0 * x for x in summary_block["success_ci95"][row][method])
     time_s = summary_block["grasp_time_s"][row][method]
-    text = f"{rate:.1f} % / " + (EMPTY_CELL if time_s is None else f"{time_s:.2f} s")
+    text = f"{rate:.1f} % [{low:.1f}, {high:.1f}] / " + (EMPTY_CELL if time_s is None else f"{time_s:.2f} s")
     return f"**{text}**" if method in summary_block["best"][row] else text
 
 
@@ -186,9 +192,9 @@ def table1_markdown(summary: dict[str, Any], title: str = "Table 1") -> str:
     lines = [
         f"# {title}",
         "",
-        "Success rate % / mean dynamic grasping time s (successful episodes only); best per condition "
-        f"in bold (highest success, then lowest time). {summary['n_episodes_total']} episodes, "
-        f"{span} per cell.",
+        "Success rate % [Wilson 95 % interval] / mean dynamic grasping time s (successful episodes "
+        "only); best per condition in bold (highest success, then lowest time). "
+        f"{summary['n_episodes_total']} episodes, {span} per cell.",
         "",
     ]
     labels = [(str(c), f"{c} {names[str(c)]}") for c in conditions]
@@ -223,17 +229,25 @@ def table1_csv(summary: dict[str, Any]) -> str:
     methods = summary["methods"]
     header = ["condition", "name"]
     for m in methods:
-        header += [f"{m}_success_pct", f"{m}_grasp_time_s", f"{m}_n"]
+        header += [
+            f"{m}_success_pct",
+            f"{m}_grasp_time_s",
+            f"{m}_n",
+            f"{m}_ci95_low_pct",
+            f"{m}_ci95_high_pct",
+        ]
     writer.writerow(header)
     for c in summary["conditions"]:
         key = str(c)
         line: list[Any] = [c, summary["condition_names"][key]]
         for m in methods:
             rate, time_s = summary["success_rate"][key][m], summary["grasp_time_s"][key][m]
+            interval = summary["success_ci95"][key][m]
             line += [
                 "" if rate is None else f"{100.0 * rate:.2f}",
                 "" if time_s is None else f"{time_s:.4f}",
                 summary["n_episodes"][key][m],
+                *(["", ""] if interval is None else [f"{100.0 * x:.2f}" for x in interval]),
             ]
         writer.writerow(line)
     return buffer.getvalue()
