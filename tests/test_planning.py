@@ -166,6 +166,23 @@ def test_two_threads_give_bit_identical_results(robot, planner):
                     np.testing.assert_array_equal(x.trajectory.control_points, y.trajectory.control_points)
 
 
+def test_a_latest_arrival_moves_the_meeting_up_when_it_can(robot, verifier):
+    """A replan that keeps the arrival of the plan it replaces: with latest_arrival before the
+    preferred meeting, the planner meets the target by then (verified), else as without it."""
+    planner = Planner(robot, PlannerSettings(time_budget_s=0.0))
+    scene = make_scene(1)
+    free = plan_scene(planner, scene)
+    preferred = free.candidates[free.best].arrival_time
+    args = (scene.q_start, scene.t_now, scene.target_motion, scene.target_rotation, scene.pregrasps)
+    kept = planner.plan(*args, scene.obstacles, latest_arrival=preferred - 0.25)
+    assert kept.best is not None
+    best = kept.candidates[kept.best]
+    assert best.arrival_time <= preferred - 0.25 + 1e-9
+    assert verifier.verify(best.trajectory, scene.obstacles, best.pregrasp_pose, best.pregrasp_velocity).ok
+    late = planner.plan(*args, scene.obstacles, latest_arrival=scene.t_now + 0.1)  # before any meeting
+    assert late.candidates[late.best].arrival_time == preferred
+
+
 def test_start_overlapping_an_obstacle_is_reported_not_planned(robot, planner):
     scene = make_scene(0)
     wrist = robot.frame_pose(scene.q_start, "wrist_2_link")[:3, 3]
@@ -196,6 +213,7 @@ def test_unreachable_target_gives_no_intersection(planner):
         ({"target_rotation": np.ones((3, 3))}, "rotation"),
         ({"pregrasps": np.zeros((0, 4, 4))}, "pregrasps"),
         ({"pregrasps": np.full((1, 4, 4), np.nan)}, "pregrasps"),
+        ({"latest_arrival": np.nan}, "latest_arrival"),
     ],
 )
 def test_bad_input_raises_a_clear_value_error(planner, change, message):

@@ -241,11 +241,12 @@ void bind_planning(py::module_& m) {
           [](const PyPlanner& p, const RealVector& q, const RealVector& qd, const RealVector& qdd,
              double t_now, const BodyMotion& target_motion, const RealMatrix3& target_rotation,
              const Real<PoseArray>& pregrasps,
-             const std::vector<Obstacle>& obstacles) {
+             const std::vector<Obstacle>& obstacles, double latest_arrival) {
             PlanRequest request;
             request.start = to_state(q, qd, qdd);
             request.t_now = t_now;
             request.target.motion = target_motion;
+            request.target.latest_arrival = latest_arrival;
             request.target.rotation = to_rotation(target_rotation.value, "target_rotation");
             request.pregrasps = to_poses(pregrasps);
             request.obstacles = obstacles;
@@ -254,7 +255,9 @@ void bind_planning(py::module_& m) {
           },
           py::arg("q"), py::arg("qd"), py::arg("qdd"), py::arg("t_now"), py::arg("target_motion"),
           py::arg("target_rotation"), py::arg("pregrasps"), py::arg("obstacles"),
-          "Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s)")
+          py::arg("latest_arrival") = INFINITY,
+          "Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s); "
+          "meetings after latest_arrival (absolute s) only when no earlier one can be")
       .def(
           "in_collision",
           [](const PyPlanner& p, const RealVector& q, double t, const std::vector<Obstacle>& obstacles,

@@ -31,6 +31,9 @@ namespace {
 // Added to the score of a goal that is only Tight, so that the search takes any Clear meeting time
 // over it and compares Tight ones among themselves.
 constexpr double kTightGoalPenalty = 1e6;
+// Added to the score of a meeting after TargetState::latest_arrival: any meeting time before it wins
+// (even a Tight one), and late ones compare among themselves.
+constexpr double kLateMeetingPenalty = 1e7;
 
 // The IK solution for `pregrasp` nearest `seed`: the branch of the previous sample if it gives an
 // acceptable one, else the nearest acceptable of all branches (updating `branch`).
@@ -82,7 +85,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
   // that could win: false otherwise).
   const auto score_of = [&](const Vec6& goal, double& score) {
     qd = joint_velocity_for(robot, ws, goal, v, s.dls_damping);
-    score = s.intersection_time_weight * T;
+    score = s.intersection_time_weight * T + (t > target.latest_arrival ? kLateMeetingPenalty : 0.0);
     for (int j = 0; j < kArmDof; ++j) {
       primitives[j] = min_jerk_free_end(start.q[j], start.qd[j], start.qdd[j], goal[j], qd[j], T);
       score += primitives[j].cost();

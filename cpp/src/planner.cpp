@@ -150,6 +150,7 @@ void Planner::validate_request(const PlanRequest& r) const {
     }
   }
   if (!std::isfinite(r.t_now)) throw Error("t_now must be finite");
+  if (std::isnan(r.target.latest_arrival)) throw Error("target.latest_arrival must not be NaN (inf: none)");
   require_finite(r.target.rotation, "target.rotation");
   if ((r.target.rotation.transpose() * r.target.rotation - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6) {
     throw Error("target.rotation must be a rotation matrix");

@@ -537,3 +537,24 @@ TEST(Planner, TheGraspStageCheckFollowsTheNearestIkSolutionAtEveryPose) {
   EXPECT_EQ(planner.first_hit_along(poses, times, home(), 0.0, obstacles, 0.0, ws), expected);
   EXPECT_EQ(planner.first_hit_along(poses, times, home(), expected + 1e-6, {}, 0.0, ws), INFINITY);
 }
+
+TEST(Planner, AReplanKeepsTheArrivalOfThePlanItReplacesWhenItCan) {
+  const Planner planner(robot(), deterministic_settings());
+  PlanRequest request = simple_request(1);
+  const PlanResult free = planner.plan(request);
+  ASSERT_EQ(free.best, 0);
+  const double preferred = free.candidates[0].arrival_time;
+  // a latest arrival before the preferred one: the meeting moves up to it, and the plan is valid
+  request.target.latest_arrival = preferred - 0.3;
+  const PlanResult kept = planner.plan(request);
+  ASSERT_EQ(kept.best, 0) << to_string(kept.candidates[0].status);
+  EXPECT_LE(kept.candidates[0].arrival_time, request.target.latest_arrival + 1e-9);
+  EXPECT_GT(kept.candidates[0].intersection.score, free.candidates[0].intersection.score);
+  // one that no meeting can keep changes nothing (every meeting is late alike)
+  request.target.latest_arrival = request.t_now + 0.5 * deterministic_settings().intersection_t_min_s;
+  const PlanResult none_kept = planner.plan(request);
+  EXPECT_TRUE(same_bits(none_kept.candidates[0].arrival_time, preferred));
+  EXPECT_TRUE(same_bits(none_kept.candidates[0].trajectory.points(), free.candidates[0].trajectory.points()));
+  request.target.latest_arrival = std::nan("");
+  EXPECT_THROW(planner.plan(request), Error);
+}

@@ -7,6 +7,7 @@ then an independent validation. The earliest valid arrival wins.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -148,6 +149,7 @@ class Planner:
         obstacles: Sequence[Obstacle] = (),
         qd: ArrayLike | None = None,
         qdd: ArrayLike | None = None,
+        latest_arrival: float | None = None,
     ) -> PlanResult:
         """Plan a trajectory to each pregrasp and pick the fastest feasible one.
 
@@ -158,6 +160,8 @@ class Planner:
             target_rotation: (3, 3) world_R_object, held over the motion.
             pregrasps: (k, 4, 4) object_T_tool of the pregrasps, in the order to try (best f first).
             obstacles: the obstacles, the belt and the target itself (``ignore_gripper=True``).
+            latest_arrival: absolute time (s); a meeting after it is chosen only when no earlier one
+                can be (a replan that keeps the arrival of the plan it replaces). None: no preference.
 
         Raises:
             SeqspaError: (a ValueError) for invalid input: non-finite values, wrong shapes, a start
@@ -174,6 +178,9 @@ class Planner:
             raise ValueError(f"target_rotation must have shape (3, 3), got {rotation.shape}")
         if not np.isfinite(t_now):
             raise ValueError("t_now must be finite")
+        latest = math.inf if latest_arrival is None else float(latest_arrival)
+        if math.isnan(latest):
+            raise ValueError("latest_arrival must be a time in s or None, got NaN")
         core = self._core.plan(
             _as_vector(q, "q"),
             zeros if qd is None else _as_vector(qd, "qd"),
@@ -183,6 +190,7 @@ class Planner:
             rotation,
             poses,
             [obstacle.to_core() for obstacle in obstacles],
+            latest,
         )
         candidates = tuple(_candidate(c, float(t_now)) for c in core.candidates)
         return PlanResult(candidates, None if core.best < 0 else int(core.best), float(core.wall_time_s))

@@ -16,6 +16,9 @@ namespace seqspa {
 struct TargetState {
   BodyMotion motion = BodyMotion::fixed(Vec3::Zero());
   Mat3 rotation = Mat3::Identity();  ///< world_R_object
+  /// A meeting after this absolute time (s) is taken only when no earlier one can be: a replan keeps
+  /// the arrival of the plan it replaces instead of pushing it back (inf: no preference).
+  double latest_arrival = INFINITY;
 };
 
 struct Intersection {
