@@ -291,6 +291,7 @@ class OmplToppraPlanner:
         obstacles: Sequence[Obstacle] = (),
         qd: ArrayLike | None = None,
         qdd: ArrayLike | None = None,
+        latest_arrival: float | None = None,
     ) -> PlanResult:
         """Plan to each pregrasp; the earliest feasible arrival wins (as :class:`Planner`).
 
@@ -303,7 +304,7 @@ class OmplToppraPlanner:
         if not self.robot.within_limits(q0):
             raise ValueError(f"q must lie within the joint limits, got {q0}")
         goals = self._intersection.plan(
-            q0, t_now, target_motion, target_rotation, pregrasps, obstacles, qd0, qdd
+            q0, t_now, target_motion, target_rotation, pregrasps, obstacles, qd0, qdd, latest_arrival
         )
         own_start = time.perf_counter()
         obstacles = tuple(obstacles)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -60,12 +61,14 @@ def test_every_planner_request_of_the_loop_is_recorded(recorded) -> None:
 
 def test_a_corpus_file_reads_back_bit_for_bit(recorded, tmp_path) -> None:
     requests, _ = recorded
+    requests = [*requests, dataclasses.replace(requests[-1], latest_arrival=requests[-1].t_start + 1.25)]
     path = save_requests(tmp_path / "corpus.npz", requests, {"made_by": "test"})
     back, info = load_requests(path)
     assert info == {"made_by": "test"}
     assert len(back) == len(requests)
     for a, b in zip(requests, back, strict=True):
         _same_tree(a.to_tree(), b.to_tree())
+        assert a.latest_arrival == b.latest_arrival
         times = np.linspace(a.t_start - 1.0, a.t_start + 5.0, 13)
         np.testing.assert_array_equal(a.target_motion.position(times), b.target_motion.position(times))
         np.testing.assert_array_equal(a.target_pose(a.t_start + 0.7), b.target_pose(b.t_start + 0.7))

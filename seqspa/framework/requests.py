@@ -93,6 +93,8 @@ class PlanningRequest:
         calls: how the method calls the planner (:data:`CALLS`).
         planner_settings: the PlannerSettings fields the loop planned with.
         timing: the Cartesian stages' timing; check_margin_m the grasp-stage check's OBB growth, m.
+        latest_arrival: the arrival (s) of the plan this replan would replace, the planner's
+            ``latest_arrival``; None for a first plan (and in files written before it was recorded).
     """
 
     condition: int
@@ -121,6 +123,7 @@ class PlanningRequest:
     planner_settings: dict[str, Any] = field(default_factory=dict)
     timing: StageTiming = field(default_factory=StageTiming)
     check_margin_m: float = 0.01
+    latest_arrival: float | None = None
 
     def __post_init__(self) -> None:
         if self.calls not in CALLS:
@@ -206,6 +209,7 @@ class PlanningRequest:
             "planner_settings": dict(self.planner_settings),
             "timing": {name: getattr(self.timing, name) for name in StageTiming.__dataclass_fields__},
             "check_margin_m": self.check_margin_m,
+            "latest_arrival": self.latest_arrival,
         }
 
     @classmethod
@@ -241,6 +245,7 @@ class PlanningRequest:
             planner_settings=dict(tree["planner_settings"]),
             timing=StageTiming(**tree["timing"]),
             check_margin_m=float(tree["check_margin_m"]),
+            latest_arrival=None if tree.get("latest_arrival") is None else float(tree["latest_arrival"]),
         )
 
 
