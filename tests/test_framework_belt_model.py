@@ -41,7 +41,7 @@ def test_ring_boxes_cover_the_simulated_ring_near_the_azimuths(trial: int) -> No
     spec = make_episode(7, "tomato_soup_can", trial)
     rng = np.random.default_rng(trial)
     azimuth = rng.uniform(-math.pi, math.pi)
-    boxes = ring_belt_boxes(spec.belt_radius_m, [azimuth], clearance_m=0.02)
+    boxes = ring_belt_boxes(spec.belt_radius_m, [azimuth], clearance_m=0.02, belt_width_m=spec.belt_width_m)
     with World(spec, robot=Robot()) as world:
         surface = _ring_surface_points(world, azimuth, spec.belt_radius_m, rng)
     assert len(surface) > 1000  # most rays hit the ring
@@ -53,7 +53,7 @@ def test_ring_boxes_cover_the_simulated_ring_near_the_azimuths(trial: int) -> No
 
 
 def test_ring_boxes_are_only_the_segments_near_the_azimuths() -> None:
-    near = ring_belt_boxes(0.5, [0.0], clearance_m=0.02)
+    near = ring_belt_boxes(0.5, [0.0], clearance_m=0.02, belt_width_m=BELT_WIDTH_M)
     step = 2 * math.pi / RING_PLANNING_SEGMENTS  # a segment's centre is within the window + half a step
     assert len(near) == 2 * math.floor((RING_WINDOW_RAD + step / 2) / step) + 1
     assert len(near) < RING_PLANNING_SEGMENTS / 2
@@ -62,9 +62,11 @@ def test_ring_boxes_are_only_the_segments_near_the_azimuths() -> None:
         assert abs(math.atan2(centre[1], centre[0])) <= RING_WINDOW_RAD + math.pi / RING_PLANNING_SEGMENTS
         assert np.linalg.norm(centre[:2]) == pytest.approx(0.5, abs=0.01)
         np.testing.assert_allclose(box.rotation.T @ box.rotation, np.eye(3), atol=1e-12)
-    everywhere = ring_belt_boxes(0.5, np.linspace(-math.pi, math.pi, 9), clearance_m=0.02)
+    everywhere = ring_belt_boxes(
+        0.5, np.linspace(-math.pi, math.pi, 9), clearance_m=0.02, belt_width_m=BELT_WIDTH_M
+    )
     assert len(everywhere) == RING_PLANNING_SEGMENTS
-    assert ring_belt_boxes(0.5, [], clearance_m=0.02) == []
+    assert ring_belt_boxes(0.5, [], clearance_m=0.02, belt_width_m=BELT_WIDTH_M) == []
 
 
 def test_a_condition_7_episode_whose_upper_arm_hit_the_ring_grasps() -> None:

@@ -4,7 +4,9 @@ The linear belt is one box along x at y = r. The turntable ring of the circular 
 into ``RING_PLANNING_SEGMENTS`` chord boxes; only the ones near the arm and the target are planned
 against (the rest of the ring is out of the arm's way and would only slow the cost down). Each
 chord box is widened radially so that the ring's inner edge, which sags between the box ends,
-stays inside it.
+stays inside it. The belt's sizes come from the episode's description
+(:class:`~seqspa.sim.conditions.EpisodeSpec` ``belt_width_m``, ``belt_end_x_m``), the same the
+simulated conveyor is built from.
 """
 
 from __future__ import annotations
@@ -15,7 +17,6 @@ from collections.abc import Iterable
 import numpy as np
 
 from seqspa.planning.obstacles import Obstacle
-from seqspa.sim.conditions import BELT_END_X_M, BELT_WIDTH_M
 
 SLAB_HALF_THICKNESS_M = 0.02  # the modelled slab under the surface, m
 GRIPPER_CLEARANCE_M = 0.01  # the gripper's clearance from the belt, m (the arm's is the caller's)
@@ -42,9 +43,12 @@ def _slab(
     )
 
 
-def linear_belt_box(belt_y_m: float, clearance_m: float) -> Obstacle:
-    """The linear belt: a slab along x over |x| <= BELT_END_X_M, centred on y = belt_y_m (m)."""
-    return _slab((0.0, belt_y_m), (BELT_END_X_M, BELT_WIDTH_M / 2), None, clearance_m)
+def linear_belt_box(
+    belt_y_m: float, clearance_m: float, belt_width_m: float, belt_end_x_m: float
+) -> Obstacle:
+    """The linear belt: a slab of width belt_width_m along x over |x| <= belt_end_x_m, centred on
+    y = belt_y_m (m); the arm keeps clearance_m (m) from it."""
+    return _slab((0.0, belt_y_m), (belt_end_x_m, belt_width_m / 2), None, clearance_m)
 
 
 def _angle_gap(a: float, b: float) -> float:
@@ -53,18 +57,19 @@ def _angle_gap(a: float, b: float) -> float:
 
 
 def ring_belt_boxes(
-    radius_m: float, near_azimuths_rad: Iterable[float], clearance_m: float
+    radius_m: float, near_azimuths_rad: Iterable[float], clearance_m: float, belt_width_m: float
 ) -> list[Obstacle]:
-    """Chord boxes of the ring of centre radius radius_m (m) within RING_WINDOW_RAD of any of the
-    azimuths (rad, about the base z axis), in ring order."""
+    """Chord boxes of the ring of centre radius radius_m and width belt_width_m (m) within
+    RING_WINDOW_RAD of any of the azimuths (rad, about the base z axis), in ring order; the arm keeps
+    clearance_m (m) from them."""
     azimuths = list(near_azimuths_rad)
     half_angle = math.pi / RING_PLANNING_SEGMENTS
-    inner = radius_m - BELT_WIDTH_M / 2
-    outer = radius_m + BELT_WIDTH_M / 2
+    inner = radius_m - belt_width_m / 2
+    outer = radius_m + belt_width_m / 2
     half_length = outer * math.tan(half_angle)
     sag = inner * (1.0 - math.cos(half_angle))  # the inner edge at a box end lies this far inside
     middle = radius_m - sag / 2  # radially a box spans [inner - sag, outer]
-    half_xy = (half_length, (BELT_WIDTH_M + sag) / 2)
+    half_xy = (half_length, (belt_width_m + sag) / 2)
     boxes = []
     for k in range(RING_PLANNING_SEGMENTS):
         angle = 2.0 * math.pi * k / RING_PLANNING_SEGMENTS

@@ -29,7 +29,7 @@ class TraceSample:
 
     Attributes:
         t: simulated time, s.
-        stage: the execution stage (:data:`seqspa.framework.episode.STAGES`).
+        stage: the execution stage (:data:`seqspa.framework.stage.STAGES`).
         q: (6,) measured arm joints, rad.  q_cmd: (6,) commanded joints, rad.
         tcp: (3,) TCP position, m.
         target: (3,) the target's true position, m.

@@ -156,6 +156,10 @@ class EpisodeSpec:
         profile: the belt's speed profile (signed).
         obstacles: the obstacles, in the order static, belt, external.
         time_limit_s: episode time limit, s.
+        belt_width_m: the belt's width across its motion, m (the world's conveyor and the planner's
+            model of it).
+        belt_length_m: the linear belt's length along x, centred on x = 0, m; the episode ends when
+            the target passes its end (:attr:`belt_end_x_m`).
     """
 
     condition: int
@@ -170,6 +174,13 @@ class EpisodeSpec:
     profile: SpeedProfile
     obstacles: tuple[ObstacleSpec, ...]
     time_limit_s: float = EPISODE_TIME_LIMIT_S
+    belt_width_m: float = BELT_WIDTH_M
+    belt_length_m: float = BELT_LENGTH_M
+
+    @property
+    def belt_end_x_m(self) -> float:
+        """|x| of the linear belt's ends, m."""
+        return self.belt_length_m / 2
 
     def belt_point(self, start_xy: tuple[float, float], t: float) -> NDArray[np.float64]:
         """Where the belt surface carries a point that starts at (x, y) at t = 0, at time t (s): (2,) m.

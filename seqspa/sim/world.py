@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 from seqspa.grasping.geometry import quaternion_xyzw
 from seqspa.grasping.objects import load_object, objects_dir
 from seqspa.robot import HOME_Q, Robot
-from seqspa.sim.conditions import BELT_LENGTH_M, BELT_WIDTH_M, EpisodeSpec, ObstacleSpec
+from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
 from seqspa.sim.observations import BodyState, Camera
 from seqspa.sim.pybullet_utils import (
     PybulletSession,
@@ -180,14 +180,15 @@ class World(PybulletSession):
     def _build_belt(self) -> None:
         p, c, s, spec = self._p, self._client, self.settings, self.spec
         half_t = BELT_THICKNESS_M / 2
+        half_width = spec.belt_width_m / 2
         self._belts: list[int] = []
         if spec.path == "linear":
             shape = p.createCollisionShape(
-                p.GEOM_BOX, halfExtents=[BELT_LENGTH_M / 2, BELT_WIDTH_M / 2, half_t], physicsClientId=c
+                p.GEOM_BOX, halfExtents=[spec.belt_length_m / 2, half_width, half_t], physicsClientId=c
             )
             visual = p.createVisualShape(
                 p.GEOM_BOX,
-                halfExtents=[BELT_LENGTH_M / 2, BELT_WIDTH_M / 2, half_t],
+                halfExtents=[spec.belt_length_m / 2, half_width, half_t],
                 rgbaColor=[0.2, 0.2, 0.2, 1],
                 physicsClientId=c,
             )
@@ -197,14 +198,14 @@ class World(PybulletSession):
             )
         else:
             r = spec.belt_radius_m
-            outer = r + BELT_WIDTH_M / 2
+            outer = r + half_width
             half_len = outer * math.tan(math.pi / RING_SEGMENTS) * 1.02
             angles = [2 * math.pi * k / RING_SEGMENTS for k in range(RING_SEGMENTS)]
             self._belt_position = [0.0, 0.0, -half_t]
             for first in range(0, RING_SEGMENTS, RING_CHUNK):  # pybullet compounds hold few children
                 chunk = angles[first : first + RING_CHUNK]
                 frames = {
-                    "halfExtents": [[half_len, BELT_WIDTH_M / 2, half_t]] * len(chunk),
+                    "halfExtents": [[half_len, half_width, half_t]] * len(chunk),
                     "physicsClientId": c,
                 }
                 positions = [[r * math.cos(a), r * math.sin(a), 0.0] for a in chunk]

@@ -1,0 +1,130 @@
+"""The loop's evasion guard: in LIFT, HOLD and RETREAT, and while resting in WAIT, a moving obstacle
+predicted to hit the arm makes the TCP move to the nearest clear place (:mod:`evasion` gives the
+candidate places); an abort's retreat goes straight up unless that is in the way.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from seqspa.control.linear_move import LinearMove
+from seqspa.control.tracking import CartesianTracker
+from seqspa.framework.checks import MOVING_BOXES, box_obstacles, boxes_hit, first_hit
+from seqspa.framework.context import LoopContext, set_stage
+from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
+from seqspa.framework.stage import HOLDING, MOVING, Stage
+from seqspa.framework.state import LoopState
+
+_LOG = logging.getLogger("seqspa")
+
+__all__ = ["at_rest_or_moving", "clear_move", "guard_cartesian_hold", "move_configs"]
+
+
+def at_rest_or_moving(ctx: LoopContext, st: LoopState, t: float) -> bool:
+    """Whether the TCP follows a straight move (LIFT, HOLD, RETREAT) or the arm rests (WAIT, not
+    braking), at t (s)."""
+    if st.stage in MOVING:
+        return True
+    if st.stage is not Stage.WAIT:
+        return False
+    if st.command.brake is None:
+        return True
+    acceleration_limit = np.asarray(ctx.robot.spec.acceleration_limit, dtype=np.float64)
+    return not np.any(st.command.braking_state(t, acceleration_limit)[1])  # the stop has ended
+
+
+def move_configs(ctx: LoopContext, move: LinearMove, t_from: float, t_to: float, seed, pose):
+    """Predicted (time s, joints (6,) rad) of the TCP following move from t_from to t_to (s), every
+    ``post_check_step_s``, at the orientation of pose (4, 4), through IK seeded along the way from
+    seed (6,); None if a pose is out of reach."""
+    out = []
+    q = seed
+    X = np.array(pose, dtype=np.float64)
+    for tc in np.arange(t_from, t_to + 1e-9, ctx.settings.post_check_step_s):
+        X[:3, 3] = move.position(float(tc))
+        q = ctx.robot.ik_nearest(X, seed=q)
+        if q is None:
+            return None
+        out.append((float(tc), q))
+    return out
+
+
+def clear_move(
+    ctx: LoopContext,
+    st: LoopState,
+    t: float,
+    nominal: LinearMove,
+    window_end: float,
+    seed: NDArray[np.float64],
+    pose,
+    min_z: float,
+) -> LinearMove | None:
+    """``nominal`` if its rest, held until window_end (s), stays clear of the moving obstacles'
+    predictions; else the nearest evasive move (:func:`evasive_positions` around its goal, none
+    below min_z, m) clear of every box by ``evasion_margin_m``; with none, the one hit last (later
+    than nominal); None if no move is better. IK from the joints seed (6,), rad, at the
+    orientation of pose (4, 4)."""
+    moving = box_obstacles(ctx, t, kinds=MOVING_BOXES)
+    configs = move_configs(ctx, nominal, t, max(window_end, nominal.t_end_s), seed, pose)
+    if not moving or (configs is not None and not boxes_hit(ctx, configs, moving)):
+        return nominal
+    every = box_obstacles(ctx, t)
+    best, best_hit = None, -math.inf if configs is None else first_hit(ctx, configs, every)
+    p_now = nominal.position(t)
+    for goal in evasive_positions(nominal.p1):
+        if goal[2] < min_z - 1e-9:
+            continue
+        duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))
+        move = LinearMove.between(t, p_now, goal, duration)
+        configs = move_configs(ctx, move, t, max(window_end, move.t_end_s), seed, pose)
+        if configs is None:
+            continue
+        if not boxes_hit(ctx, configs, every, ctx.config.evasion_margin_m):
+            _LOG.debug("t=%.3f: %s evades to %s", t, st.stage, np.round(goal, 3))
+            st.tally.evasions += 1
+            return move
+        hit = first_hit(ctx, configs, every)
+        if hit > best_hit:
+            best, best_hit = move, hit
+    if best is not None:
+        _LOG.debug("t=%.3f: %s evades to %s, hit later (%.3f s)", t, st.stage, np.round(best.p1, 3), best_hit)
+        st.tally.evasions += 1
+    return best
+
+
+def guard_cartesian_hold(ctx: LoopContext, st: LoopState, t: float, success_since: float | None) -> None:
+    """LIFT / HOLD / RETREAT, and WAIT at rest: when a moving obstacle's prediction hits the rest
+    of the TCP's move (LIFT / HOLD: until the success window that began at success_since (s, None:
+    not yet) ends; else for the next ``rest_horizon_s``), move to the nearest clear place instead
+    (WAIT: as a new RETREAT)."""
+    s, cart = ctx.settings, st.cartesian
+    if st.stage is Stage.WAIT:  # at rest: a move that stays where it is
+        pose = ctx.robot.fk(st.command.q)
+        nominal = LinearMove.between(t, pose[:3, 3], pose[:3, 3], s.post_check_step_s)
+        seed, window_end = st.command.q, t + s.rest_horizon_s
+    else:
+        nominal, seed, pose = cart.move, cart.tracker.q_cmd, cart.start_pose
+        if st.stage in HOLDING:
+            since = success_since if success_since is not None else cart.move.t_end_s
+            window_end = max(since, t) + s.success_hold_s
+        else:
+            window_end = max(t, cart.move.t_end_s) + s.rest_horizon_s
+    # never lower than now, and a held object never below 5 cm under its nominal lift
+    min_z = float(nominal.position(t)[2])
+    if st.stage in HOLDING:
+        min_z = min(min_z, float(cart.start_pose[2, 3]) + s.lift_height_m - EVASION_DOWN_M)
+    move = clear_move(ctx, st, t, nominal, window_end, seed, pose, min_z)
+    if move is None or move is nominal:
+        return
+    cart.move = move
+    if st.stage is Stage.WAIT:
+        cart.tracker = CartesianTracker(ctx.robot, st.command.q, s.tracking)
+        cart.start_pose = pose
+        st.command.brake = None
+        st.replanning.pending = None  # planned from a start the box is about to reach
+        st.replanning.replan_flag = True
+        set_stage(ctx, st, Stage.RETREAT, t)
