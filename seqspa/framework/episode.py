@@ -104,7 +104,20 @@ def run_episode(
     with World(spec, robot=robot_model()) as world:
         camera = Camera(seed=seed)
         world.attach_camera(camera)
-        return run_loop(spec, method, PybulletArm(world), camera, world, seed, settings, trace, requests)
+        arm, observations, truth = PybulletArm(world), camera, world
+        if trace is not None and trace.record_inputs:
+            from seqspa.framework.replay import (
+                LoopInputs,
+                RecordingArm,
+                RecordingObservations,
+                RecordingTruth,
+            )
+
+            trace.inputs = inputs = LoopInputs(arm.control_period_s)
+            arm = RecordingArm(arm, inputs)
+            observations = RecordingObservations(camera, inputs)
+            truth = RecordingTruth(world, inputs)
+        return run_loop(spec, method, arm, observations, truth, seed, settings, trace, requests)
 
 
 def run_loop(

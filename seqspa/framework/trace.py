@@ -9,7 +9,10 @@ for). With ``frame_size`` set, a headless camera picture of the world is taken a
 (pybullet's CPU TinyRenderer), for the demo's animation.
 
 Samples are plain numbers, so :meth:`EpisodeTrace.to_dict` is JSON-ready and a trace can be replayed
-(robot joints and body positions over time) without the simulator.
+(robot joints and body positions over time) without the simulator. With ``record_inputs`` the trace
+also keeps everything the loop read from the world (``inputs``, a
+:class:`~seqspa.framework.replay.LoopInputs`), from which :func:`~seqspa.framework.replay.replay_episode`
+runs the loop again without the simulator.
 """
 
 from __future__ import annotations
@@ -78,6 +81,7 @@ class EpisodeTrace:
         frame_size: (width, height) of camera pictures in pixels, or None for no pictures.
         frame_rate_hz: picture rate, Hz.
         eye, look_at: camera position and look-at point, m, world frame.
+        record_inputs: also record the loop's inputs into :attr:`inputs` (for a replay).
     """
 
     rate_hz: float = 30.0
@@ -85,6 +89,8 @@ class EpisodeTrace:
     frame_rate_hz: float = 10.0
     eye: tuple[float, float, float] = (0.15, 1.75, 1.05)
     look_at: tuple[float, float, float] = (-0.15, 0.3, 0.15)
+    record_inputs: bool = False
+    inputs: Any = None  # a LoopInputs, filled by run_episode when record_inputs
     samples: list[TraceSample] = field(default_factory=list)
     plans: list[PlanRecord] = field(default_factory=list)
     frames: list[NDArray[np.uint8]] = field(default_factory=list)
