@@ -24,10 +24,10 @@ Heavy packages (ompl, toppra, ruckig) are imported only when a baseline is built
 
 from __future__ import annotations
 
-from baselines.common import GoalTolerance, ReactiveController
-from baselines.ompl_toppra import OMPL_TOPPRA_STATUSES, OmplToppraPlanner, OmplToppraSettings, PathTrajectory
-from baselines.pbvs import Pbvs, PbvsSettings
-from baselines.ruckig_reactive import RuckigReactive, RuckigReactiveSettings
+from .common import GoalTolerance, ReactiveController
+from .ompl_toppra import OMPL_TOPPRA_STATUSES, OmplToppraPlanner, OmplToppraSettings, PathTrajectory
+from .pbvs import Pbvs, PbvsSettings
+from .ruckig_reactive import RuckigReactive, RuckigReactiveSettings
 
 __all__ = [
     "OMPL_TOPPRA_STATUSES",

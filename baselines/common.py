@@ -13,8 +13,9 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from seqspa.arrays import joint_vector, pose_matrix
 from seqspa.control.tracking import rotation_log
-from seqspa.robot import Robot, _as_pose, _as_vector
+from seqspa.robot import Robot
 
 __all__ = [
     "GoalTolerance",
@@ -83,7 +84,7 @@ def require_positive(settings: object, names: tuple[str, ...]) -> None:
 def pose_error(robot: Robot, q: ArrayLike, X_goal: ArrayLike) -> tuple[float, float]:
     """(position error m, orientation error rad) of the TCP at q (6,) against X_goal (4, 4)."""
     pose = robot.fk(q)
-    X = _as_pose(X_goal, "X_goal")
+    X = pose_matrix(X_goal, "X_goal")
     return (
         float(np.linalg.norm(X[:3, 3] - pose[:3, 3])),
         float(np.linalg.norm(rotation_log(X[:3, :3] @ pose[:3, :3].T))),
@@ -99,12 +100,12 @@ def at_goal(
     twist_goal: ArrayLike,
 ) -> bool:
     """True when the TCP at (q, qd) is within ``tolerance`` of the moving goal."""
-    q = _as_vector(q, "q")
+    q = joint_vector(q, "q")
     position, angle = pose_error(robot, q, X_goal)
     if position > tolerance.position_m or angle > tolerance.angle_rad:
         return False
-    v = (robot.jacobian(q) @ _as_vector(qd, "qd"))[:3]
-    return float(np.linalg.norm(v - _as_vector(twist_goal, "twist_goal")[:3])) <= tolerance.speed_mps
+    v = (robot.jacobian(q) @ joint_vector(qd, "qd"))[:3]
+    return float(np.linalg.norm(v - joint_vector(twist_goal, "twist_goal")[:3])) <= tolerance.speed_mps
 
 
 def dls_joint_velocity(robot: Robot, q: ArrayLike, twist: ArrayLike, damping: float) -> NDArray[np.float64]:

@@ -58,12 +58,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.common import require_positive
+from seqspa.arrays import joint_vector
 from seqspa.planning.obstacles import Obstacle
 from seqspa.planning.planner import Candidate, Planner, PlanResult
 from seqspa.planning.settings import PlannerSettings
 from seqspa.prediction import Motion
-from seqspa.robot import Robot, _as_vector
+from seqspa.robot import Robot
+
+from .common import require_positive
 
 __all__ = ["OMPL_TOPPRA_STATUSES", "OmplToppraPlanner", "OmplToppraSettings", "PathTrajectory"]
 
@@ -298,8 +300,8 @@ class OmplToppraPlanner:
         call but not matched (toppra chooses the start acceleration).
         """
         start = time.perf_counter()
-        q0 = _as_vector(q, "q")
-        qd0 = np.zeros(6) if qd is None else _as_vector(qd, "qd")
+        q0 = joint_vector(q, "q")
+        qd0 = np.zeros(6) if qd is None else joint_vector(qd, "qd")
         if not self.robot.within_limits(q0):
             raise ValueError(f"q must lie within the joint limits, got {q0}")
         goals = self._intersection.plan(

@@ -18,9 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.common import GoalTolerance, at_goal, dls_joint_velocity, require_positive
+from seqspa.arrays import joint_vector, pose_matrix
 from seqspa.control.tracking import rotation_log
-from seqspa.robot import Robot, _as_pose, _as_vector
+from seqspa.robot import Robot
+
+from .common import GoalTolerance, at_goal, dls_joint_velocity, require_positive
 
 __all__ = ["Pbvs", "PbvsSettings"]
 
@@ -65,15 +67,15 @@ class Pbvs:
 
     def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
         """Start from q (6,) rad and qd (6,) rad/s."""
-        self.q = _as_vector(q, "q").copy()
-        self.qd = _as_vector(qd, "qd").copy()
+        self.q = joint_vector(q, "q").copy()
+        self.qd = joint_vector(qd, "qd").copy()
 
     def twist(self, q: ArrayLike, X_goal: ArrayLike, twist_goal: ArrayLike) -> NDArray[np.float64]:
         """The commanded TCP twist (6,) (v m/s; w rad/s) at joints q, before the joint limits."""
         s = self.settings
         pose = self.robot.fk(q)
-        X = _as_pose(X_goal, "X_goal")
-        xi = _as_vector(twist_goal, "twist_goal").copy()
+        X = pose_matrix(X_goal, "X_goal")
+        xi = joint_vector(twist_goal, "twist_goal").copy()
         xi[:3] += s.gain * (X[:3, 3] - pose[:3, 3])
         xi[3:] += s.gain * rotation_log(X[:3, :3] @ pose[:3, :3].T)
         for part, cap in ((slice(0, 3), s.max_linear_speed), (slice(3, 6), s.max_angular_speed)):
@@ -94,7 +96,7 @@ class Pbvs:
         """One control period: the new command (q (6,) rad, qd (6,) rad/s); see the module docstring."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
-        q_meas = _as_vector(q_meas, "q_meas")
+        q_meas = joint_vector(q_meas, "q_meas")
         qd = dls_joint_velocity(
             self.robot, q_meas, self.twist(q_meas, X_goal, twist_goal), self.settings.damping
         )

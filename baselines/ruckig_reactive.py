@@ -23,8 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.common import GoalTolerance, at_goal, dls_joint_velocity, require_positive
-from seqspa.robot import Robot, _as_pose, _as_vector
+from seqspa.arrays import joint_vector, pose_matrix
+from seqspa.robot import Robot
+
+from .common import GoalTolerance, at_goal, dls_joint_velocity, require_positive
 
 __all__ = ["RuckigReactive", "RuckigReactiveSettings"]
 
@@ -85,8 +87,8 @@ class RuckigReactive:
 
     def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
         """Start from q (6,) rad, qd (6,) rad/s, at rest in acceleration."""
-        self.q = _as_vector(q, "q").copy()
-        self.qd = _as_vector(qd, "qd").copy()
+        self.q = joint_vector(q, "q").copy()
+        self.qd = joint_vector(qd, "qd").copy()
         self.qdd = np.zeros(6)
         self.q_goal = None
         self.last_result = "reset"
@@ -115,11 +117,13 @@ class RuckigReactive:
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
         ruckig = self._ruckig
-        q_meas = _as_vector(q_meas, "q_meas")
-        qd_meas = _as_vector(qd_meas, "qd_meas")
+        q_meas = joint_vector(q_meas, "q_meas")
+        qd_meas = joint_vector(qd_meas, "qd_meas")
         if float(np.max(np.abs(q_meas - self.q))) > self.settings.resync_error_rad:
             self.q, self.qd, self.qdd = q_meas.copy(), qd_meas.copy(), np.zeros(6)
-        q_goal, qd_goal = self._goal_state(_as_pose(X_goal, "X_goal"), _as_vector(twist_goal, "twist_goal"))
+        q_goal, qd_goal = self._goal_state(
+            pose_matrix(X_goal, "X_goal"), joint_vector(twist_goal, "twist_goal")
+        )
         if self._otg is None or dt != self._dt:
             self._otg, self._dt = ruckig.Ruckig(6, float(dt)), float(dt)
         inp = ruckig.InputParameter(6)

@@ -31,3 +31,18 @@ def real_vector(value: ArrayLike, name: str, size: int) -> NDArray[np.float64]:
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{name} must be finite, got {array}")
     return array
+
+
+def joint_vector(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """value as a finite float64 vector of the arm's 6 joints (rad, rad/s, ...); TypeError or
+    ValueError naming the argument otherwise."""
+    return real_vector(value, name, 6)
+
+
+def pose_matrix(value: ArrayLike, name: str = "pose") -> NDArray[np.float64]:
+    """value as a float64 4x4 homogeneous matrix; TypeError or ValueError naming the argument
+    otherwise."""
+    array = real_array(value, name)
+    if array.shape != (4, 4):
+        raise ValueError(f"{name} must be a 4x4 homogeneous matrix, got shape {array.shape}")
+    return array

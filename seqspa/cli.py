@@ -131,8 +131,8 @@ def grasps_build(args: argparse.Namespace) -> int:
     from seqspa.grasping.build import BuildSettings, build_database, checkpoint_path
     from seqspa.grasping.database import save_database
     from seqspa.grasping.evaluation import EvaluationSettings
-    from seqspa.grasping.objects import load_object
     from seqspa.grasping.sampling import SamplingSettings
+    from seqspa.objects import load_object
 
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s")
     if len(args.objects) > 1 and args.out and Path(args.out).suffix == ".npz":
@@ -211,7 +211,7 @@ def grasps_show(args: argparse.Namespace) -> int:
 
 def grasps_objects(args: argparse.Namespace) -> int:
     """Write the project's generated object models (OBJ + JSON + URDF)."""
-    from seqspa.grasping.objects import main as objects_main
+    from seqspa.objects import main as objects_main
 
     return objects_main(["--write", args.write, *args.names])
 

@@ -62,14 +62,6 @@ class ExactCollisionChecker:
             raise ValueError(f"q must be a finite array of shape ({self.model.nq},), got {q.shape}")
         self._pin.updateGeometryPlacements(self.model, self._data, self.geometry, self._geometry_data, q)
 
-    def geometry_position(self, i: int) -> NDArray[np.float64]:
-        """World position (3,) of geometry i's frame after :meth:`update`, m."""
-        return np.asarray(self._geometry_data.oMg[i].translation)
-
-    def geometry_rotation(self, i: int) -> NDArray[np.float64]:
-        """World rotation (3, 3) of geometry i's frame after :meth:`update`."""
-        return np.asarray(self._geometry_data.oMg[i].rotation)
-
     def placements_along(self, q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """World positions (K, n_geometry, 3), m, and rotations (K, n_geometry, 3, 3) of every
         geometry's frame at each of the K configurations q (K, 6), rad.

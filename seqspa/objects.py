@@ -12,7 +12,7 @@ all closed after it). A mesh that is watertight then uses its own volume; any ot
 the convex hull as the collision shape in every case (pybullet's dynamic meshes are convex).
 
 The generated models (:func:`generate_object`) are lofted rounded cross-sections with the YCB
-dimensions of METHOD.md section 2.4 and the YCB masses. ``python -m seqspa.grasping.objects --write
+dimensions of METHOD.md section 2.4 and the YCB masses. ``python -m seqspa.objects --write
 assets/objects`` writes them (OBJ + JSON with the mass + URDF), which is how ``assets/objects/`` was made.
 """
 

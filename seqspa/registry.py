@@ -1,11 +1,13 @@
 """Where seqspa finds the classical baselines (``baselines/`` in the repository), looked up lazily.
 
-The baselines ship as their own top-level package ``seqspa_baselines`` (the repository's
-``baselines/`` folder, installed under a name no other library uses); in a source checkout the same
-folder is importable as ``baselines``. Nothing in ``seqspa`` imports either at module level: a method
-names its planner or controller (:data:`PLANNERS`, :data:`CONTROLLERS`) and the loop builds it here,
-so importing seqspa never imports ompl, toppra or ruckig, and the baselines (which use seqspa) are
-not part of an import cycle.
+The repository's ``baselines/`` folder installs as the subpackage ``seqspa.baselines`` (not as a
+top-level ``baselines``, a name other libraries use); in a source checkout the same folder is
+importable as ``baselines`` from the checkout's root. Nothing in ``seqspa`` imports either at
+module level: a method names its planner or controller (:data:`PLANNERS`, :data:`CONTROLLERS`) and
+the loop builds it here, so importing seqspa never imports ompl, toppra or ruckig, and the baselines
+(which use seqspa) are not part of an import cycle. Code that needs a baseline class imports it
+from here, lazily (``from seqspa.registry import OmplToppraPlanner`` inside a function;
+:data:`EXPORTS`).
 """
 
 from __future__ import annotations
@@ -24,13 +26,30 @@ __all__ = [
     "reactive_controller",
 ]
 
-BASELINE_PACKAGES = ("seqspa_baselines", "baselines")
+BASELINE_PACKAGES = ("seqspa.baselines", "baselines")
 """The baselines' package names: installed, then the source checkout's folder."""
 
 PLANNERS = {"ompl_toppra": "ompl_toppra.OmplToppraPlanner"}
 """Baseline trajectory planner name -> module.class within the baselines' package."""
 CONTROLLERS = {"ruckig": "ruckig_reactive.RuckigReactive", "pbvs": "pbvs.Pbvs"}
 """Reactive baseline name -> module.class within the baselines' package."""
+
+
+EXPORTS = {
+    "OmplToppraPlanner": "ompl_toppra",
+    "OmplToppraSettings": "ompl_toppra",
+    "PathTrajectory": "ompl_toppra",
+    "direction_and_speed": "ompl_toppra",
+    "RuckigReactive": "ruckig_reactive",
+    "Pbvs": "pbvs",
+}
+"""Baseline names importable from this module (name -> module of the baselines' package)."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in EXPORTS:
+        return baseline(f"{EXPORTS[name]}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _package_names() -> tuple[str, ...]:

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from seqspa import _core
-from seqspa.arrays import real_array, real_vector
+from seqspa.arrays import joint_vector, pose_matrix
 from seqspa.robot_description import robot_urdf_path
 
 UR5_JOINTS = (
@@ -66,8 +66,8 @@ class RobotSpec:
         spec.flange_frame = self.flange_frame
         spec.finger_joints = list(self.finger_joints)
         spec.finger_opening_m = float(self.finger_opening_m)
-        spec.velocity_limit = _as_vector(self.velocity_limit, "RobotSpec.velocity_limit")
-        spec.acceleration_limit = _as_vector(self.acceleration_limit, "RobotSpec.acceleration_limit")
+        spec.velocity_limit = joint_vector(self.velocity_limit, "RobotSpec.velocity_limit")
+        spec.acceleration_limit = joint_vector(self.acceleration_limit, "RobotSpec.acceleration_limit")
         spec.spheres = layout
         return spec
 
@@ -104,15 +104,9 @@ class ControlSpheres:
     gripper: NDArray[np.bool_]
 
 
-def _as_vector(value: ArrayLike, name: str) -> NDArray[np.float64]:
-    return real_vector(value, name, 6)
-
-
-def _as_pose(value: ArrayLike, name: str = "pose") -> NDArray[np.float64]:
-    array = real_array(value, name)
-    if array.shape != (4, 4):
-        raise ValueError(f"{name} must be a 4x4 homogeneous matrix, got shape {array.shape}")
-    return array
+# the old private names, still imported by seqspa.planning.planner (use seqspa.arrays instead)
+_as_vector = joint_vector
+_as_pose = pose_matrix
 
 
 class Robot:
@@ -148,15 +142,15 @@ class Robot:
 
     def fk(self, q: ArrayLike) -> NDArray[np.float64]:
         """Tool-centre pose world_T_tcp (4, 4) at joint values q (6,), rad."""
-        return self._core.frame_pose(_as_vector(q, "q"), None)
+        return self._core.frame_pose(joint_vector(q, "q"), None)
 
     def frame_pose(self, q: ArrayLike, frame: str) -> NDArray[np.float64]:
         """Pose (4, 4) of a named frame (any link or joint frame of the URDF) at q (6,), rad."""
-        return self._core.frame_pose(_as_vector(q, "q"), frame)
+        return self._core.frame_pose(joint_vector(q, "q"), frame)
 
     def link_poses(self, q: ArrayLike) -> dict[str, NDArray[np.float64]]:
         """World pose (4, 4) of every link frame at q (6,), keyed by link name."""
-        poses = self._core.link_poses(_as_vector(q, "q"))
+        poses = self._core.link_poses(joint_vector(q, "q"))
         return dict(zip(self.link_names, poses, strict=True))
 
     def jacobian(self, q: ArrayLike, frame: str | None = None) -> NDArray[np.float64]:
@@ -164,7 +158,7 @@ class Robot:
 
         Maps joint velocities (rad/s) to the frame's linear (m/s) and angular (rad/s) velocity.
         """
-        return self._core.jacobian(_as_vector(q, "q"), frame)
+        return self._core.jacobian(joint_vector(q, "q"), frame)
 
     def ik(self, pose: ArrayLike, q6_hint: float = 0.0) -> NDArray[np.float64]:
         """All analytic IK solutions (n, 6), rad, of a tool-centre pose (4, 4); n = 0 if unreachable.
@@ -172,7 +166,7 @@ class Robot:
         Each branch (up to 8) is wrapped into the joint limits and verified by forward kinematics.
         At the wrist singularity (sin q5 = 0) q6 is free and set to ``q6_hint``.
         """
-        return self._core.ik_all(_as_pose(pose), float(q6_hint))
+        return self._core.ik_all(pose_matrix(pose), float(q6_hint))
 
     def ik_nearest(
         self, pose: ArrayLike, seed: ArrayLike, weights: ArrayLike | None = None
@@ -182,18 +176,25 @@ class Robot:
         Distance: sum_j w_j (q_j - seed_j)^2, each joint shifted by 2 pi multiples towards the seed
         within the limits.
         """
-        w = None if weights is None else _as_vector(weights, "weights")
-        return self._core.ik_nearest(_as_pose(pose), _as_vector(seed, "seed"), w)
+        w = None if weights is None else joint_vector(weights, "weights")
+        return self._core.ik_nearest(pose_matrix(pose), joint_vector(seed, "seed"), w)
+
+    def ik_nearest_checked_inputs(
+        self, pose: NDArray[np.float64], seed: NDArray[np.float64]
+    ) -> NDArray[np.float64] | None:
+        """:meth:`ik_nearest` (unit weights) without its argument checks, for hot loops whose pose
+        (4, 4) and seed (6,) rad are float64 arrays checked once by the caller."""
+        return self._core.ik_nearest(pose, seed, None)
 
     def within_limits(self, q: ArrayLike) -> bool:
         """True if q (6,) lies within the position limits."""
-        array = _as_vector(q, "q")
+        array = joint_vector(q, "q")
         return bool(np.all(array >= self.limits.lower) and np.all(array <= self.limits.upper))
 
     def obbs(self, q: ArrayLike | None = None) -> OrientedBoxes:
         """The collision OBBs: in their joint frames when q is None, else in the world at q."""
         centers, rotations, halves = (
-            self._core.local_obbs() if q is None else self._core.world_obbs(_as_vector(q, "q"))
+            self._core.local_obbs() if q is None else self._core.world_obbs(joint_vector(q, "q"))
         )
         return OrientedBoxes(centers, rotations, halves, tuple(self._core.obb_bodies))
 
@@ -211,5 +212,5 @@ class Robot:
         """The collision control spheres: in their joint frames when q is None, else in the world."""
         centers, radii, obb_index, joint, gripper = self._core.local_spheres()
         if q is not None:
-            centers = self._core.world_spheres(_as_vector(q, "q"))
+            centers = self._core.world_spheres(joint_vector(q, "q"))
         return ControlSpheres(centers, radii, np.asarray(obb_index), np.asarray(joint), np.asarray(gripper))

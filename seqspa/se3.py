@@ -1,9 +1,12 @@
-"""Small rigid-body helpers shared by the grasping modules (METHOD.md section 0).
+"""Rigid-body (SE(3)) helpers: the one place for poses, rotations and quaternions (METHOD.md section 0).
 
-Poses are 4x4 homogeneous matrices; rotations 3x3 with the frame's axes as columns; angles in rad.
+Poses are 4x4 homogeneous matrices; rotations 3x3 with the frame's axes as columns; angles in rad;
+quaternions (x, y, z, w). Used by the grasping, simulation, perception and benchmark modules.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -38,6 +41,23 @@ def invert(transform: NDArray[np.float64]) -> NDArray[np.float64]:
     out[..., :3, 3] = -np.einsum("...ij,...j->...i", rt, transform[..., :3, 3])
     out[..., 3, 3] = 1.0
     return out
+
+
+def rot_z(angle: float) -> NDArray[np.float64]:
+    """The rotation (3, 3) of ``angle`` rad about z."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rot_y(angle: float) -> NDArray[np.float64]:
+    """The rotation (3, 3) of ``angle`` rad about y."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def yaw_of(rotation: NDArray[np.float64]) -> float:
+    """The yaw (rad, about z) of a rotation (3, 3): the angle of its x axis in the xy plane."""
+    return math.atan2(rotation[1, 0], rotation[0, 0])
 
 
 def rotation_about(axis: ArrayLike, angle: float) -> NDArray[np.float64]:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from seqspa.grasping.database import GraspDatabase
-from seqspa.grasping.geometry import pose, rotation_about
+from seqspa.se3 import pose, rotation_about
 
 REPO = Path(__file__).resolve().parents[1]
 YCB_DIR = Path(os.environ.get("SEQSPA_YCB_DIR", str(REPO.parent / "shared" / "ycb")))

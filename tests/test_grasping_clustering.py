@@ -7,7 +7,7 @@ import pytest
 from grasping_helpers import synthetic_database, top_down
 
 from seqspa.grasping.clustering import cluster_grasps, grasp_distance
-from seqspa.grasping.geometry import SYMMETRY_POSE, rotation_about
+from seqspa.se3 import SYMMETRY_POSE, rotation_about
 
 
 def test_distance_ignores_the_gripper_symmetry_and_weighs_angles_by_rho():

@@ -8,8 +8,8 @@ from grasping_helpers import top_down, ycb_mesh
 
 from seqspa.grasping.evaluation import EvaluationSettings, GraspEvaluator, evaluate_grasps
 from seqspa.grasping.gripper import load_gripper
-from seqspa.grasping.objects import generate_object, load_mesh, object_from_mesh
 from seqspa.grasping.sampling import SamplingSettings, sample_antipodal
+from seqspa.objects import generate_object, load_mesh, object_from_mesh
 
 QUICK = EvaluationSettings(n_trials=3, early_stop=False)
 

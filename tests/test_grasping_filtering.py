@@ -9,10 +9,10 @@ from grasping_helpers import database_of, top_down
 import seqspa
 from seqspa.grasping.clustering import cluster_grasps
 from seqspa.grasping.filtering import FilterSettings, PregraspFilter, predicted_target_pose
-from seqspa.grasping.geometry import SYMMETRY_POSE, angle_between, pose, symmetric_angle
-from seqspa.grasping.objects import generate_object
 from seqspa.grasping.pregrasp import make_pregrasps
+from seqspa.objects import generate_object
 from seqspa.robot import OrientedBoxes
+from seqspa.se3 import SYMMETRY_POSE, angle_between, pose, symmetric_angle
 
 CAN_CENTER = np.array([0.45, -0.15, 0.0505])  # a soup can standing on the belt (top at z = 0)
 
@@ -152,7 +152,7 @@ def test_the_vectorised_separating_axis_test_agrees_with_coal_on_random_box_pair
     import coal
 
     from seqspa.grasping.filtering import obb_overlap
-    from seqspa.grasping.geometry import rotvec_to_matrix
+    from seqspa.se3 import rotvec_to_matrix
 
     rng = np.random.default_rng(7)
     n = 400

@@ -9,7 +9,7 @@ import pytest
 import trimesh
 from grasping_helpers import YCB_OBJECTS, ycb_mesh
 
-from seqspa.grasping.objects import (
+from seqspa.objects import (
     OBJECT_NAMES,
     YCB_MASSES_KG,
     generate_object,

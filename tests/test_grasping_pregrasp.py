@@ -7,9 +7,9 @@ import pytest
 from grasping_helpers import synthetic_database
 
 from seqspa.grasping.clustering import cluster_grasps
-from seqspa.grasping.geometry import translation
 from seqspa.grasping.gripper import load_gripper
 from seqspa.grasping.pregrasp import PregraspSettings, make_pregrasps
+from seqspa.se3 import translation
 
 
 def test_prismatic_fingers_have_no_opening_shift():

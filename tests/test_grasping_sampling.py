@@ -10,8 +10,8 @@ import trimesh
 from grasping_helpers import ycb_mesh
 
 from seqspa.grasping.gripper import load_gripper
-from seqspa.grasping.objects import generate_object, load_mesh, object_from_mesh
 from seqspa.grasping.sampling import SamplingSettings, open_gripper_clear, sample_antipodal
+from seqspa.objects import generate_object, load_mesh, object_from_mesh
 
 SETTINGS = SamplingSettings(n_surface_points=1500, seed=1)
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from seqspa.grasping.objects import OBJECT_NAMES
+from seqspa.objects import OBJECT_NAMES
 from seqspa.sim import conditions as C
 from seqspa.sim.conditions import SpeedProfile, make_episode
 

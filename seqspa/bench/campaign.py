@@ -67,7 +67,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from seqspa.framework import EpisodeSettings, MethodConfig, get_method
-from seqspa.grasping.objects import OBJECT_NAMES
+from seqspa.objects import OBJECT_NAMES
 from seqspa.sim.conditions import CONDITIONS
 
 _LOG = logging.getLogger("seqspa")

@@ -54,7 +54,7 @@ def build_corpus(
     method: str = "full",
 ) -> tuple[list[PlanningRequest], dict[str, Any]]:
     """Run the episodes, write the corpus to ``out``; (requests, info)."""
-    from seqspa.grasping.objects import OBJECT_NAMES
+    from seqspa.objects import OBJECT_NAMES
 
     tasks = [(c, o, k, seed, method) for c in conditions for o in OBJECT_NAMES for k in range(trials)]
     start = time.perf_counter()

@@ -159,7 +159,7 @@ def toppra_duration(
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
-    from baselines.ompl_toppra import direction_and_speed
+    from seqspa.registry import direction_and_speed
 
     times = trajectory.t_start + np.linspace(0.0, trajectory.duration, samples)
     q, qd, _ = trajectory.sample(times)

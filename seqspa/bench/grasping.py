@@ -49,8 +49,8 @@ from seqspa.grasping import (
     make_pregrasps,
     shipped_database_path,
 )
-from seqspa.grasping.geometry import pose, rotation_about
 from seqspa.robot import OrientedBoxes
+from seqspa.se3 import pose, rotation_about
 
 REEVAL_SEED = 1_000_003  # the shipped databases were built with seed 0: this noise is fresh
 

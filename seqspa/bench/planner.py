@@ -110,7 +110,7 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
     verifier = TrajectoryVerifier(robot)
     ompl = None
     if ompl_scenes > 0:
-        from baselines.ompl_toppra import OmplToppraPlanner
+        from seqspa.registry import OmplToppraPlanner
 
         ompl = OmplToppraPlanner(robot, intersection_settings=settings)
     ompl_ms, ompl_pair_ms, ompl_solve_ms = [], [], []
@@ -395,7 +395,7 @@ def run_corpus(path: Path, ompl_every: int = 1, limit: int | None = None) -> dic
     filters = {}
     ompl = None
     if ompl_every > 0:
-        from baselines.ompl_toppra import OmplToppraPlanner, OmplToppraSettings
+        from seqspa.registry import OmplToppraPlanner, OmplToppraSettings
 
         ompl = OmplToppraPlanner(
             robot, OmplToppraSettings(stop_at_first_feasible=True), intersection_settings=main_settings

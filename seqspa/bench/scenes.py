@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from seqspa.planning.obstacles import Obstacle
 from seqspa.prediction import Motion
 from seqspa.robot import HOME_Q, Robot
+from seqspa.se3 import rot_y, rot_z
 
 PREGRASPS = 10
 BACK_OFF_M = 0.05  # pregrasp distance behind the grasp along the approach axis (METHOD 4)
@@ -46,16 +47,6 @@ class Scene:
     kinds: tuple[str, ...]  # kinds of the other obstacles: "static", "belt", "external"
 
 
-def _rot_z(angle: float) -> NDArray[np.float64]:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rot_y(angle: float) -> NDArray[np.float64]:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
 def _line(start: NDArray[np.float64], velocity: NDArray[np.float64], t0: float = 0.0) -> Motion:
     """Uniform straight motion from ``start`` at t0 (a degree-1 Bezier over HORIZON_S, then its tail)."""
     return Motion(np.array([start, start + velocity * HORIZON_S]), t0, HORIZON_S, t0)
@@ -68,7 +59,7 @@ def pregrasps_for(half_extents: NDArray[np.float64], count: int = PREGRASPS) -> 
     for k in range(count):
         yaw = math.pi * k / count
         tilt = (0.0, math.radians(25.0), -math.radians(25.0))[k % 3]
-        rotation = _rot_z(yaw) @ _rot_y(tilt) @ np.diag([1.0, -1.0, -1.0])  # z_G points down (tilted)
+        rotation = rot_z(yaw) @ rot_y(tilt) @ np.diag([1.0, -1.0, -1.0])  # z_G points down (tilted)
         grasp = np.array([0.0, 0.0, half_extents[2] - 0.02])  # 2 cm below the top face
         pose = np.eye(4)
         pose[:3, :3] = rotation
@@ -86,7 +77,7 @@ def make_scene(seed: int, n_obstacles: int | None = None) -> Scene:
     start = np.array([-math.copysign(rng.uniform(0.30, 0.50), speed), r, half[2]])
     velocity = np.array([speed, 0.0, 0.0])
     target_motion = _line(start, velocity)
-    target_rotation = _rot_z(rng.uniform(-math.pi, math.pi))
+    target_rotation = rot_z(rng.uniform(-math.pi, math.pi))
     obstacles = [
         Obstacle.box([0.0, r, -0.01], [1.2, 0.15, 0.01], clearance_m=0.02, gripper_clearance_m=0.01),
         Obstacle(half, target_rotation, target_motion, clearance_m=0.03, ignore_gripper=True),

@@ -7,36 +7,29 @@ observation moved on at its low-passed finite-difference velocity.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.se3 import rot_z, yaw_of
+
 __all__ = ["Perception", "predicted_pose", "predicted_poses"]
-
-
-def _rot_z(angle: float) -> NDArray[np.float64]:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _yaw_of(rotation: NDArray[np.float64]) -> float:
-    return math.atan2(rotation[1, 0], rotation[0, 0])
 
 
 def predicted_poses(motion, observed_rotation: NDArray[np.float64], times) -> NDArray[np.float64]:
     """A body's poses (k, 4, 4) at times (k,) s: the Motion's position and yaw (the observed yaw when
     it has none), with the tilt of the observed rotation (3, 3) kept."""
     ts = np.atleast_1d(np.asarray(times, dtype=np.float64))
-    observed_yaw = _yaw_of(observed_rotation)
-    tilt = _rot_z(-observed_yaw) @ observed_rotation
+    observed_yaw = yaw_of(observed_rotation)
+    tilt = rot_z(-observed_yaw) @ observed_rotation
     yaw = motion.yaw(ts) if motion.yaw_ref is not None else np.full(ts.shape, observed_yaw)
     c, s = np.cos(yaw), np.sin(yaw)
-    rot_z = np.zeros((len(ts), 3, 3))
-    rot_z[:, 0, 0], rot_z[:, 0, 1], rot_z[:, 1, 0], rot_z[:, 1, 1], rot_z[:, 2, 2] = c, -s, s, c, 1.0
+    yaw_rotations = np.zeros((len(ts), 3, 3))
+    yaw_rotations[:, 0, 0], yaw_rotations[:, 0, 1], yaw_rotations[:, 2, 2] = c, -s, 1.0
+    yaw_rotations[:, 1, 0], yaw_rotations[:, 1, 1] = s, c
     poses = np.zeros((len(ts), 4, 4))
-    poses[:, :3, :3] = rot_z @ tilt
+    poses[:, :3, :3] = yaw_rotations @ tilt
     poses[:, :3, 3] = np.asarray(motion.position(ts)).reshape(-1, 3)
     poses[:, 3, 3] = 1.0
     return poses
@@ -77,7 +70,7 @@ class Perception:
                 predictor = self.predictors.get(obs.name)
                 if predictor is None:
                     predictor = self.predictors[obs.name] = self._make()
-                predictor.update(obs.stamp_s, obs.position, _yaw_of(obs.rotation))
+                predictor.update(obs.stamp_s, obs.position, yaw_of(obs.rotation))
             if obs.name == "target":
                 target_updates.append((obs.stamp_s, obs.position))
         return target_updates
@@ -92,14 +85,14 @@ class Perception:
             return predictor.motion
         velocity = self.velocity.get(name)
         if self.use_prediction or velocity is None or name != "target":
-            return Motion.static(obs.position, obs.stamp_s, yaw=_yaw_of(obs.rotation))
+            return Motion.static(obs.position, obs.stamp_s, yaw=yaw_of(obs.rotation))
         # No prediction (METHOD 7.3): the current pose with the measured (finite-difference, low-passed)
         # velocity. The planner takes its end velocity from the Motion, so the pose moves on at that
         # velocity too (a deviation from "static": the Planner API has no separate end velocity).
         horizon = 2.0
         points = np.array([obs.position, obs.position + velocity * horizon])
         return Motion(
-            points, obs.stamp_s, horizon, obs.stamp_s, yaw_ref=_yaw_of(obs.rotation), source="static"
+            points, obs.stamp_s, horizon, obs.stamp_s, yaw_ref=yaw_of(obs.rotation), source="static"
         )
 
     def target_ready(self) -> bool:

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from seqspa.framework.stage import STAGES, Stage
+from seqspa.se3 import SYMMETRY_POSE
 
 __all__ = [
     "CartesianMotion",
@@ -27,8 +28,6 @@ __all__ = [
     "Tally",
     "plan_for",
 ]
-
-SYMMETRY = np.diag([-1.0, -1.0, 1.0, 1.0])  # S: the gripper turned half a turn about z_G
 
 
 @dataclass
@@ -48,7 +47,7 @@ class Plan:
 def plan_for(ranked_pregrasp, trajectory, motion) -> Plan:
     """The plan to a ranked pregrasp (turned half a turn about z_G when the filter flipped it)."""
     pregrasp = ranked_pregrasp.pregrasp
-    symmetry = SYMMETRY if ranked_pregrasp.flipped else np.eye(4)
+    symmetry = SYMMETRY_POSE if ranked_pregrasp.flipped else np.eye(4)
     return Plan(
         trajectory=trajectory,
         target_motion=motion,

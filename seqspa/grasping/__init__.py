@@ -35,7 +35,15 @@ from seqspa.grasping.filtering import (
     predicted_target_pose,
 )
 from seqspa.grasping.gripper import GripperModel, load_gripper
-from seqspa.grasping.objects import (
+from seqspa.grasping.pregrasp import (
+    Pregrasp,
+    PregraspSettings,
+    load_pregrasps,
+    make_pregrasps,
+    shipped_database_path,
+)
+from seqspa.grasping.sampling import GraspCandidates, SamplingSettings, sample_antipodal
+from seqspa.objects import (
     OBJECT_NAMES,
     YCB_MASSES_KG,
     ObjectModel,
@@ -46,14 +54,6 @@ from seqspa.grasping.objects import (
     objects_dir,
     write_object,
 )
-from seqspa.grasping.pregrasp import (
-    Pregrasp,
-    PregraspSettings,
-    load_pregrasps,
-    make_pregrasps,
-    shipped_database_path,
-)
-from seqspa.grasping.sampling import GraspCandidates, SamplingSettings, sample_antipodal
 
 __all__ = [
     "DATABASE_FORMAT",

@@ -28,8 +28,8 @@ from numpy.typing import NDArray
 from seqspa.grasping.database import GraspDatabase
 from seqspa.grasping.evaluation import EvaluationSettings, evaluate_grasps
 from seqspa.grasping.gripper import GripperModel, load_gripper
-from seqspa.grasping.objects import ObjectModel
 from seqspa.grasping.sampling import GraspCandidates, SamplingSettings, sample_antipodal
+from seqspa.objects import ObjectModel
 
 log = logging.getLogger("seqspa")
 

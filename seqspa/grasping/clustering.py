@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.grasping.geometry import SYMMETRY, project_to_so3, symmetric_traces
+from seqspa.se3 import SYMMETRY, project_to_so3, symmetric_traces
 
 DEFAULT_RHO_M_PER_RAD = 0.05
 

@@ -3,7 +3,7 @@
 A free-floating gripper (the project's URDF) is driven by a fixed constraint, as in Akinola et al.'s
 ``collect_good_grasps.py``; the two prismatic fingers are position-controlled with the URDF's force
 limit (100 N) and speed. The object stands upright on a plane; its collision shape is its convex hull,
-its mass and inertia those of the :class:`~seqspa.grasping.objects.ObjectModel`. Friction holds the
+its mass and inertia those of the :class:`~seqspa.objects.ObjectModel`. Friction holds the
 object: nothing glues it to the gripper.
 
 Each trial, with fresh noise (defaults METHOD.md section 2.3): object position U[-5, 5] mm in x, y
@@ -28,9 +28,9 @@ from multiprocessing import get_context
 import numpy as np
 from numpy.typing import NDArray
 
-from seqspa.grasping.geometry import matrix_from_xyzw, quaternion_xyzw, rotation_about, rotvec_to_matrix
 from seqspa.grasping.gripper import GripperModel, load_gripper
-from seqspa.grasping.objects import ObjectModel
+from seqspa.objects import ObjectModel
+from seqspa.se3 import matrix_from_xyzw, quaternion_xyzw, rotation_about, rotvec_to_matrix
 from seqspa.sim.pybullet_utils import PybulletSession
 
 

@@ -32,10 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.grasping.geometry import SYMMETRY_POSE, rotation_about, symmetric_traces
 from seqspa.grasping.gripper import GripperModel, load_gripper
-from seqspa.grasping.objects import ObjectModel
 from seqspa.grasping.pregrasp import Pregrasp
+from seqspa.objects import ObjectModel
+from seqspa.se3 import SYMMETRY_POSE, rotation_about, symmetric_traces
 
 REJECT_TARGET = "target"
 REJECT_BELT = "belt"
@@ -327,11 +327,9 @@ class PregraspFilter:
             seed = np.asarray(q_seed if q_seed is not None else _home_q(), dtype=np.float64)
             if seed.shape != (6,) or not np.isfinite(seed).all():
                 raise ValueError(f"q_seed must be 6 finite joint values (rad), got {seed}")
-            # The poses are finite (T_WO was checked) and the seed is checked once: call the native IK
-            # directly when the robot exposes it, which halves the per-survivor cost of ik_nearest.
-            core = getattr(robot, "_core", None)
-            native = getattr(core, "ik_nearest", None)
-            ik = (lambda pose, q0: native(pose, q0, None)) if native is not None else robot.ik_nearest
+            # The poses are finite (T_WO was checked) and the seed is checked once: skip the per-call
+            # checks when the robot offers that, which halves the per-survivor cost of ik_nearest.
+            ik = getattr(robot, "ik_nearest_checked_inputs", robot.ik_nearest)
             keep = np.ones(len(survivors), dtype=bool)
             for j in range(len(survivors)):
                 q = ik(T_WP[j], seed)

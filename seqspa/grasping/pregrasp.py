@@ -15,9 +15,9 @@ from numpy.typing import NDArray
 
 from seqspa.grasping.clustering import GraspClusters, cluster_grasps
 from seqspa.grasping.database import GraspDatabase, load_database
-from seqspa.grasping.geometry import translation
 from seqspa.grasping.gripper import GripperModel, load_gripper
 from seqspa.robot_description import assets_dir
+from seqspa.se3 import translation
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from seqspa.grasping.gripper import GripperModel, load_gripper
-from seqspa.grasping.objects import ObjectModel
+from seqspa.objects import ObjectModel
 
 log = logging.getLogger("seqspa")
 

@@ -35,7 +35,7 @@ from functools import cache
 import numpy as np
 from numpy.typing import NDArray
 
-from seqspa.grasping.objects import OBJECT_NAMES
+from seqspa.objects import OBJECT_NAMES
 
 CONDITIONS = (1, 2, 3, 4, 5, 6, 7)
 CONDITION_NAMES = {
@@ -144,7 +144,7 @@ class EpisodeSpec:
 
     Attributes:
         condition: 1..7 (METHOD 12.2).
-        object_name: one of :data:`seqspa.grasping.objects.OBJECT_NAMES`.
+        object_name: one of :data:`seqspa.objects.OBJECT_NAMES`.
         seed: the episode seed.
         path: ``"linear"`` (belt along x at y = r) or ``"circular"`` (a turntable ring about the base z
             axis, centre line on radius r).

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.se3 import rot_z
+
 _SEED_SALT = 6062026  # keeps the camera's stream apart from the episode generator's
 
 
@@ -88,11 +90,6 @@ class Observation:
     half_extents: NDArray[np.float64]
 
 
-def _rot_z(angle: float) -> NDArray[np.float64]:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 class Camera:
     """A seeded camera: :meth:`capture` frames when :attr:`next_capture_s` is due, :meth:`poll` them.
 
@@ -128,8 +125,7 @@ class Camera:
                     stamp_s=float(t),
                     available_s=float(t) + s.latency_s,
                     position=np.asarray(state.position, dtype=np.float64) + s.position_noise_m * noise[:3],
-                    rotation=_rot_z(s.yaw_noise_rad * noise[3])
-                    @ np.asarray(state.rotation, dtype=np.float64),
+                    rotation=rot_z(s.yaw_noise_rad * noise[3]) @ np.asarray(state.rotation, dtype=np.float64),
                     half_extents=np.asarray(state.half_extents, dtype=np.float64).copy(),
                 )
             )

@@ -12,7 +12,7 @@ Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). Worl
 - **Obstacles**: static boxes (fixed), belt boxes (dynamic, carried by the belt like the target) and
   external boxes (kinematic: placed on their piecewise-constant path before every physics step; they
   collide with the robot only, so they never shove the bodies on the belt: our choice).
-- **Robot**: joint position (with optional velocity feed-forward) or velocity motors with the UR5's
+- **Robot**: joint position motors (with optional velocity feed-forward) with the UR5's
   torque limits; the fingers are position-controlled prismatic joints with a 100 N force limit, and a
   grasp holds by finger friction alone.
 - Physics at 240 Hz (``WorldSettings.time_step_s``). :meth:`World.step` advances whole physics steps.
@@ -32,9 +32,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.grasping.geometry import quaternion_xyzw
-from seqspa.grasping.objects import load_object, objects_dir
+from seqspa.objects import load_object, objects_dir
 from seqspa.robot import HOME_Q, Robot
+from seqspa.se3 import quaternion_xyzw, rot_z
 from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
 from seqspa.sim.observations import BodyState, Camera
 from seqspa.sim.pybullet_utils import (
@@ -91,11 +91,6 @@ class Contact:
     obstacle: str
     kind: str
     distance_m: float
-
-
-def _rot_z(angle: float) -> NDArray[np.float64]:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _pose(position: ArrayLike, quat_xyzw: ArrayLike, pybullet) -> NDArray[np.float64]:
@@ -264,7 +259,7 @@ class World(PybulletSession):
         self._target_inertial = (list(info[3]), list(info[4]))  # O_T_inertial (position, xyzw)
         self.target_half_extents = np.asarray(model.extents, dtype=np.float64) / 2
         pose = np.eye(4)
-        pose[:3, :3] = _rot_z(spec.target_yaw_rad)
+        pose[:3, :3] = rot_z(spec.target_yaw_rad)
         pose[:3, 3] = [*spec.target_start, -model.bottom_z + 5e-4]
         self.set_target_pose(pose)
         self._names[self._target] = ("target", "target")
@@ -401,20 +396,6 @@ class World(PybulletSession):
             physicsClientId=self._client,
         )
 
-    def command_velocities(self, qd: ArrayLike) -> None:
-        """Joint velocity targets qd (6,) rad/s (held until the next command)."""
-        qd = np.asarray(qd, dtype=np.float64)
-        if qd.shape != (6,):
-            raise ValueError(f"qd must have shape (6,), got {qd.shape}")
-        self._p.setJointMotorControlArray(
-            self._robot,
-            self._arm,
-            self._p.VELOCITY_CONTROL,
-            targetVelocities=qd.tolist(),
-            forces=list(self.settings.arm_torque_nm),
-            physicsClientId=self._client,
-        )
-
     def _drive_fingers(self) -> None:
         s = self.settings
         for finger in self._fingers:
@@ -490,11 +471,6 @@ class World(PybulletSession):
         body, _ = self._obstacles[name]
         position, quat = self._p.getBasePositionAndOrientation(body, physicsClientId=self._client)
         return _pose(position, quat, self._p)
-
-    @property
-    def obstacle_specs(self) -> tuple[ObstacleSpec, ...]:
-        """The obstacles in the world (the episode's and any added), in insertion order."""
-        return tuple(spec for _, spec in self._obstacles.values())
 
     def true_states(self) -> dict[str, BodyState]:
         """True states of the target and every obstacle (what the camera sees before noise)."""
