@@ -12,6 +12,9 @@ from dataclasses import dataclass
 from functools import cache
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from seqspa.framework.grasp_stages import StageTiming
 from seqspa.framework.interfaces import ObservationSource, RobotInterface
 from seqspa.framework.methods import MethodConfig, planner_settings
@@ -77,6 +80,7 @@ class LoopContext:
         pregrasp_filter: the object's :class:`~seqspa.grasping.PregraspFilter`.
         perception: the predictors fed by the observations.
         timing: the Cartesian stages' timing; h: the control period, s; time_limit: s.
+        acceleration_limit: (6,) the joints' acceleration limits (an emergency stop's), rad/s^2.
         deterministic: plans are charged a fixed time (and the planner has no wall-clock budget).
         has_boxes: the episode has obstacle boxes.
         requests: a list every planning request is appended to, or None.
@@ -97,6 +101,7 @@ class LoopContext:
     timing: StageTiming
     h: float
     time_limit: float
+    acceleration_limit: NDArray[np.float64]
     deterministic: bool
     has_boxes: bool
     requests: list | None
@@ -131,6 +136,7 @@ def make_context(
         timing=StageTiming.of(settings),
         h=arm.control_period_s,
         time_limit=settings.time_limit_s if settings.time_limit_s is not None else spec.time_limit_s,
+        acceleration_limit=np.asarray(robot_model().spec.acceleration_limit, dtype=np.float64),
         deterministic=deterministic,
         has_boxes=bool(spec.obstacles),
         requests=requests,

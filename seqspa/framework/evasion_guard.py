@@ -33,8 +33,7 @@ def at_rest_or_moving(ctx: LoopContext, st: LoopState, t: float) -> bool:
         return False
     if st.command.brake is None:
         return True
-    acceleration_limit = np.asarray(ctx.robot.spec.acceleration_limit, dtype=np.float64)
-    return not np.any(st.command.braking_state(t, acceleration_limit)[1])  # the stop has ended
+    return not np.any(st.command.braking_state(t, ctx.acceleration_limit)[1])  # the stop has ended
 
 
 def move_configs(ctx: LoopContext, move: LinearMove, t_from: float, t_to: float, seed, pose):

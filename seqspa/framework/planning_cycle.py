@@ -71,12 +71,8 @@ def commanded_state(ctx: LoopContext, st: LoopState, t: float):
             return st.command.q.copy(), st.command.qd.copy(), np.zeros(6)
         return st.plan.trajectory.sample(t)
     if st.command.brake is not None:
-        return st.command.braking_state(t, _acceleration_limit(ctx))
+        return st.command.braking_state(t, ctx.acceleration_limit)
     return st.command.q.copy(), np.zeros(6), np.zeros(6)
-
-
-def _acceleration_limit(ctx: LoopContext) -> NDArray[np.float64]:
-    return np.asarray(ctx.robot.spec.acceleration_limit, dtype=np.float64)
 
 
 def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:

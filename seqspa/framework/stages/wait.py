@@ -7,8 +7,6 @@ PREGRASP (:func:`seqspa.framework.planning_cycle.deliver`).
 
 from __future__ import annotations
 
-import numpy as np
-
 from seqspa.framework.context import LoopContext
 from seqspa.framework.state import LoopState
 
@@ -22,7 +20,7 @@ class Wait:
         """Hold the last command, or the braking state at t (s)."""
         cmd = st.command
         if cmd.brake is not None:
-            q, qd, _ = cmd.braking_state(t, np.asarray(ctx.robot.spec.acceleration_limit, dtype=np.float64))
+            q, qd, _ = cmd.braking_state(t, ctx.acceleration_limit)
             cmd.q = q
             ctx.arm.command(q, qd)
             return
