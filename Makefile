@@ -8,7 +8,7 @@ JOBS        ?= 2
 
 SOURCES := $(shell find cpp seqspa assets -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: setup apt demo test test-cpp test-python test-sanitize bench campaign clean
+.PHONY: setup apt demo test test-cpp test-python test-sanitize bench campaign stubs clean
 
 setup: $(VENV)/.installed
 
@@ -42,6 +42,11 @@ demo: setup
 test: setup
 	$(VENV)/bin/ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 	$(VENV)/bin/pytest tests
+	$(VENV)/bin/mypy  # seqspa/ and baselines/ with the _core stubs ([tool.mypy] in pyproject.toml)
+
+# Regenerate the type stubs of the C++ extension (seqspa/_core.pyi) from the built module.
+stubs: setup
+	$(PY) tests/test_core_stubs.py --write
 
 # The C++ core and its GoogleTest suite under AddressSanitizer + UBSan (Debug flags at -O1, so Eigen's
 # asserts are on too; -O0 ran the suite for over an hour here, -O1 in 9 s), in its own build dir; no

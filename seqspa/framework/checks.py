@@ -83,6 +83,7 @@ def grasp_stages_hit(
 def rest_of_trajectory(ctx: LoopContext, st: LoopState, t: float) -> Configs:
     """(time s, joints (6,) rad) of the current trajectory from t to its end, every
     ``collision_check_step_s``."""
+    assert st.plan is not None
     traj = st.plan.trajectory
     times = np.arange(t, traj.t_end + 1e-9, ctx.config.collision_check_step_s)
     return [(float(tc), traj.sample(float(tc))[0]) for tc in times]

@@ -104,7 +104,9 @@ def run_episode(
     with World(spec, robot=robot_model()) as world:
         camera = Camera(seed=seed)
         world.attach_camera(camera)
-        arm, observations, truth = PybulletArm(world), camera, world
+        arm: RobotInterface = PybulletArm(world)
+        observations: ObservationSource = camera
+        truth: GroundTruth = world
         if trace is not None and trace.record_inputs:
             from seqspa.framework.replay import (
                 LoopInputs,

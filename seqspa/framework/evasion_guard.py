@@ -115,6 +115,7 @@ def guard_cartesian_hold(ctx: LoopContext, st: LoopState, t: float, success_sinc
     # never lower than now, and a held object never below 5 cm under its nominal lift
     min_z = float(nominal.position(t)[2])
     if st.stage in HOLDING:
+        assert cart.start_pose is not None
         min_z = min(min_z, float(cart.start_pose[2, 3]) + s.lift_height_m - EVASION_DOWN_M)
     move = clear_move(ctx, st, t, nominal, window_end, seed, pose, min_z)
     if move is None or move is nominal:

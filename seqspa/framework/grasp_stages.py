@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,6 +20,7 @@ from seqspa.control.tracking import min_jerk_ramp
 
 __all__ = [
     "GraspPlan",
+    "GraspPoses",
     "StageTiming",
     "cartesian_goal",
     "first_clear_candidate",
@@ -47,6 +49,20 @@ class StageTiming:
         return cls(**{name: float(getattr(settings, name)) for name in cls.__dataclass_fields__})
 
 
+class GraspPoses(Protocol):
+    """What the stage functions read of a plan: pregrasp T_OP and grasp T_OG (4, 4), object frame;
+    backoff_m (m) (a :class:`GraspPlan`, or the loop's plan)."""
+
+    @property
+    def T_OP(self) -> Pose: ...
+
+    @property
+    def T_OG(self) -> Pose: ...
+
+    @property
+    def backoff_m(self) -> float: ...
+
+
 @dataclass(frozen=True)
 class GraspPlan:
     """Where the gripper goes relative to the target: pregrasp T_OP and grasp T_OG (4, 4), object
@@ -61,7 +77,7 @@ def cartesian_goal(
     stage: str,
     elapsed_s: float,
     X_O: Pose,
-    plan: GraspPlan,
+    plan: GraspPoses,
     lift_start: Pose | None,
     timing: StageTiming,
 ) -> Pose:
@@ -73,6 +89,7 @@ def cartesian_goal(
         return X_O @ plan.T_OP @ local
     if stage == "close":
         return X_O @ plan.T_OG
+    assert lift_start is not None, "LIFT needs its start pose"
     X_d = lift_start.copy()
     X_d[2, 3] += timing.lift_height_m * min_jerk_ramp(elapsed_s / timing.lift_time_s)
     return X_d
@@ -80,7 +97,7 @@ def cartesian_goal(
 
 def grasp_stage_poses(
     target_poses: Callable[[NDArray[np.float64]], NDArray[np.float64]],
-    plan: GraspPlan,
+    plan: GraspPoses,
     t_end: float,
     timing: StageTiming,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -107,7 +124,7 @@ def grasp_stage_poses(
 def grasp_stage_hit(
     planner,
     target_poses: Callable[[NDArray[np.float64]], NDArray[np.float64]],
-    plan: GraspPlan,
+    plan: GraspPoses,
     t_end: float,
     q_end: NDArray[np.float64],
     obstacles: Sequence,
@@ -135,7 +152,7 @@ def first_hit(planner, configs: Configs, obstacles: Sequence, margin_m: float) -
 
 def first_clear_candidate(
     candidates: Sequence,
-    plans: Sequence[GraspPlan],
+    plans: Sequence[GraspPoses],
     planner,
     target_poses: Callable[[NDArray[np.float64]], NDArray[np.float64]],
     boxes: Sequence,

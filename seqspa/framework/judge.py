@@ -38,7 +38,10 @@ SAFETY_NET_S = 5.0  # a Cartesian stage still running this long after the time l
 class GroundTruth(Protocol):
     """The simulator's true state, as the judge reads it (:class:`seqspa.sim.world.World`)."""
 
-    contact_log: list
+    @property
+    def contact_log(self) -> list:
+        """Every robot contact so far, oldest first (:class:`seqspa.sim.world.Contact`)."""
+        ...
 
     def target_height_above_belt(self) -> float: ...
 

@@ -7,6 +7,7 @@ observation moved on at its low-passed finite-difference velocity.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -53,7 +54,7 @@ class Perception:
         self.previous: dict[str, Any] = {}  # name -> the one before
         self.velocity: dict[str, NDArray[np.float64]] = {}  # low-passed finite-difference velocity, m/s
 
-    def update(self, observations: list) -> list:
+    def update(self, observations: Sequence[Any]) -> list:
         """Feed new observations; returns the target's (stamp, position) pairs among them."""
         target_updates = []
         for obs in observations:

@@ -244,6 +244,7 @@ def due(st: LoopState, t: float) -> bool:
 def deliver(ctx: LoopContext, st: LoopState, t: float) -> None:
     """Take the pending plan at t (s); none found while the plan in hand would collide: stop."""
     r = st.replanning
+    assert r.pending is not None, "nothing to deliver"
     _, plan = r.pending
     r.pending = None
     if plan is None:
@@ -264,6 +265,7 @@ def deliver(ctx: LoopContext, st: LoopState, t: float) -> None:
 def _stop(ctx: LoopContext, st: LoopState, t: float) -> None:
     """The plan is predicted to collide and no new plan came: brake along the current command and
     wait for the next plan (METHOD 10.1's replanning has nothing better to offer)."""
+    assert st.plan is not None
     q, qd, _ = st.plan.trajectory.sample(t)
     st.command.brake = (t, q, qd)
     st.plan = None

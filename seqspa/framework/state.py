@@ -71,6 +71,7 @@ class Command:
     def braking_state(self, t: float, acceleration_limit: NDArray[np.float64]):
         """(q, qd, qdd) (6,) each at t (s) of the stop that began at brake[0]: every joint decelerates
         at its acceleration limit (6,) rad/s^2 until it rests."""
+        assert self.brake is not None, "no stop under way"
         t0, q0, qd0 = self.brake
         a = acceleration_limit
         t_stop = np.abs(qd0) / a

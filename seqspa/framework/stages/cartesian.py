@@ -25,6 +25,7 @@ def move_goal(st: LoopState, t: float) -> tuple[NDArray[np.float64], NDArray[np.
     """LIFT / HOLD / RETREAT: the desired TCP pose (4, 4) on the straight move at t (s), orientation
     held, and its twist (6,)."""
     cart = st.cartesian
+    assert cart.start_pose is not None, "a move starts from a pose"
     X_d = cart.start_pose.copy()
     X_d[:3, 3] = cart.move.position(t)
     twist = np.zeros(6)

@@ -31,6 +31,7 @@ __all__ = ["Approach", "Close", "abort", "grasp_goal"]
 def grasp_goal(ctx: LoopContext, st: LoopState, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """APPROACH / CLOSE: the desired TCP pose (4, 4) at t (s) and its twist (6,) (m/s; rad/s)."""
     perception, plan, s = ctx.perception, st.plan, ctx.settings
+    assert plan is not None, "APPROACH and CLOSE track a plan's grasp"
     X_O = perception.target_pose(t)
     twist_O = perception.target_twist(t)
     elapsed = t - st.stage_start
@@ -57,6 +58,7 @@ def abort(ctx: LoopContext, st: LoopState, t: float, reason: str) -> None:
     if ctx.config.evade_obstacles and ctx.has_boxes:  # straight up, unless that is in the way
         window_end = cart.move.t_end_s + s.rest_horizon_s
         seed, pose = cart.tracker.q_cmd, cart.start_pose
+        assert pose is not None
         min_z = float(pose[2, 3])
         cart.move = clear_move(ctx, st, t, cart.move, window_end, seed, pose, min_z) or cart.move
     set_stage(ctx, st, Stage.RETREAT, t)

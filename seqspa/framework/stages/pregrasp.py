@@ -27,6 +27,7 @@ def at_pregrasp(
 ) -> bool:
     """No-prediction methods: the TCP at joints q (6,) rad, rates qd (6,) rad/s, is at the current
     pregrasp, moving with the target."""
+    assert st.plan is not None
     X_P = ctx.perception.target_pose(t) @ st.plan.T_OP
     pose = ctx.robot.fk(q)
     dp = float(np.linalg.norm(X_P[:3, 3] - pose[:3, 3]))
@@ -51,6 +52,7 @@ class Pregrasp:
 
     def command(self, ctx: LoopContext, st: LoopState, t: float) -> None:
         """One period of the trajectory, or of the reactive controller, at t (s)."""
+        assert st.plan is not None, "PREGRASP follows a plan"
         if st.plan.trajectory is None:
             self._react(ctx, st, t)
         else:
@@ -60,6 +62,7 @@ class Pregrasp:
         """PREGRASP ends in :meth:`command` (the arrival is judged on the state it commands)."""
 
     def _follow(self, ctx: LoopContext, st: LoopState, t: float) -> None:
+        assert st.plan is not None
         traj, cmd = st.plan.trajectory, st.command
         q, qd, qdd = traj.sample(t)
         cmd.q, cmd.qd, cmd.qdd = q, qd, qdd
@@ -76,6 +79,7 @@ class Pregrasp:
         q_meas, qd_meas = measured.q, measured.qd
         X_O = ctx.perception.target_pose(t)
         twist_O = ctx.perception.target_twist(t)
+        assert st.plan is not None
         X_goal = X_O @ st.plan.T_OP
         twist = twist_O.copy()
         twist[:3] += np.cross(twist_O[3:], X_goal[:3, 3] - X_O[:3, 3])
