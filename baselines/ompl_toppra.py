@@ -54,6 +54,7 @@ import time
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -151,7 +152,7 @@ class PathTrajectory:
         t_start: absolute start time, s.
     """
 
-    path: object
+    path: Any  # scipy CubicSpline
     gridpoints: NDArray[np.float64]
     sd: NDArray[np.float64]
     t_start: float

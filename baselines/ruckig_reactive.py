@@ -137,6 +137,7 @@ class RuckigReactive:
         inp.max_acceleration = self.max_acceleration.tolist()
         inp.max_jerk = self.max_jerk.tolist()
         out = ruckig.OutputParameter(6)
+        assert self._otg is not None
         result = self._otg.update(inp, out)
         self.last_result = str(result)
         if result not in (ruckig.Result.Working, ruckig.Result.Finished):

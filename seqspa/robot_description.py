@@ -80,8 +80,12 @@ def compose_robot_urdf(arm_urdf: Path, gripper_urdf: Path, package_dirs: list[Pa
     if MOUNT_LINK not in arm_links:
         raise ValueError(f"seqspa: arm URDF {arm_urdf} has no link {MOUNT_LINK!r} to mount the gripper on")
 
-    child_links = {joint.find("child").get("link") for joint in gripper.findall("joint")}
-    roots = [link.get("name") for link in gripper.findall("link") if link.get("name") not in child_links]
+    children = [joint.find("child") for joint in gripper.findall("joint")]
+    if any(child is None for child in children):
+        raise ValueError(f"seqspa: gripper URDF {gripper_urdf} has a joint without a <child>")
+    child_links = {child.get("link") for child in children if child is not None}
+    names = [str(link.get("name")) for link in gripper.findall("link")]
+    roots = [name for name in names if name not in child_links]
     if len(roots) != 1:
         raise ValueError(
             f"seqspa: gripper URDF {gripper_urdf} must have exactly one root link, found {roots}"

@@ -59,7 +59,7 @@ import sys
 import time
 import traceback
 import zlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Generator, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -445,12 +445,12 @@ def _watch_parent(parent_pid: int, period_s: float = 1.0) -> None:
     threading.Thread(target=watch, name="seqspa-parent-watch", daemon=True).start()
 
 
-def _serial(tasks: list[dict[str, Any]]) -> Iterator[tuple[dict[str, Any], str]]:
+def _serial(tasks: list[dict[str, Any]]) -> Generator[tuple[dict[str, Any], str]]:
     for task in tasks:
         yield task, _run_one(task)
 
 
-def _processes(tasks: list[dict[str, Any]], workers: int) -> Iterator[tuple[dict[str, Any], str]]:
+def _processes(tasks: list[dict[str, Any]], workers: int) -> Generator[tuple[dict[str, Any], str]]:
     """Results as they complete from a ``spawn`` process pool; restarts the pool if a worker dies."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -499,7 +499,7 @@ def _processes(tasks: list[dict[str, Any]], workers: int) -> Iterator[tuple[dict
 
 def _ray(
     tasks: list[dict[str, Any]], workers: int, address: str | None
-) -> Iterator[tuple[dict[str, Any], str]]:
+) -> Generator[tuple[dict[str, Any], str]]:
     """Results as they complete from Ray tasks (a local instance unless ``address`` is given)."""
     try:
         import ray

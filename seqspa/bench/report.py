@@ -66,7 +66,7 @@ def _cell_stats(group: list[dict[str, Any]]) -> dict[str, Any]:
     n, n_success = len(group), sum(bool(r["success"]) for r in group)
     mean = sum(times) / len(times) if times else None
     median = std = None
-    if times:
+    if mean is not None:
         ordered = sorted(times)
         middle = len(ordered) // 2
         median = ordered[middle] if len(ordered) % 2 else 0.5 * (ordered[middle - 1] + ordered[middle])

@@ -109,12 +109,12 @@ def make_scene(seed: int, n_obstacles: int | None = None) -> Scene:
             center[2] = height
             obstacles.append(Obstacle(np.array([*side, height]), np.eye(3), _line(center, velocity)))
         else:  # sweeping above the belt (condition 4)
-            side = rng.uniform(0.04, 0.075)
+            half_side = float(rng.uniform(0.04, 0.075))
             center = np.array(
                 [start[0] + rng.uniform(-0.3, 0.3), r + rng.uniform(-0.1, 0.1), rng.uniform(0.2, 0.8)]
             )
             sweep = np.array([rng.uniform(0.05, 0.15) * rng.choice([-1.0, 1.0]), 0.0, 0.0])
-            obstacles.append(Obstacle(np.full(3, side), np.eye(3), _line(center, sweep)))
+            obstacles.append(Obstacle(np.full(3, half_side), np.eye(3), _line(center, sweep)))
     return Scene(
         seed=seed,
         q_start=HOME_Q.copy(),

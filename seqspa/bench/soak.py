@@ -29,6 +29,7 @@ import json
 import sys
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -119,15 +120,15 @@ def _calls(scene_seeds: list[int]) -> list[tuple[str, Callable[[], PlanResult], 
         scene = make_scene(seed)
         request = _request(scene)
         if k % 2 == 0:
-            calls.append((f"{seed}/multi", lambda r=request: one.plan(**r), False))
+            calls.append((f"{seed}/multi", partial(one.plan, **request), False))
         else:
-            calls.append((f"{seed}/multi_threads2", lambda r=request: two.plan(**r), False))
+            calls.append((f"{seed}/multi_threads2", partial(two.plan, **request), False))
         for i in range(min(SINGLE_PREGRASPS, len(scene.pregrasps))):
             single = _request(scene, pregrasps=scene.pregrasps[i : i + 1])
-            calls.append((f"{seed}/single{i}", lambda r=single: one.plan(**r), False))
+            calls.append((f"{seed}/single{i}", partial(one.plan, **single), False))
         failures = _failure_requests(scene)
         name, bad = failures[k % len(failures)]
-        calls.append((f"{seed}/{name}", lambda r=bad: one.plan(**r), True))
+        calls.append((f"{seed}/{name}", partial(one.plan, **bad), True))
     return calls
 
 

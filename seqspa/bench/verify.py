@@ -96,6 +96,7 @@ def check_scene(seed: int, max_pregrasps: int | None = None) -> dict[str, Any]:
         if not candidate.feasible:
             continue
         trajectory = candidate.trajectory
+        assert trajectory is not None  # a feasible candidate carries its trajectory
         report = verifier.verify(
             trajectory, scene.obstacles, candidate.pregrasp_pose, candidate.pregrasp_velocity
         )

@@ -70,7 +70,7 @@ def rotation_log(rotation: ArrayLike) -> NDArray[np.float64]:
     if math.pi - angle < 1e-6:  # near pi: the axis from the symmetric part
         axis = np.sqrt(np.maximum((np.diag(R) + 1.0) / 2.0, 0.0))
         axis *= np.sign(np.where(vee == 0.0, 1.0, vee))
-        return angle * axis / max(np.linalg.norm(axis), 1e-12)
+        return angle * axis / max(float(np.linalg.norm(axis)), 1e-12)
     return angle / (2.0 * math.sin(angle)) * vee
 
 

@@ -194,6 +194,7 @@ def cluster_grasps(
             result = _kmeans_once(g, R, k, rho, max_iter, rng)
         if best is None or result[4] < best[4]:
             best = result
+    assert best is not None  # at least one initialisation ran
     labels, flips, cg, cR, sum_sq, own = best
     tie_rates = np.nan_to_num(rates, nan=0.0)
     representative = np.empty(k, dtype=np.int64)

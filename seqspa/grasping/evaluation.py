@@ -296,7 +296,7 @@ def _worker_init(obj: ObjectModel, settings: EvaluationSettings, urdf_path: str)
     _WORKER = GraspEvaluator(obj, settings, load_gripper(urdf_path))
 
 
-def _worker_run(job: tuple[NDArray[np.float64], NDArray[np.int64], int, int]) -> NDArray[np.int64]:
+def _worker_run(job: tuple[NDArray[np.float64], NDArray[np.int64], int, int | None]) -> NDArray[np.int64]:
     poses, indices, seed, n_trials = job
     assert _WORKER is not None
     return np.array(

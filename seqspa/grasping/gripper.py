@@ -101,10 +101,26 @@ def _floats(text: str | None, count: int = 3) -> NDArray[np.float64]:
     return values
 
 
+def _child(element: ET.Element, path: str) -> ET.Element:
+    """The sub-element at ``path``; ValueError naming it when the URDF lacks it."""
+    found = element.find(path)
+    if found is None:
+        raise ValueError(f"gripper URDF: <{element.tag} name={element.get('name')!r}> has no <{path}>")
+    return found
+
+
+def _attribute(element: ET.Element, name: str) -> str:
+    """The attribute ``name``; ValueError naming it when the URDF lacks it."""
+    value = element.get(name)
+    if value is None:
+        raise ValueError(f"gripper URDF: <{element.tag} name={element.get('name')!r}> has no {name}=")
+    return value
+
+
 def _collision_box(link: ET.Element) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     collision = link.find("collision")
     box = None if collision is None else collision.find("geometry/box")
-    if box is None:
+    if collision is None or box is None:
         raise ValueError(f"gripper link {link.get('name')!r} needs one <collision> box")
     origin = collision.find("origin")
     rpy = _floats(origin.get("rpy") if origin is not None else None)
@@ -134,13 +150,13 @@ def _load_gripper_cached(path_text: str) -> GripperModel:
     root = ET.fromstring(text)
     links = {link.get("name"): link for link in root.findall("link")}
     joints = {joint.get("name"): joint for joint in root.findall("joint")}
-    children = {joint.find("child").get("link") for joint in joints.values()}
+    children = {_attribute(_child(joint, "child"), "link") for joint in joints.values()}
     roots = [name for name in links if name not in children]
     if len(roots) != 1:
         raise ValueError(f"gripper URDF {path}: expected one root link, found {roots}")
     palm_center, palm_half = _collision_box(links[roots[0]])
 
-    tcp = [j for j in joints.values() if j.find("child").get("link").endswith("tcp")]
+    tcp = [j for j in joints.values() if _attribute(_child(j, "child"), "link").endswith("tcp")]
     if len(tcp) != 1 or tcp[0].get("type") != "fixed":
         raise ValueError(f"gripper URDF {path}: expected one fixed joint to a '*tcp' link")
     tcp_origin = tcp[0].find("origin")
@@ -149,20 +165,20 @@ def _load_gripper_cached(path_text: str) -> GripperModel:
     prismatic = [j for j in joints.values() if j.get("type") == "prismatic"]
     by_axis: dict[float, ET.Element] = {}
     for joint in prismatic:
-        axis = _floats(joint.find("axis").get("xyz"))
+        axis = _floats(_attribute(_child(joint, "axis"), "xyz"))
         if not np.allclose(np.abs(axis), (0.0, 1.0, 0.0)):
             raise ValueError(f"gripper URDF {path}: finger joint {joint.get('name')!r} must move along y")
         by_axis[float(axis[1])] = joint
     if set(by_axis) != {1.0, -1.0}:
         raise ValueError(f"gripper URDF {path}: expected two prismatic fingers, along +y and -y")
     left, right = by_axis[1.0], by_axis[-1.0]
-    limit = left.find("limit")
-    finger_center, finger_half = _collision_box(links[left.find("child").get("link")])
+    limit = _child(left, "limit")
+    finger_center, finger_half = _collision_box(links[_attribute(_child(left, "child"), "link")])
     finger_origin = left.find("origin")
     finger_center = finger_center + _floats(finger_origin.get("xyz") if finger_origin is not None else None)
     name = str(root.get("name"))
     numbers = np.concatenate(
-        [tcp_in_palm, palm_center, palm_half, finger_center, finger_half, [float(limit.get("upper"))]]
+        [tcp_in_palm, palm_center, palm_half, finger_center, finger_half, [float(_attribute(limit, "upper"))]]
     )
     fingerprint = name + ":" + ",".join(f"{v:.6f}" for v in numbers)
     return GripperModel(
@@ -175,8 +191,8 @@ def _load_gripper_cached(path_text: str) -> GripperModel:
         finger_center_closed=finger_center - tcp_in_palm,
         finger_half=finger_half,
         finger_joints=(str(left.get("name")), str(right.get("name"))),
-        max_stroke_m=float(limit.get("upper")),
-        finger_force_n=float(limit.get("effort")),
-        finger_speed_m_s=float(limit.get("velocity")),
+        max_stroke_m=float(_attribute(limit, "upper")),
+        finger_force_n=float(_attribute(limit, "effort")),
+        finger_speed_m_s=float(_attribute(limit, "velocity")),
         pad_width_m=2.0 * float(finger_half[0]),
     )

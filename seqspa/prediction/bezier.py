@@ -211,7 +211,7 @@ def _refit_control_points(
     s_new = np.linspace(0.0, 1.0, degree + 1)
     s_old = (t_start + s_new * duration - motion.t_start) / motion.duration
     values = bernstein_basis(motion.degree, s_old) @ motion.control_points
-    return np.linalg.solve(bernstein_basis(degree, s_new), values)
+    return np.asarray(np.linalg.solve(bernstein_basis(degree, s_new), values), dtype=np.float64)
 
 
 # ---------------------------------------------------------------------------------------------------

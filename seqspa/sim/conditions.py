@@ -265,7 +265,8 @@ def _external_box(rng: np.random.Generator, x0: float, r: float, name: str) -> O
             direction = -direction
         speeds.append(direction * rng.uniform(*EXTERNAL_SPEED_M_S))
     profile = SpeedProfile((0.0, *map(float, times)), tuple(map(float, speeds)))
-    return ObstacleSpec("external", name, tuple(map(float, sides / 2)), start, 0.0, profile)
+    half_x, half_y, half_z = (float(v) for v in sides / 2)
+    return ObstacleSpec("external", name, (half_x, half_y, half_z), start, 0.0, profile)
 
 
 def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:

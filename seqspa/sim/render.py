@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -11,10 +12,15 @@ from seqspa.robot import Robot
 from seqspa.sim.pybullet_utils import connect_direct, import_pybullet, joint_indices, silenced_output
 
 
+def _float_list(values: ArrayLike) -> list[float]:
+    """The numbers of a flat array-like as a list of Python floats (what pybullet takes)."""
+    return [float(v) for v in np.asarray(values, dtype=np.float64).reshape(-1)]
+
+
 def render_robot(
     robot: Robot,
     q: ArrayLike,
-    boxes: list[tuple[ArrayLike, ArrayLike, tuple[float, float, float, float]]] = (),
+    boxes: Sequence[tuple[ArrayLike, ArrayLike, tuple[float, float, float, float]]] = (),
     size: tuple[int, int] = (800, 600),
     eye: ArrayLike = (1.3, -1.1, 0.9),
     target: ArrayLike = (0.25, 0.0, 0.2),
@@ -40,9 +46,9 @@ def render_robot(
             )
         for center, half, rgba in boxes:
             shape = pybullet.createVisualShape(
-                pybullet.GEOM_BOX, halfExtents=list(half), rgbaColor=list(rgba), physicsClientId=client
+                pybullet.GEOM_BOX, halfExtents=_float_list(half), rgbaColor=list(rgba), physicsClientId=client
             )
-            pybullet.createMultiBody(0, -1, shape, list(center), physicsClientId=client)
+            pybullet.createMultiBody(0, -1, shape, _float_list(center), physicsClientId=client)
         floor = pybullet.createVisualShape(
             pybullet.GEOM_BOX,
             halfExtents=[1.2, 1.2, 0.005],
@@ -65,7 +71,9 @@ def render_view(
     ``target`` (m), 45 deg vertical field of view, CPU TinyRenderer (headless)."""
     pybullet = import_pybullet()
     width, height = size
-    view = pybullet.computeViewMatrix(list(eye), list(target), [0, 0, 1], physicsClientId=client)
+    view = pybullet.computeViewMatrix(
+        _float_list(eye), _float_list(target), [0, 0, 1], physicsClientId=client
+    )
     projection = pybullet.computeProjectionMatrixFOV(45, width / height, 0.05, 6.0, physicsClientId=client)
     _, _, rgba, _, _ = pybullet.getCameraImage(
         width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER, physicsClientId=client

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -93,7 +94,7 @@ class Contact:
     distance_m: float
 
 
-def _pose(position: ArrayLike, quat_xyzw: ArrayLike, pybullet) -> NDArray[np.float64]:
+def _pose(position: ArrayLike, quat_xyzw: Sequence[float], pybullet) -> NDArray[np.float64]:
     pose = np.eye(4)
     pose[:3, :3] = np.reshape(pybullet.getMatrixFromQuaternion(list(quat_xyzw)), (3, 3))
     pose[:3, 3] = position
@@ -155,6 +156,7 @@ class World(PybulletSession):
         p, c, s = self._p, self._client, self.settings
         with silenced_output():
             self._robot = p.loadURDF(str(self.robot.urdf_path), useFixedBase=True, physicsClientId=c)
+        assert c is not None
         joints = joint_indices(self._robot, c)
         self._arm = [joints[name] for name in self.robot.joint_names]
         self._fingers = [joints[name] for name in self.robot.spec.finger_joints]
@@ -234,7 +236,7 @@ class World(PybulletSession):
                 p.setCollisionFilterPair(belt, other, -1, -1, 0, physicsClientId=c)
         self._drive_belt(0.0)
 
-    def _surface_velocity(self, xy: ArrayLike, t: float) -> NDArray[np.float64]:
+    def _surface_velocity(self, xy: Sequence[float] | NDArray[np.float64], t: float) -> NDArray[np.float64]:
         """The belt surface velocity (3,) at point (x, y) and time t, m/s."""
         v = self.spec.profile.speed(t)
         if self.spec.path == "linear":
@@ -305,13 +307,15 @@ class World(PybulletSession):
             raise ValueError(f"an obstacle named {name!r} exists already")
         if kind != "static":
             raise ValueError(f"add_box adds static boxes only, got kind {kind!r}")
-        center = tuple(float(v) for v in np.asarray(center, dtype=np.float64))
-        half = tuple(float(v) for v in np.asarray(half_extents, dtype=np.float64))
-        self._add_obstacle(ObstacleSpec(kind, name, half, center, float(yaw)))
+        cx, cy, cz = (float(v) for v in np.asarray(center, dtype=np.float64).reshape(3))
+        hx, hy, hz = (float(v) for v in np.asarray(half_extents, dtype=np.float64).reshape(3))
+        self._add_obstacle(ObstacleSpec(kind, name, (hx, hy, hz), (cx, cy, cz), float(yaw)))
 
     @property
     def client(self) -> int:
         """The pybullet client id (for rendering and debugging)."""
+        if self._client is None:
+            raise RuntimeError("the world is closed")
         return self._client
 
     @property
@@ -450,7 +454,8 @@ class World(PybulletSession):
         p.resetBasePositionAndOrientation(self._target, position, quat, physicsClientId=c)
         if velocity is None:
             velocity = self._surface_velocity(pose[:2, 3], self.time)
-        p.resetBaseVelocity(self._target, list(map(float, velocity)), self._surface_spin(), physicsClientId=c)
+        linear = [float(v) for v in np.asarray(velocity, dtype=np.float64).reshape(3)]
+        p.resetBaseVelocity(self._target, linear, self._surface_spin(), physicsClientId=c)
 
     def target_velocity(self) -> NDArray[np.float64]:
         """True linear velocity (3,) of the target's centre of mass, m/s."""
