@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.grasping.geometry import SYMMETRY, project_to_so3, symmetric_traces
+from seqspa.se3 import SYMMETRY, project_to_so3, symmetric_traces
 
 DEFAULT_RHO_M_PER_RAD = 0.05
 
@@ -194,6 +194,7 @@ def cluster_grasps(
             result = _kmeans_once(g, R, k, rho, max_iter, rng)
         if best is None or result[4] < best[4]:
             best = result
+    assert best is not None  # at least one initialisation ran
     labels, flips, cg, cR, sum_sq, own = best
     tie_rates = np.nan_to_num(rates, nan=0.0)
     representative = np.empty(k, dtype=np.int64)

@@ -35,7 +35,7 @@ from functools import cache
 import numpy as np
 from numpy.typing import NDArray
 
-from seqspa.grasping.objects import OBJECT_NAMES
+from seqspa.objects import OBJECT_NAMES
 
 CONDITIONS = (1, 2, 3, 4, 5, 6, 7)
 CONDITION_NAMES = {
@@ -144,7 +144,7 @@ class EpisodeSpec:
 
     Attributes:
         condition: 1..7 (METHOD 12.2).
-        object_name: one of :data:`seqspa.grasping.objects.OBJECT_NAMES`.
+        object_name: one of :data:`seqspa.objects.OBJECT_NAMES`.
         seed: the episode seed.
         path: ``"linear"`` (belt along x at y = r) or ``"circular"`` (a turntable ring about the base z
             axis, centre line on radius r).
@@ -156,6 +156,10 @@ class EpisodeSpec:
         profile: the belt's speed profile (signed).
         obstacles: the obstacles, in the order static, belt, external.
         time_limit_s: episode time limit, s.
+        belt_width_m: the belt's width across its motion, m (the world's conveyor and the planner's
+            model of it).
+        belt_length_m: the linear belt's length along x, centred on x = 0, m; the episode ends when
+            the target passes its end (:attr:`belt_end_x_m`).
     """
 
     condition: int
@@ -170,6 +174,13 @@ class EpisodeSpec:
     profile: SpeedProfile
     obstacles: tuple[ObstacleSpec, ...]
     time_limit_s: float = EPISODE_TIME_LIMIT_S
+    belt_width_m: float = BELT_WIDTH_M
+    belt_length_m: float = BELT_LENGTH_M
+
+    @property
+    def belt_end_x_m(self) -> float:
+        """|x| of the linear belt's ends, m."""
+        return self.belt_length_m / 2
 
     def belt_point(self, start_xy: tuple[float, float], t: float) -> NDArray[np.float64]:
         """Where the belt surface carries a point that starts at (x, y) at t = 0, at time t (s): (2,) m.
@@ -254,7 +265,8 @@ def _external_box(rng: np.random.Generator, x0: float, r: float, name: str) -> O
             direction = -direction
         speeds.append(direction * rng.uniform(*EXTERNAL_SPEED_M_S))
     profile = SpeedProfile((0.0, *map(float, times)), tuple(map(float, speeds)))
-    return ObstacleSpec("external", name, tuple(map(float, sides / 2)), start, 0.0, profile)
+    half_x, half_y, half_z = (float(v) for v in sides / 2)
+    return ObstacleSpec("external", name, (half_x, half_y, half_z), start, 0.0, profile)
 
 
 def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:

@@ -12,7 +12,7 @@ Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). Worl
 - **Obstacles**: static boxes (fixed), belt boxes (dynamic, carried by the belt like the target) and
   external boxes (kinematic: placed on their piecewise-constant path before every physics step; they
   collide with the robot only, so they never shove the bodies on the belt: our choice).
-- **Robot**: joint position (with optional velocity feed-forward) or velocity motors with the UR5's
+- **Robot**: joint position motors (with optional velocity feed-forward) with the UR5's
   torque limits; the fingers are position-controlled prismatic joints with a 100 N force limit, and a
   grasp holds by finger friction alone.
 - Physics at 240 Hz (``WorldSettings.time_step_s``). :meth:`World.step` advances whole physics steps.
@@ -26,16 +26,17 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.grasping.geometry import quaternion_xyzw
-from seqspa.grasping.objects import load_object, objects_dir
+from seqspa.objects import load_object, objects_dir
 from seqspa.robot import HOME_Q, Robot
-from seqspa.sim.conditions import BELT_LENGTH_M, BELT_WIDTH_M, EpisodeSpec, ObstacleSpec
+from seqspa.se3 import quaternion_xyzw, rot_z
+from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
 from seqspa.sim.observations import BodyState, Camera
 from seqspa.sim.pybullet_utils import (
     PybulletSession,
@@ -93,12 +94,7 @@ class Contact:
     distance_m: float
 
 
-def _rot_z(angle: float) -> NDArray[np.float64]:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _pose(position: ArrayLike, quat_xyzw: ArrayLike, pybullet) -> NDArray[np.float64]:
+def _pose(position: ArrayLike, quat_xyzw: Sequence[float], pybullet) -> NDArray[np.float64]:
     pose = np.eye(4)
     pose[:3, :3] = np.reshape(pybullet.getMatrixFromQuaternion(list(quat_xyzw)), (3, 3))
     pose[:3, 3] = position
@@ -160,6 +156,7 @@ class World(PybulletSession):
         p, c, s = self._p, self._client, self.settings
         with silenced_output():
             self._robot = p.loadURDF(str(self.robot.urdf_path), useFixedBase=True, physicsClientId=c)
+        assert c is not None
         joints = joint_indices(self._robot, c)
         self._arm = [joints[name] for name in self.robot.joint_names]
         self._fingers = [joints[name] for name in self.robot.spec.finger_joints]
@@ -180,14 +177,15 @@ class World(PybulletSession):
     def _build_belt(self) -> None:
         p, c, s, spec = self._p, self._client, self.settings, self.spec
         half_t = BELT_THICKNESS_M / 2
+        half_width = spec.belt_width_m / 2
         self._belts: list[int] = []
         if spec.path == "linear":
             shape = p.createCollisionShape(
-                p.GEOM_BOX, halfExtents=[BELT_LENGTH_M / 2, BELT_WIDTH_M / 2, half_t], physicsClientId=c
+                p.GEOM_BOX, halfExtents=[spec.belt_length_m / 2, half_width, half_t], physicsClientId=c
             )
             visual = p.createVisualShape(
                 p.GEOM_BOX,
-                halfExtents=[BELT_LENGTH_M / 2, BELT_WIDTH_M / 2, half_t],
+                halfExtents=[spec.belt_length_m / 2, half_width, half_t],
                 rgbaColor=[0.2, 0.2, 0.2, 1],
                 physicsClientId=c,
             )
@@ -197,14 +195,14 @@ class World(PybulletSession):
             )
         else:
             r = spec.belt_radius_m
-            outer = r + BELT_WIDTH_M / 2
+            outer = r + half_width
             half_len = outer * math.tan(math.pi / RING_SEGMENTS) * 1.02
             angles = [2 * math.pi * k / RING_SEGMENTS for k in range(RING_SEGMENTS)]
             self._belt_position = [0.0, 0.0, -half_t]
             for first in range(0, RING_SEGMENTS, RING_CHUNK):  # pybullet compounds hold few children
                 chunk = angles[first : first + RING_CHUNK]
                 frames = {
-                    "halfExtents": [[half_len, BELT_WIDTH_M / 2, half_t]] * len(chunk),
+                    "halfExtents": [[half_len, half_width, half_t]] * len(chunk),
                     "physicsClientId": c,
                 }
                 positions = [[r * math.cos(a), r * math.sin(a), 0.0] for a in chunk]
@@ -238,7 +236,7 @@ class World(PybulletSession):
                 p.setCollisionFilterPair(belt, other, -1, -1, 0, physicsClientId=c)
         self._drive_belt(0.0)
 
-    def _surface_velocity(self, xy: ArrayLike, t: float) -> NDArray[np.float64]:
+    def _surface_velocity(self, xy: Sequence[float] | NDArray[np.float64], t: float) -> NDArray[np.float64]:
         """The belt surface velocity (3,) at point (x, y) and time t, m/s."""
         v = self.spec.profile.speed(t)
         if self.spec.path == "linear":
@@ -263,7 +261,7 @@ class World(PybulletSession):
         self._target_inertial = (list(info[3]), list(info[4]))  # O_T_inertial (position, xyzw)
         self.target_half_extents = np.asarray(model.extents, dtype=np.float64) / 2
         pose = np.eye(4)
-        pose[:3, :3] = _rot_z(spec.target_yaw_rad)
+        pose[:3, :3] = rot_z(spec.target_yaw_rad)
         pose[:3, 3] = [*spec.target_start, -model.bottom_z + 5e-4]
         self.set_target_pose(pose)
         self._names[self._target] = ("target", "target")
@@ -309,13 +307,15 @@ class World(PybulletSession):
             raise ValueError(f"an obstacle named {name!r} exists already")
         if kind != "static":
             raise ValueError(f"add_box adds static boxes only, got kind {kind!r}")
-        center = tuple(float(v) for v in np.asarray(center, dtype=np.float64))
-        half = tuple(float(v) for v in np.asarray(half_extents, dtype=np.float64))
-        self._add_obstacle(ObstacleSpec(kind, name, half, center, float(yaw)))
+        cx, cy, cz = (float(v) for v in np.asarray(center, dtype=np.float64).reshape(3))
+        hx, hy, hz = (float(v) for v in np.asarray(half_extents, dtype=np.float64).reshape(3))
+        self._add_obstacle(ObstacleSpec(kind, name, (hx, hy, hz), (cx, cy, cz), float(yaw)))
 
     @property
     def client(self) -> int:
         """The pybullet client id (for rendering and debugging)."""
+        if self._client is None:
+            raise RuntimeError("the world is closed")
         return self._client
 
     @property
@@ -400,20 +400,6 @@ class World(PybulletSession):
             physicsClientId=self._client,
         )
 
-    def command_velocities(self, qd: ArrayLike) -> None:
-        """Joint velocity targets qd (6,) rad/s (held until the next command)."""
-        qd = np.asarray(qd, dtype=np.float64)
-        if qd.shape != (6,):
-            raise ValueError(f"qd must have shape (6,), got {qd.shape}")
-        self._p.setJointMotorControlArray(
-            self._robot,
-            self._arm,
-            self._p.VELOCITY_CONTROL,
-            targetVelocities=qd.tolist(),
-            forces=list(self.settings.arm_torque_nm),
-            physicsClientId=self._client,
-        )
-
     def _drive_fingers(self) -> None:
         s = self.settings
         for finger in self._fingers:
@@ -468,7 +454,8 @@ class World(PybulletSession):
         p.resetBasePositionAndOrientation(self._target, position, quat, physicsClientId=c)
         if velocity is None:
             velocity = self._surface_velocity(pose[:2, 3], self.time)
-        p.resetBaseVelocity(self._target, list(map(float, velocity)), self._surface_spin(), physicsClientId=c)
+        linear = [float(v) for v in np.asarray(velocity, dtype=np.float64).reshape(3)]
+        p.resetBaseVelocity(self._target, linear, self._surface_spin(), physicsClientId=c)
 
     def target_velocity(self) -> NDArray[np.float64]:
         """True linear velocity (3,) of the target's centre of mass, m/s."""
@@ -489,11 +476,6 @@ class World(PybulletSession):
         body, _ = self._obstacles[name]
         position, quat = self._p.getBasePositionAndOrientation(body, physicsClientId=self._client)
         return _pose(position, quat, self._p)
-
-    @property
-    def obstacle_specs(self) -> tuple[ObstacleSpec, ...]:
-        """The obstacles in the world (the episode's and any added), in insertion order."""
-        return tuple(spec for _, spec in self._obstacles.values())
 
     def true_states(self) -> dict[str, BodyState]:
         """True states of the target and every obstacle (what the camera sees before noise)."""
