@@ -303,6 +303,14 @@ class PlannerSettings:
     def gradient_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def intersection_coarse_steps(self) -> int:
+        """
+        the coarse pass tries every this many steps, the fine pass coarse_steps - 1 on each side
+        """
+    @intersection_coarse_steps.setter
+    def intersection_coarse_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def intersection_earliest(self) -> bool:
         """
         take the earliest feasible time instead of the best score
@@ -628,6 +636,10 @@ class Candidate:
     """
     The planner's outcome for one pregrasp.
     """
+    def fields(self) -> tuple[str, int, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"], float, float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], dict, int, int, float, float, float, float]:
+        """
+        (status, pregrasp_index, control_points, dt, arrival_time, q_goal, qd_goal, pregrasp_pose, pregrasp_velocity, cost, iterations, evaluations, solve_time_s, intersection_time_s, optimization_time_s, validation_time_s) in one call
+        """
     @property
     def arrival_time(self) -> float:
         ...
@@ -712,9 +724,9 @@ class Planner:
         """
         True when the link OBBs (grown by inflation_m) overlap an obstacle at time t
         """
-    def plan(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_now: typing.SupportsFloat | typing.SupportsIndex, target_motion: BodyMotion, target_rotation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], pregrasps: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], obstacles: collections.abc.Sequence[Obstacle]) -> PlanResult:
+    def plan(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_now: typing.SupportsFloat | typing.SupportsIndex, target_motion: BodyMotion, target_rotation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], pregrasps: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], obstacles: collections.abc.Sequence[Obstacle], latest_arrival: typing.SupportsFloat | typing.SupportsIndex = ...) -> PlanResult:
         """
-        Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s)
+        Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s); meetings after latest_arrival (absolute s) only when no earlier one can be
         """
 class TrajectoryCost:
     """

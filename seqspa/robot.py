@@ -104,11 +104,6 @@ class ControlSpheres:
     gripper: NDArray[np.bool_]
 
 
-# the old private names, still imported by seqspa.planning.planner (use seqspa.arrays instead)
-_as_vector = joint_vector
-_as_pose = pose_matrix
-
-
 class Robot:
     """UR5 + gripper: forward kinematics, Jacobians, analytic IK, limits and collision model.
 

@@ -1,7 +1,5 @@
 #include "seqspa/bspline.hpp"
 
-#include <Eigen/QR>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -48,7 +46,7 @@ JointState state_of_end_points(const Eigen::Matrix<double, kArmDof, 3>& Q, doubl
 ControlPoints fit_bspline(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knot_positions,
                           const JointState& start, const JointState& end, double dt) {
   const int K = static_cast<int>(knot_positions.cols()) - 1;
-  if (K < 1) throw Error("fit_bspline needs at least 2 knot samples");
+  if (K < 4) throw Error("fit_bspline needs at least 5 knot samples (4 segments), got " + std::to_string(K + 1));
   if (!std::isfinite(dt) || dt <= 0.0) {
     throw Error("fit_bspline knot span dt must be finite and > 0, got " + std::to_string(dt));
   }
@@ -57,24 +55,7 @@ ControlPoints fit_bspline(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& 
   require_finite(start.qdd, "fit_bspline start.qdd");
   require_finite(end.qd, "fit_bspline end.qd");
   require_finite(end.qdd, "fit_bspline end.qdd");
-  const int n = K + 3;  // control points
-  if (K >= 4) return fit_bspline_exact_ends(knot_positions, start, end, dt);
-  // Short splines: the least-squares (K + 5) x (K + 3) system of METHOD 7.4, one QR for all joints.
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(K + 5, n);
-  Eigen::MatrixXd b(K + 5, kArmDof);
-  for (int m = 0; m <= K; ++m) {
-    A(m, m) = 1.0 / 6.0;
-    A(m, m + 1) = 4.0 / 6.0;
-    A(m, m + 2) = 1.0 / 6.0;
-    b.row(m) = knot_positions.col(m).transpose();
-  }
-  const double v = 1.0 / (2.0 * dt), a = 1.0 / (dt * dt);
-  A(K + 1, 0) = -v, A(K + 1, 2) = v, b.row(K + 1) = start.qd.transpose();
-  A(K + 2, K) = -v, A(K + 2, K + 2) = v, b.row(K + 2) = end.qd.transpose();
-  A(K + 3, 0) = a, A(K + 3, 1) = -2 * a, A(K + 3, 2) = a, b.row(K + 3) = start.qdd.transpose();
-  A(K + 4, K) = a, A(K + 4, K + 1) = -2 * a, A(K + 4, K + 2) = a, b.row(K + 4) = end.qdd.transpose();
-  const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(b);
-  return X.transpose();
+  return fit_bspline_exact_ends(knot_positions, start, end, dt);
 }
 
 ControlPoints fit_bspline_exact_ends(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knot_positions,

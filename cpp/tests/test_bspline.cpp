@@ -207,6 +207,8 @@ TEST(Bspline, BadInputThrows) {
 
   const JointState rest;
   EXPECT_THROW(fit_bspline(Eigen::Matrix<double, kArmDof, Eigen::Dynamic>(kArmDof, 1), rest, rest, 0.1), Error);
+  EXPECT_THROW(fit_bspline(Eigen::Matrix<double, kArmDof, Eigen::Dynamic>::Zero(kArmDof, 4), rest, rest, 0.1), Error);
+  EXPECT_NO_THROW(fit_bspline(Eigen::Matrix<double, kArmDof, Eigen::Dynamic>::Zero(kArmDof, 5), rest, rest, 0.1));
 }
 
 TEST(Bspline, FitRejectsANonPositiveKnotSpanAndNonFiniteSamples) {

@@ -36,6 +36,9 @@ class MethodConfig:
     prediction_error_threshold_m: float = 0.02  # epsilon_p of the prediction-error trigger, m
     prediction_error_ticks: int = 2  # consecutive perception ticks above the threshold to replan
     min_replan_interval_s: float = 0.1  # least time between two trigger replans, s
+    # a trigger replan meets the target no later than the plan it replaces + this (the planner's
+    # latest_arrival; else each replan of a curving target pushes the arrival back), s; None: off
+    keep_arrival_slack_s: float | None = 0.1
     collision_check_step_s: float = 0.02  # step of the predicted-collision check of the plan, s
     collision_check_margin_m: float = 0.01  # link OBB inflation of that check, m
     replan_on_target_hit: bool = True  # replan when the target's refitted prediction hits the trajectory
@@ -64,6 +67,8 @@ class MethodConfig:
             raise ValueError("MethodConfig.target_check_margin_m must be >= 0")
         if not self.evasion_margin_m >= 0.0:
             raise ValueError("MethodConfig.evasion_margin_m must be >= 0")
+        if self.keep_arrival_slack_s is not None and not self.keep_arrival_slack_s >= 0.0:
+            raise ValueError("MethodConfig.keep_arrival_slack_s must be >= 0 or None")
 
 
 METHODS: dict[str, MethodConfig] = {

@@ -119,9 +119,11 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
     rotation = T_WO[:3, :3]
     obstacles = planning_obstacles(ctx, t_start, q0)
     poses = [plan_for(c, None, motion).T_OP for c in ranked.ranked]
+    latest = arrival_to_keep(ctx, st, t_start)
     if ctx.requests is not None:
+        state = (q0, qd0, qdd0)
         ctx.requests.append(
-            _request_record(ctx, st, t, t_start, (q0, qd0, qdd0), motion, boxes, obstacles, ranked.ranked)
+            _request_record(ctx, st, t, t_start, state, motion, boxes, obstacles, ranked.ranked, latest)
         )
     # all pregrasps in one call; controller mode: the best-f one, next cycle again; one grasp:
     # the best-f one, on failure the next in rank order (METHOD 12.3)
@@ -138,6 +140,7 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
                 obstacles,
                 qd0,
                 qdd0,
+                latest_arrival=latest,
             )
             plan = _select(ctx, st, result, [ranked.ranked[i] for i in remaining], motion, t_start)
             if plan is not None:
@@ -159,8 +162,20 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
     charge(ctx, st, t, wall0, plan)
 
 
+def arrival_to_keep(ctx: LoopContext, st: LoopState, t_start: float) -> float | None:
+    """The planner's latest_arrival (s) for a trigger replan while a plan is followed: that plan's
+    arrival + ``keep_arrival_slack_s``; None for a first plan, once it has arrived, in controller
+    mode (a new plan every cycle) or with the slack off."""
+    slack = ctx.config.keep_arrival_slack_s
+    if slack is None or ctx.config.control_rate_hz is not None or st.stage is not Stage.PREGRASP:
+        return None
+    if st.plan is None or st.plan.trajectory is None or st.plan.trajectory.t_end <= t_start:
+        return None
+    return float(st.plan.trajectory.t_end) + slack
+
+
 def _request_record(
-    ctx: LoopContext, st: LoopState, t: float, t_start: float, state, motion, boxes, obstacles, ranked
+    ctx: LoopContext, st: LoopState, t: float, t_start: float, state, motion, boxes, obstacles, ranked, latest
 ) -> PlanningRequest:
     """The request being made, as the corpus keeps it."""
     plans = [plan_for(r, None, motion) for r in ranked]
@@ -193,6 +208,7 @@ def _request_record(
         planner_settings=dataclasses.asdict(ctx.planner.settings),
         timing=ctx.timing,
         check_margin_m=ctx.config.collision_check_margin_m,
+        latest_arrival=latest,
     )
 
 

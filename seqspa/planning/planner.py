@@ -15,12 +15,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from seqspa import _core
-from seqspa.arrays import real_array
+from seqspa.arrays import joint_vector, real_array
 from seqspa.planning.obstacles import Obstacle, body_motion
 from seqspa.planning.settings import PlannerSettings
 from seqspa.planning.trajectory import Trajectory
 from seqspa.prediction import Motion
-from seqspa.robot import Robot, _as_vector
+from seqspa.robot import Robot
 
 STATUSES = (
     "ok",
@@ -182,9 +182,9 @@ class Planner:
         if math.isnan(latest):
             raise ValueError("latest_arrival must be a time in s or None, got NaN")
         core = self._core.plan(
-            _as_vector(q, "q"),
-            zeros if qd is None else _as_vector(qd, "qd"),
-            zeros if qdd is None else _as_vector(qdd, "qdd"),
+            joint_vector(q, "q"),
+            zeros if qd is None else joint_vector(qd, "qd"),
+            zeros if qdd is None else joint_vector(qdd, "qdd"),
             float(t_now),
             body_motion(target_motion),
             rotation,
@@ -201,7 +201,7 @@ class Planner:
         """True when the arm's OBBs at q (grown by inflation_m, m) overlap an obstacle at time t (s)."""
         return bool(
             self._core.in_collision(
-                _as_vector(q, "q"), float(t), [o.to_core() for o in obstacles], inflation_m
+                joint_vector(q, "q"), float(t), [o.to_core() for o in obstacles], inflation_m
             )
         )
 
@@ -221,7 +221,7 @@ class Planner:
             self._core.first_hit_along(
                 real_array(poses, "poses"),
                 real_array(times, "times"),
-                _as_vector(seed, "seed"),
+                joint_vector(seed, "seed"),
                 float(t_from),
                 [o.to_core() for o in obstacles],
                 inflation_m,

@@ -65,34 +65,8 @@ class Trajectory:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(q, qd, qdd) at absolute time(s) t, clamped to the trajectory: (6,) each for a float, (k, 6)
         for (k,) times; rad, rad/s, rad/s^2."""
-        if isinstance(t, (float, int)):  # one time: the four basis weights in plain floats, one product
-            u = min(max((t - self.t_start) / self.dt, 0.0), float(self.segments))
-            m = min(int(u), self.segments - 1)
-            s = u - m
-            weights = np.array(
-                [
-                    [
-                        (1 - s) ** 3 / 6,
-                        (3 * s**3 - 6 * s**2 + 4) / 6,
-                        (-3 * s**3 + 3 * s**2 + 3 * s + 1) / 6,
-                        s**3 / 6,
-                    ],
-                    [
-                        -((1 - s) ** 2) / (2 * self.dt),
-                        (3 * s**2 - 4 * s) / (2 * self.dt),
-                        (-3 * s**2 + 2 * s + 1) / (2 * self.dt),
-                        s**2 / (2 * self.dt),
-                    ],
-                    [
-                        (1 - s) / self.dt**2,
-                        (3 * s - 2) / self.dt**2,
-                        (1 - 3 * s) / self.dt**2,
-                        s / self.dt**2,
-                    ],
-                ]
-            )
-            q, qd, qdd = weights @ self.control_points[m : m + 4]
-            return q, qd, qdd
+        if isinstance(t, (float, int)):
+            return self._sample_one(float(t))
         ts = np.asarray(t, dtype=np.float64)
         scalar = ts.ndim == 0
         u = np.clip((np.atleast_1d(ts) - self.t_start) / self.dt, 0.0, self.segments)
@@ -111,10 +85,32 @@ class Trajectory:
         qdd = ((1 - s) * Q0 + (3 * s - 2) * Q1 + (1 - 3 * s) * Q2 + s * Q3) / self.dt**2
         return (q[0], qd[0], qdd[0]) if scalar else (q, qd, qdd)
 
-    def velocity_bound(self) -> NDArray[np.float64]:
-        """Per-joint bound (6,) of |qd| over the trajectory (hull of the velocity points), rad/s."""
-        return np.abs(np.diff(self.control_points, axis=0) / self.dt).max(axis=0)
-
-    def acceleration_bound(self) -> NDArray[np.float64]:
-        """Per-joint bound (6,) of |qdd| (convex hull of the acceleration points), rad/s^2."""
-        return np.abs(np.diff(self.control_points, n=2, axis=0) / self.dt**2).max(axis=0)
+    def _sample_one(self, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(q, qd, qdd) (6,) each at one time t (s): the four basis weights in plain floats, one product."""
+        u = min(max((t - self.t_start) / self.dt, 0.0), float(self.segments))
+        m = min(int(u), self.segments - 1)
+        s = u - m
+        weights = np.array(
+            [
+                [
+                    (1 - s) ** 3 / 6,
+                    (3 * s**3 - 6 * s**2 + 4) / 6,
+                    (-3 * s**3 + 3 * s**2 + 3 * s + 1) / 6,
+                    s**3 / 6,
+                ],
+                [
+                    -((1 - s) ** 2) / (2 * self.dt),
+                    (3 * s**2 - 4 * s) / (2 * self.dt),
+                    (-3 * s**2 + 2 * s + 1) / (2 * self.dt),
+                    s**2 / (2 * self.dt),
+                ],
+                [
+                    (1 - s) / self.dt**2,
+                    (3 * s - 2) / self.dt**2,
+                    (1 - 3 * s) / self.dt**2,
+                    s / self.dt**2,
+                ],
+            ]
+        )
+        q, qd, qdd = weights @ self.control_points[m : m + 4]
+        return q, qd, qdd

@@ -43,9 +43,9 @@ Eigen::Matrix<double, kArmDof, 3> end_points_for_state(const JointState& s, doub
 JointState state_of_end_points(const Eigen::Matrix<double, kArmDof, 3>& Q, double dt);
 
 /// Control points of K segments of duration dt from knot samples q(t_m), m = 0..K (6 x (K + 1)), with
-/// the start and end velocity and acceleration (METHOD 7.4). K >= 4: fit_bspline_exact_ends (O(K));
-/// shorter: the least-squares system of METHOD 7.4 (QR). Both reproduce a cubic exactly.
-/// Throws Error for fewer than 2 samples, dt not finite and > 0, or non-finite samples / end states.
+/// the start and end velocity and acceleration (METHOD 7.4): fit_bspline_exact_ends (O(K)), which
+/// reproduces a cubic exactly. Throws Error for fewer than 5 samples (K < 4; the planner uses
+/// min_segments >= 4), dt not finite and > 0, or non-finite samples / end states.
 ControlPoints fit_bspline(const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knot_positions,
                           const JointState& start, const JointState& end, double dt);
 
