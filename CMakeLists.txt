@@ -45,7 +45,8 @@ add_library(seqspa_core STATIC
   cpp/src/trajectory_cost.cpp
   cpp/src/lbfgs.cpp
   cpp/src/intersection.cpp
-  cpp/src/planner.cpp)
+  cpp/src/planner.cpp
+  cpp/src/planner_checks.cpp)
 target_include_directories(seqspa_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(seqspa_core PUBLIC pinocchio::pinocchio coal::coal Eigen3::Eigen Threads::Threads)
 target_compile_options(seqspa_core PRIVATE -Wall -Wextra)

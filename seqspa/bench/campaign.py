@@ -26,7 +26,7 @@ Data safety:
   (delete those lines to retry them).
 - A worker process that dies (killed, out of memory) breaks the process pool: the rows already
   written stay, the pool is restarted and the unfinished episodes resubmitted, at most
-  :data:`MAX_POOL_RESTARTS` times, after which a :class:`CampaignError` asks for a rerun (which
+  :data:`seqspa.bench.executors.MAX_POOL_RESTARTS` times, after which a :class:`CampaignError` asks for a rerun (which
   resumes).
 
 Resuming with other parameters: the seed, the :class:`EpisodeSettings` and the configuration of every
@@ -38,7 +38,7 @@ of the existing keys do not change, so the old rows stay valid, and ``campaign.j
 union. It may not shrink (a rerun with fewer trials, conditions, methods or objects is refused: the
 folder would hold rows outside its stated campaign).
 
-Executors: ``"process"`` (default; local processes, ``spawn`` context: pybullet clients must not be
+Executors (:mod:`seqspa.bench.executors`): ``"process"`` (default; local processes, ``spawn`` context: pybullet clients must not be
 forked; ``workers`` defaults to ``os.cpu_count()``), ``"serial"`` (in this process) and ``"ray"``
 (``pip install 'seqspa[ray]'``; a local Ray instance with ``num_cpus=workers`` unless ``ray_address``
 names a cluster, whose workers must be able to import seqspa). With ``charge_planning_time="measured"``
@@ -49,23 +49,22 @@ the machine: several workers per core slow every planner down. Use ``"fixed"`` f
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import datetime
 import json
 import logging
-import math
 import os
 import sys
 import time
-import traceback
 import zlib
-from collections.abc import Generator, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from seqspa.bench.campaign_rows import ERROR_FAILURE, CampaignError, jsonable
+from seqspa.bench.executors import processes, ray_tasks, serial
 from seqspa.framework import EpisodeSettings, MethodConfig, get_method
 from seqspa.objects import OBJECT_NAMES
 from seqspa.sim.conditions import CONDITIONS
@@ -92,18 +91,11 @@ CAMPAIGN_FILE = "campaign.json"
 LOCK_FILE = ".campaign.lock"
 CAMPAIGN_FORMAT = "seqspa-campaign"
 CAMPAIGN_VERSION = 1
-ERROR_FAILURE = "error"
-"""The failure cause of an episode that raised (a harness error, not a method's failure)."""
 EXECUTORS = ("process", "serial", "ray")
-MAX_POOL_RESTARTS = 3  # process pool restarts after a worker died, per run
 ROW_KEYS = ("condition", "method", "object_name", "trial", "success", "failure")
 """Keys every row must carry."""
 _SEED_SALT = 61213  # keeps campaign seeds apart from other seeded streams of the project
 _EXTENSIBLE = ("conditions", "methods", "objects")
-
-
-class CampaignError(ValueError):
-    """Bad campaign parameters, a folder that does not match them, or an unreadable results file."""
 
 
 class EpisodeKey(NamedTuple):
@@ -242,23 +234,6 @@ def read_campaign(out_dir: str | Path) -> dict[str, Any] | None:
 # -- parameters -------------------------------------------------------------------------------------
 
 
-def _jsonable(value: Any) -> Any:
-    """``value`` as plain JSON (dataclasses as dicts, tuples as lists, non-finite floats as None)."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return _jsonable(dataclasses.asdict(value))
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.generic):
-        return _jsonable(value.item())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if value is None or isinstance(value, bool | int | float | str):
-        return value
-    return repr(value)
-
-
 def _method_name(method: str | MethodConfig) -> str:
     return method if isinstance(method, str) else str(method.name)
 
@@ -280,7 +255,7 @@ def _parameters(
     configs = {}
     for method, name in zip(methods, names, strict=True):
         try:
-            configs[name] = _jsonable(get_method(method))
+            configs[name] = jsonable(get_method(method))
         except ValueError as error:
             raise CampaignError(f"methods: {error}") from None
     objects = list(OBJECT_NAMES) if objects in ("all", ["all"], ("all",)) else [str(o) for o in objects]
@@ -306,7 +281,7 @@ def _parameters(
         "conditions": conditions,
         "methods": names,
         "objects": objects,
-        "settings": _jsonable(settings),
+        "settings": jsonable(settings),
         "method_configs": configs,
         "seqspa_version": __version__,
         "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
@@ -392,149 +367,6 @@ def _locked(out_dir: Path) -> Iterator[None]:
 
 
 # -- running ----------------------------------------------------------------------------------------
-
-
-def _run_one(task: dict[str, Any]) -> str:
-    """Run one episode (in a worker) and return its row as one line of JSON text (no newline)."""
-    wall0, cpu0 = time.perf_counter(), time.process_time()
-    try:
-        from seqspa.framework import run_episode
-        from seqspa.sim.conditions import make_episode
-
-        spec = make_episode(task["condition"], task["object_name"], task["episode_seed"])
-        row = run_episode(spec, method=task["method_spec"], settings=task["settings"]).to_dict()
-        row["method"] = task["method"]
-    except Exception as error:  # an episode that raises is a row, not the end of the campaign
-        row = _error_row(task, f"{type(error).__name__}: {error}", traceback.format_exc())
-    row.update(trial=task["trial"], episode_seed=task["episode_seed"])
-    row["wall_time_s"] = time.perf_counter() - wall0
-    row["cpu_time_s"] = time.process_time() - cpu0
-    return json.dumps(_jsonable(row), allow_nan=False)
-
-
-def _error_row(task: dict[str, Any], message: str, trace: str = "") -> dict[str, Any]:
-    row: dict[str, Any] = {
-        "condition": task["condition"],
-        "object_name": task["object_name"],
-        "seed": task["episode_seed"],
-        "method": task["method"],
-        "success": False,
-        "failure": ERROR_FAILURE,
-        "grasp_time_s": None,
-        "detail": message,
-    }
-    if trace:
-        row["error_traceback"] = trace
-    row.update(trial=task["trial"], episode_seed=task["episode_seed"], wall_time_s=None, cpu_time_s=None)
-    return row
-
-
-def _error_line(task: dict[str, Any], error: BaseException) -> str:
-    return json.dumps(_jsonable(_error_row(task, f"{type(error).__name__}: {error}")), allow_nan=False)
-
-
-def _watch_parent(parent_pid: int, period_s: float = 1.0) -> None:
-    """Worker initializer: exit when the runner process is gone (killed), not after the episode."""
-    import threading
-
-    def watch() -> None:
-        while os.getppid() == parent_pid:
-            time.sleep(period_s)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="seqspa-parent-watch", daemon=True).start()
-
-
-def _serial(tasks: list[dict[str, Any]]) -> Generator[tuple[dict[str, Any], str]]:
-    for task in tasks:
-        yield task, _run_one(task)
-
-
-def _processes(tasks: list[dict[str, Any]], workers: int) -> Generator[tuple[dict[str, Any], str]]:
-    """Results as they complete from a ``spawn`` process pool; restarts the pool if a worker dies."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
-
-    remaining, restarts = list(tasks), 0
-    context = multiprocessing.get_context("spawn")  # pybullet clients must not be forked
-    while remaining:
-        finished: set[int] = set()
-        pool = ProcessPoolExecutor(
-            max_workers=min(workers, len(remaining)),
-            mp_context=context,
-            initializer=_watch_parent,
-            initargs=(os.getpid(),),
-        )
-        clean = False
-        try:
-            futures = {pool.submit(_run_one, task): index for index, task in enumerate(remaining)}
-            for future in as_completed(futures):
-                index = futures[future]
-                try:
-                    line = future.result()
-                except BrokenProcessPool:
-                    raise
-                except Exception as error:  # e.g. a task that could not be sent to the worker
-                    line = _error_line(remaining[index], error)
-                finished.add(index)
-                yield remaining[index], line
-            clean = True
-            remaining = []
-        except BrokenProcessPool:
-            remaining = [task for index, task in enumerate(remaining) if index not in finished]
-            restarts += 1
-            if restarts > MAX_POOL_RESTARTS:
-                raise CampaignError(
-                    f"worker processes died {restarts} times; {len(remaining)} episodes left: rerun the "
-                    "same command to resume (an episode that crashes its process every time can be "
-                    "found with executor='serial')"
-                ) from None
-            _LOG.warning(
-                "a worker process died; restarting the pool for the %d unfinished episodes", len(remaining)
-            )
-        finally:
-            pool.shutdown(wait=clean, cancel_futures=not clean)
-
-
-def _ray(
-    tasks: list[dict[str, Any]], workers: int, address: str | None
-) -> Generator[tuple[dict[str, Any], str]]:
-    """Results as they complete from Ray tasks (a local instance unless ``address`` is given)."""
-    try:
-        import ray
-    except ImportError as error:
-        raise CampaignError(
-            f"executor='ray' needs Ray ({error}); install the extra: pip install 'seqspa[ray]'"
-        ) from None
-    started = not ray.is_initialized()
-    if started:
-        # Workers import the seqspa this process runs (not a source tree without its built extension
-        # that happens to be their working directory).
-        import seqspa
-
-        package_root = str(Path(seqspa.__file__).resolve().parent.parent)
-        path = os.pathsep.join(p for p in (package_root, os.environ.get("PYTHONPATH", "")) if p)
-        runtime_env = {"env_vars": {"PYTHONPATH": path}}
-        if address:
-            ray.init(address=address, log_to_driver=False, runtime_env=runtime_env)
-        else:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, runtime_env=runtime_env)
-    try:
-        remote = ray.remote(num_cpus=1)(_run_one)
-        pending = {remote.remote(task): task for task in tasks}
-        while pending:
-            ready, _ = ray.wait(list(pending), num_returns=1)
-            for ref in ready:
-                task = pending.pop(ref)
-                try:
-                    line = ray.get(ref)
-                except Exception as error:  # the task failed inside Ray (worker died, ...)
-                    line = _error_line(task, error)
-                yield task, line
-    finally:
-        if started:
-            ray.shutdown()
 
 
 class _RowWriter:
@@ -630,11 +462,11 @@ def run_campaign(
         n_run = n_errors = n_success = 0
         if tasks:
             if executor == "serial":
-                results = _serial(tasks)
+                results = serial(tasks)
             elif executor == "process":
-                results = _processes(tasks, workers)
+                results = processes(tasks, workers)
             else:
-                results = _ray(tasks, workers, ray_address)
+                results = ray_tasks(tasks, workers, ray_address)
             from tqdm import tqdm
 
             writer = _RowWriter(episodes_path)

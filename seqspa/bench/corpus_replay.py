@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from seqspa.framework.grasp_stages import first_clear_candidate
 from seqspa.framework.requests import PlanningRequest, call_groups
@@ -148,7 +149,7 @@ def replay_request(
 
 
 def toppra_duration(
-    trajectory, velocity_limit: Sequence[float], acceleration_limit: Sequence[float], samples: int = 60
+    trajectory, velocity_limit: ArrayLike, acceleration_limit: ArrayLike, samples: int = 60
 ) -> float:
     """The time-optimal duration (s) of a trajectory's own path under joint velocity and acceleration
     limits (rad/s, rad/s^2, per joint), with its start and end velocities kept (TOPP-RA on a cubic

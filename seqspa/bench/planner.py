@@ -25,6 +25,7 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +36,7 @@ from seqspa.planning.settings import PlannerSettings
 from seqspa.planning.verify import TrajectoryVerifier
 from seqspa.robot import Robot
 
-GENEROUS = {
+GENEROUS: dict[str, Any] = {
     "time_budget_s": 0.05,
     "max_iterations": 2000,
     "intersection_step_s": 0.025,
@@ -56,6 +57,8 @@ def plan_scene(planner: Planner, scene: Scene) -> PlanResult:
 
 
 def verified(verifier: TrajectoryVerifier, scene: Scene, candidate: Candidate) -> bool:
+    if candidate.trajectory is None:
+        return False
     report = verifier.verify(
         candidate.trajectory, scene.obstacles, candidate.pregrasp_pose, candidate.pregrasp_velocity
     )
@@ -69,6 +72,8 @@ def reference_solve(
     initial B-spline; (wall time s, iterations)."""
     from scipy.optimize import minimize
 
+    if initial.trajectory is None:
+        raise ValueError("reference_solve needs a candidate with a trajectory")
     Q = initial.trajectory.control_points
     dt = initial.trajectory.dt
     cost = ReferenceCost(
@@ -117,7 +122,8 @@ def run(scenes: int, seed: int, reference_scenes: int, ompl_scenes: int = 0) -> 
     ompl_counts = {"scenes": 0, "solvable": 0, "success": 0, "only": 0, "false_feasible": 0, "seqspa": 0}
     ompl_statuses: dict[str, int] = {}
     solve_ms, multi_ms, multi2_ms, multi_all_ms, iterations, stage_ms = [], [], [], [], [], []
-    reference_ms, reference_pair_ms = [], []
+    reference_ms: list[float] = []
+    reference_pair_ms: list[float] = []
     single_ok = 0
     single_verified: dict[int, list[bool]] = {}  # by number of extra obstacles
     counts = {
@@ -424,7 +430,7 @@ def run_corpus(path: Path, ompl_every: int = 1, limit: int | None = None) -> dic
                 replay_request(request, ompl, robot, verifier, collision_planner=planners["corpus"])
             )
             paired.append(outcomes["corpus"][-1])
-    result = {"corpus_file": str(path), "corpus_info": info}
+    result: dict[str, Any] = {"corpus_file": str(path), "corpus_info": info}
     for name, values in outcomes.items():
         result.update(summarize(values, name))
     result.update(

@@ -46,18 +46,22 @@ class Obstacle:
         half_extents: ArrayLike,
         rotation: ArrayLike | None = None,
         t: float = 0.0,
-        **kwargs: float | bool,
+        clearance_m: float = 0.05,
+        gripper_clearance_m: float = 0.01,
+        ignore_gripper: bool = False,
     ) -> Obstacle:
-        """A static box with centre (3,) m at time t (s)."""
+        """A static box with centre (3,) m at time t (s); the other fields as the class's."""
         return cls(
             half_extents=real_array(half_extents, "half_extents"),
             rotation=np.eye(3) if rotation is None else real_array(rotation, "rotation"),
             motion=Motion.static(real_array(center, "center"), t),
-            **kwargs,
+            clearance_m=clearance_m,
+            gripper_clearance_m=gripper_clearance_m,
+            ignore_gripper=ignore_gripper,
         )
 
-    def center(self, t: float) -> NDArray[np.float64]:
-        """Box centre (3,) at absolute time t (s), m."""
+    def center(self, t: float | ArrayLike) -> NDArray[np.float64]:
+        """Box centre, m: (3,) at absolute time t (s), (k, 3) at times (k,)."""
         return self.motion.position(t)
 
     def to_core(self) -> _core.Obstacle:

@@ -76,7 +76,8 @@ class ReferenceCost:
         self.obstacles = list(obstacles)
         self.dt, self.segments, self.t_start = float(dt), int(segments), float(t_start)
         self.q_goal, self.qd_goal = np.asarray(q_goal, float), np.asarray(qd_goal, float)
-        self.fixed = end_points_for_state(*(np.asarray(v, float) for v in start), self.dt)
+        q0, qd0, qdd0 = (np.asarray(v, float) for v in start)
+        self.fixed = end_points_for_state(q0, qd0, qdd0, self.dt)
         self.lower, self.upper = robot.limits.lower, robot.limits.upper
         self.model, _ = reduced_pinocchio_model(robot)
         self.data = self.model.createData()

@@ -100,7 +100,7 @@ class TrajectoryVerifier:
         cosine = (np.einsum("knij,knij->kn", rotations[:-1], rotations[1:]) - 1.0) / 2.0
         motion[1:] = np.linalg.norm(np.diff(positions, axis=0), axis=2)
         motion[1:] += np.arccos(np.clip(cosine, -1.0, 1.0)) * self._reach
-        travelled, gaps = [], []  # per obstacle: (K, n) cumulative motion bound and far-test gap
+        travelled, far_gaps = [], []  # per obstacle: (K, n) cumulative motion bound and far-test gap
         for obstacle, center in zip(obstacles, centers, strict=True):
             moved = np.zeros(n_samples)
             moved[1:] = np.linalg.norm(np.diff(center, axis=0), axis=1)
@@ -110,8 +110,8 @@ class TrajectoryVerifier:
             gap = np.linalg.norm(outside, axis=2) - self._reach
             if obstacle.ignore_gripper:
                 gap[:, self._gripper] = np.inf
-            gaps.append(gap)
-        gaps = np.stack(gaps, axis=1)  # (K, J, n)
+            far_gaps.append(gap)
+        gaps = np.stack(far_gaps, axis=1)  # (K, J, n)
         last_distance = np.full((len(obstacles), n_geometry), -np.inf)
         last_travelled = np.zeros((len(obstacles), n_geometry))
         min_clearance = CLEARANCE_CAP_M
