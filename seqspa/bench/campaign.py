@@ -26,8 +26,8 @@ Data safety:
   (delete those lines to retry them).
 - A worker process that dies (killed, out of memory) breaks the process pool: the rows already
   written stay, the pool is restarted and the unfinished episodes resubmitted, at most
-  :data:`seqspa.bench.executors.MAX_POOL_RESTARTS` times, after which a :class:`CampaignError` asks for a rerun (which
-  resumes).
+  :data:`seqspa.bench.executors.MAX_POOL_RESTARTS` times, after which a :class:`CampaignError` asks
+  for a rerun (which resumes).
 
 Resuming with other parameters: the seed, the :class:`EpisodeSettings` and the configuration of every
 method already in the campaign must be the same as in ``campaign.json`` (else :class:`CampaignError`;
@@ -38,12 +38,13 @@ of the existing keys do not change, so the old rows stay valid, and ``campaign.j
 union. It may not shrink (a rerun with fewer trials, conditions, methods or objects is refused: the
 folder would hold rows outside its stated campaign).
 
-Executors (:mod:`seqspa.bench.executors`): ``"process"`` (default; local processes, ``spawn`` context: pybullet clients must not be
-forked; ``workers`` defaults to ``os.cpu_count()``), ``"serial"`` (in this process) and ``"ray"``
-(``pip install 'seqspa[ray]'``; a local Ray instance with ``num_cpus=workers`` unless ``ray_address``
-names a cluster, whose workers must be able to import seqspa). With ``charge_planning_time="measured"``
-(the default) planning wall time is charged to the simulated clock, so results depend on the load of
-the machine: several workers per core slow every planner down. Use ``"fixed"`` for reproducible rows.
+Executors (:mod:`seqspa.bench.executors`): ``"process"`` (default; local processes, ``spawn``
+context: pybullet clients must not be forked; ``workers`` defaults to ``os.cpu_count()``),
+``"serial"`` (in this process) and ``"ray"`` (``pip install 'seqspa[ray]'``; a local Ray instance
+with ``num_cpus=workers`` unless ``ray_address`` names a cluster, whose workers must be able to
+import seqspa). With ``charge_planning_time="measured"`` (the default) planning wall time is charged
+to the simulated clock, so results depend on the load of the machine: several workers per core slow
+every planner down. Use ``"fixed"`` for reproducible rows.
 """
 
 from __future__ import annotations
