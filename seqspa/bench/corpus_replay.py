@@ -107,7 +107,7 @@ def replay_request(
                 request.obstacles,
                 request.qd,
                 request.qdd,
-                **({} if request.latest_arrival is None else {"latest_arrival": request.latest_arrival}),
+                latest_arrival=request.latest_arrival,
             )
             out.call_ms += 1e3 * (time.perf_counter() - start)
             out.calls += 1
