@@ -45,6 +45,7 @@ add_library(seqspa_core STATIC
   cpp/src/trajectory_cost.cpp
   cpp/src/lbfgs.cpp
   cpp/src/intersection.cpp
+  cpp/src/grasp_stages.cpp
   cpp/src/planner.cpp
   cpp/src/planner_checks.cpp)
 target_include_directories(seqspa_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
@@ -105,7 +106,8 @@ if(SEQSPA_BUILD_TESTS)
     cpp/tests/test_costs.cpp
     cpp/tests/test_gradient_field.cpp
     cpp/tests/test_lbfgs.cpp
-    cpp/tests/test_planner.cpp)
+    cpp/tests/test_planner.cpp
+    cpp/tests/test_grasp_stages.cpp)
   target_link_libraries(seqspa_tests PRIVATE seqspa_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(seqspa_tests PRIVATE SEQSPA_TEST_URDF="${SEQSPA_TEST_URDF}")
   set_target_properties(seqspa_tests PROPERTIES BUILD_RPATH "${SEQSPA_RPATH}")

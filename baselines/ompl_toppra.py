@@ -61,6 +61,7 @@ from numpy.typing import ArrayLike, NDArray
 from seqspa.arrays import joint_vector
 from seqspa.planning.obstacles import Obstacle
 from seqspa.planning.planner import Candidate, Planner, PlanResult
+from seqspa.planning.stage_check import GraspStageCheck
 from seqspa.planning.settings import PlannerSettings
 from seqspa.prediction import Motion
 from seqspa.robot import Robot
@@ -223,11 +224,13 @@ class OmplToppraPlanner:
         qd: ArrayLike | None = None,
         qdd: ArrayLike | None = None,
         latest_arrival: float | None = None,
+        grasp_stages: GraspStageCheck | None = None,
     ) -> PlanResult:
         """Plan to each pregrasp; the earliest feasible arrival wins (as :class:`Planner`).
 
         Arguments and errors are :meth:`seqspa.planning.Planner.plan`'s. qdd is accepted for the same
-        call but not matched (toppra chooses the start acceleration).
+        call but not matched (toppra chooses the start acceleration); grasp_stages is accepted and not
+        checked here (``stages_checked`` is False: the caller checks the feasible candidates).
         """
         start = time.perf_counter()
         q0 = joint_vector(q, "q")

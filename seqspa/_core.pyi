@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyMotion', 'Candidate', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost']
+__all__: list[str] = ['BodyMotion', 'Candidate', 'GraspStages', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost']
 class SeqspaError(ValueError):
     pass
 class SphereLayout:
@@ -632,14 +632,18 @@ class Obstacle:
     @property
     def rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
         ...
+class GraspStages:
+    """
+    APPROACH, CLOSE and LIFT after each candidate's meeting, checked before it is optimized.
+    """
+    def __init__(self, grasps: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], backoff_m: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], boxes: collections.abc.Sequence[Obstacle], margin_m: typing.SupportsFloat | typing.SupportsIndex, approach_time_s: typing.SupportsFloat | typing.SupportsIndex, close_time_s: typing.SupportsFloat | typing.SupportsIndex, lift_time_s: typing.SupportsFloat | typing.SupportsIndex, lift_height_m: typing.SupportsFloat | typing.SupportsIndex, step_s: typing.SupportsFloat | typing.SupportsIndex, yaw_rate: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        object_T_grasp (k,4,4) and backoff_m (k,) m per pregrasp; the boxes the stages must not touch (link OBBs grown by margin_m, m); the stages' durations (s), lift height (m) and check step (s); the target's yaw rate about world z, rad/s
+        """
 class Candidate:
     """
     The planner's outcome for one pregrasp.
     """
-    def fields(self) -> tuple[str, int, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"], float, float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], dict, int, int, float, float, float, float]:
-        """
-        (status, pregrasp_index, control_points, dt, arrival_time, q_goal, qd_goal, pregrasp_pose, pregrasp_velocity, cost, iterations, evaluations, solve_time_s, intersection_time_s, optimization_time_s, validation_time_s) in one call
-        """
     @property
     def arrival_time(self) -> float:
         ...
@@ -692,6 +696,9 @@ class Candidate:
     def solve_time_s(self) -> float:
         ...
     @property
+    def stage_check_time_s(self) -> float:
+        ...
+    @property
     def status(self) -> str:
         ...
     @property
@@ -701,6 +708,10 @@ class Candidate:
     def validation_time_s(self) -> float:
         ...
 class PlanResult:
+    def arrays(self) -> tuple:
+        """
+        Every candidate's fields as arrays, one row each, in one call: (statuses, pregrasp_index (n,), arrival_time (n,), q_goal (n,6), qd_goal (n,6), pregrasp_pose (n,4,4), pregrasp_velocity (n,3), cost (n,6: smoothness, collision, feasibility, terminal, joint_limits, total), iterations_evaluations (n,2), times (n,5: solve, intersection, optimization, validation, stage_check; s), control_points (list: (m,6) or None), dt (n,))
+        """
     @property
     def best(self) -> int:
         ...
@@ -724,9 +735,9 @@ class Planner:
         """
         True when the link OBBs (grown by inflation_m) overlap an obstacle at time t
         """
-    def plan(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_now: typing.SupportsFloat | typing.SupportsIndex, target_motion: BodyMotion, target_rotation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], pregrasps: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], obstacles: collections.abc.Sequence[Obstacle], latest_arrival: typing.SupportsFloat | typing.SupportsIndex = ...) -> PlanResult:
+    def plan(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_now: typing.SupportsFloat | typing.SupportsIndex, target_motion: BodyMotion, target_rotation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], pregrasps: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], obstacles: collections.abc.Sequence[Obstacle], latest_arrival: typing.SupportsFloat | typing.SupportsIndex = ..., stages: GraspStages | None = None) -> PlanResult:
         """
-        Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s); meetings after latest_arrival (absolute s) only when no earlier one can be
+        Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s); meetings after latest_arrival (absolute s) only when no earlier one can be; with stages, a candidate whose APPROACH, CLOSE or LIFT would hit a box is not optimized (stage_collision)
         """
 class TrajectoryCost:
     """

@@ -2,6 +2,7 @@
 // the cost function and the intersection search. Conversion and input checks only.
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -87,6 +88,53 @@ py::dict breakdown_dict(const CostBreakdown& b) {
   return py::dict(py::arg("smoothness") = b.smoothness, py::arg("collision") = b.collision,
                   py::arg("feasibility") = b.feasibility, py::arg("terminal") = b.terminal,
                   py::arg("joint_limits") = b.joint_limits, py::arg("total") = b.total);
+}
+
+// Every candidate's fields as arrays (one row per candidate): a crossing per result, not per field.
+py::tuple plan_result_arrays(const PlanResult& r) {
+  const auto n = static_cast<py::ssize_t>(r.candidates.size());
+  py::list statuses, points;
+  py::array_t<long> index(n), counts({n, py::ssize_t{2}});
+  py::array_t<double> arrival(n), q_goal({n, py::ssize_t{kArmDof}}), qd_goal({n, py::ssize_t{kArmDof}});
+  py::array_t<double> poses({n, py::ssize_t{4}, py::ssize_t{4}}), velocity({n, py::ssize_t{3}});
+  py::array_t<double> cost({n, py::ssize_t{6}}), times({n, py::ssize_t{5}}), dt(n);
+  auto I = index.mutable_unchecked<1>();
+  auto C = counts.mutable_unchecked<2>();
+  auto A = arrival.mutable_unchecked<1>();
+  auto Q = q_goal.mutable_unchecked<2>();
+  auto V = qd_goal.mutable_unchecked<2>();
+  auto P = poses.mutable_unchecked<3>();
+  auto W = velocity.mutable_unchecked<2>();
+  auto J = cost.mutable_unchecked<2>();
+  auto T = times.mutable_unchecked<2>();
+  auto D = dt.mutable_unchecked<1>();
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const Candidate& c = r.candidates[static_cast<std::size_t>(k)];
+    const Intersection& hit = c.intersection;
+    statuses.append(to_string(c.status));
+    I(k) = static_cast<long>(c.pregrasp_index);
+    C(k, 0) = c.iterations;
+    C(k, 1) = c.evaluations;
+    A(k) = c.arrival_time;
+    for (int j = 0; j < kArmDof; ++j) Q(k, j) = hit.q_goal[j], V(k, j) = hit.qd_goal[j];
+    const Eigen::Matrix4d pose = hit.pregrasp.matrix();
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) P(k, a, b) = pose(a, b);
+    for (int j = 0; j < 3; ++j) W(k, j) = hit.pregrasp_velocity[j];
+    const double terms[6] = {c.cost.smoothness, c.cost.collision, c.cost.feasibility,
+                             c.cost.terminal, c.cost.joint_limits, c.cost.total};
+    for (int j = 0; j < 6; ++j) J(k, j) = terms[j];
+    const double spent[5] = {c.solve_time_s, c.intersection_time_s, c.optimization_time_s,
+                             c.validation_time_s, c.stage_check_time_s};
+    for (int j = 0; j < 5; ++j) T(k, j) = spent[j];
+    D(k) = c.trajectory.dt();
+    if (c.trajectory.points().cols() == 0) {
+      points.append(py::none());
+    } else {
+      points.append(py::cast(RowPoints(c.trajectory.points().transpose())));
+    }
+  }
+  return py::make_tuple(statuses, index, arrival, q_goal, qd_goal, poses, velocity, cost, counts, times, points, dt);
 }
 
 // A Planner with the robot model it refers to kept alive by pybind11 (keep_alive).
@@ -188,6 +236,33 @@ void bind_planning(py::module_& m) {
       .def_readonly("gripper_clearance_m", &Obstacle::gripper_clearance_m)
       .def_readonly("ignore_gripper", &Obstacle::ignore_gripper);
 
+  py::class_<GraspStages>(m, "GraspStages",
+                          "APPROACH, CLOSE and LIFT after each candidate's meeting, checked before it is optimized.")
+      .def(py::init([](const Real<PoseArray>& grasps, const std::vector<double>& backoff_m,
+                       const std::vector<Obstacle>& boxes, double margin_m, double approach_time_s,
+                       double close_time_s, double lift_time_s, double lift_height_m, double step_s,
+                       double yaw_rate) {
+             GraspStages stages;
+             stages.grasps = to_poses(grasps, "grasps");
+             stages.backoff_m = backoff_m;
+             stages.boxes = boxes;
+             stages.margin_m = margin_m;
+             stages.approach_time_s = approach_time_s;
+             stages.close_time_s = close_time_s;
+             stages.lift_time_s = lift_time_s;
+             stages.lift_height_m = lift_height_m;
+             stages.step_s = step_s;
+             stages.yaw_rate = yaw_rate;
+             validate_grasp_stages(stages, stages.grasps.size());
+             return stages;
+           }),
+           py::arg("grasps"), py::arg("backoff_m"), py::arg("boxes"), py::arg("margin_m"),
+           py::arg("approach_time_s"), py::arg("close_time_s"), py::arg("lift_time_s"), py::arg("lift_height_m"),
+           py::arg("step_s"), py::arg("yaw_rate"),
+           "object_T_grasp (k,4,4) and backoff_m (k,) m per pregrasp; the boxes the stages must not touch "
+           "(link OBBs grown by margin_m, m); the stages' durations (s), lift height (m) and check step (s); "
+           "the target's yaw rate about world z, rad/s");
+
   py::class_<Candidate>(m, "Candidate", "The planner's outcome for one pregrasp.")
       .def_property_readonly("status", [](const Candidate& c) { return to_string(c.status); })
       .def_readonly("pregrasp_index", &Candidate::pregrasp_index)
@@ -213,25 +288,19 @@ void bind_planning(py::module_& m) {
       .def_readonly("intersection_time_s", &Candidate::intersection_time_s)
       .def_readonly("optimization_time_s", &Candidate::optimization_time_s)
       .def_readonly("validation_time_s", &Candidate::validation_time_s)
-      .def_readonly("arrival_time", &Candidate::arrival_time)
-      .def("fields",
-           [](const Candidate& c) {
-             const Intersection& i = c.intersection;
-             return py::make_tuple(
-                 to_string(c.status), c.pregrasp_index,
-                 c.trajectory.points().cols() == 0 ? RowPoints(0, kArmDof) : RowPoints(c.trajectory.points().transpose()),
-                 c.trajectory.dt(), c.arrival_time, i.q_goal, i.qd_goal, Eigen::Matrix4d(i.pregrasp.matrix()),
-                 i.pregrasp_velocity, breakdown_dict(c.cost), c.iterations, c.evaluations, c.solve_time_s,
-                 c.intersection_time_s, c.optimization_time_s, c.validation_time_s);
-           },
-           "(status, pregrasp_index, control_points, dt, arrival_time, q_goal, qd_goal, pregrasp_pose, "
-           "pregrasp_velocity, cost, iterations, evaluations, solve_time_s, intersection_time_s, "
-           "optimization_time_s, validation_time_s) in one call");
+      .def_readonly("stage_check_time_s", &Candidate::stage_check_time_s)
+      .def_readonly("arrival_time", &Candidate::arrival_time);
 
   py::class_<PlanResult>(m, "PlanResult")
       .def_readonly("candidates", &PlanResult::candidates)
       .def_readonly("best", &PlanResult::best)
-      .def_readonly("wall_time_s", &PlanResult::wall_time_s);
+      .def_readonly("wall_time_s", &PlanResult::wall_time_s)
+      .def("arrays", &plan_result_arrays,
+           "Every candidate's fields as arrays, one row each, in one call: (statuses, pregrasp_index (n,), "
+           "arrival_time (n,), q_goal (n,6), qd_goal (n,6), pregrasp_pose (n,4,4), pregrasp_velocity (n,3), "
+           "cost (n,6: smoothness, collision, feasibility, terminal, joint_limits, total), "
+           "iterations_evaluations (n,2), times (n,5: solve, intersection, optimization, validation, "
+           "stage_check; s), control_points (list: (m,6) or None), dt (n,))");
 
   py::class_<PyPlanner>(m, "Planner", "Multi-pregrasp motion generator.")
       .def(py::init<const PyRobotModel&, const PlannerSettings&>(), py::arg("robot"), py::arg("settings"),
@@ -241,7 +310,8 @@ void bind_planning(py::module_& m) {
           [](const PyPlanner& p, const RealVector& q, const RealVector& qd, const RealVector& qdd,
              double t_now, const BodyMotion& target_motion, const RealMatrix3& target_rotation,
              const Real<PoseArray>& pregrasps,
-             const std::vector<Obstacle>& obstacles, double latest_arrival) {
+             const std::vector<Obstacle>& obstacles, double latest_arrival,
+             const std::optional<GraspStages>& stages) {
             PlanRequest request;
             request.start = to_state(q, qd, qdd);
             request.t_now = t_now;
@@ -250,14 +320,16 @@ void bind_planning(py::module_& m) {
             request.target.rotation = to_rotation(target_rotation.value, "target_rotation");
             request.pregrasps = to_poses(pregrasps);
             request.obstacles = obstacles;
+            if (stages) request.stages = *stages;
             py::gil_scoped_release release;
             return p.planner.plan(request);
           },
           py::arg("q"), py::arg("qd"), py::arg("qdd"), py::arg("t_now"), py::arg("target_motion"),
           py::arg("target_rotation"), py::arg("pregrasps"), py::arg("obstacles"),
-          py::arg("latest_arrival") = INFINITY,
+          py::arg("latest_arrival") = INFINITY, py::arg("stages") = py::none(),
           "Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s); "
-          "meetings after latest_arrival (absolute s) only when no earlier one can be")
+          "meetings after latest_arrival (absolute s) only when no earlier one can be; with stages, a "
+          "candidate whose APPROACH, CLOSE or LIFT would hit a box is not optimized (stage_collision)")
       .def(
           "in_collision",
           [](const PyPlanner& p, const RealVector& q, double t, const std::vector<Obstacle>& obstacles,

@@ -19,6 +19,7 @@ std::string to_string(PlanStatus status) {
     case PlanStatus::LimitViolation: return "limit_violation";
     case PlanStatus::TerminalMismatch: return "terminal_mismatch";
     case PlanStatus::NotPlanned: return "not_planned";
+    case PlanStatus::StageCollision: return "stage_collision";
   }
   return "unknown";
 }
@@ -158,11 +159,14 @@ void Planner::validate_request(const PlanRequest& r) const {
     require_finite(r.pregrasps[k].matrix(), "pregrasps[" + std::to_string(k) + "]");
   }
   for (std::size_t k = 0; k < r.obstacles.size(); ++k) validate_obstacle(r.obstacles[k], k);
+  validate_grasp_stages(r.stages, r.pregrasps.size());
 }
 
 Candidate Planner::plan_one(const PlanRequest& request, std::size_t index, PlannerWorkspace& ws) const {
   Candidate c = intersect(request, index, ws);
-  if (c.intersection.found) optimize(request, c, ws);
+  if (!c.intersection.found) return c;
+  refine(request, c, ws);
+  if (!stages_blocked(request, c, ws)) optimize(request, c, ws);
   return c;
 }
 
@@ -192,6 +196,20 @@ void Planner::refine(const PlanRequest& request, Candidate& c, PlannerWorkspace&
   c.intersection_time_s += seconds_since(start_time);
   c.solve_time_s = c.intersection_time_s;
   c.arrival_time = request.t_now + c.intersection.duration;
+}
+
+bool Planner::stages_blocked(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
+  if (!request.stages.active()) return false;
+  refine(request, c, ws);
+  const auto start_time = Clock::now();
+  grasp_stage_goals(request.stages, c.pregrasp_index, request.pregrasps[c.pregrasp_index], request.target.motion,
+                    request.target.rotation, request.t_now, c.arrival_time, ws.stage_times, ws.stage_goals);
+  const bool hit = first_hit_along(ws.stage_goals, ws.stage_times, c.intersection.q_goal, c.arrival_time,
+                                   request.stages.boxes, request.stages.margin_m, ws.robot) < INFINITY;
+  c.stage_check_time_s = seconds_since(start_time);
+  c.solve_time_s += c.stage_check_time_s;
+  if (hit) c.status = PlanStatus::StageCollision;
+  return hit;
 }
 
 void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
@@ -256,7 +274,7 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
       c.validation_time_s += seconds_since(validate_start);
       if (c.status == PlanStatus::Ok) {
         c.arrival_time = request.t_now + hit.duration;
-        c.solve_time_s = seconds_since(start_time);
+        c.solve_time_s = seconds_since(start_time) + c.stage_check_time_s;
         return;
       }
     }
@@ -326,7 +344,7 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   ws.cost.evaluate(*reported, g);
   c.cost = ws.cost.breakdown();
   c.arrival_time = request.t_now + hit.duration;
-  c.solve_time_s = seconds_since(start_time);
+  c.solve_time_s = seconds_since(start_time) + c.stage_check_time_s;
 }
 
 Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::lifted_knots(
@@ -490,6 +508,7 @@ PlanResult Planner::plan(const PlanRequest& given) const {
         const std::lock_guard<std::mutex> lock(mutex);
         if (cannot_win(k, c.arrival_time)) return;
       }
+      if (stages_blocked(request, c, ws)) return;
       optimize(request, c, ws);
       if (c.status != PlanStatus::Ok) return;
       const std::lock_guard<std::mutex> lock(mutex);

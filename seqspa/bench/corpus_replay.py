@@ -2,9 +2,11 @@
 
 Each :class:`~seqspa.framework.requests.PlanningRequest` is answered as the loop answers it: the
 pregrasp filter on the request's target pose and boxes, the planner call(s) of the request's method
-(``calls``: all pregrasps in one call, re-called with the skipped ones when the winner's grasp stages
-are rejected; or one pregrasp per call in rank order), and the grasp-stage check of the candidates
-(:func:`~seqspa.framework.grasp_stages.first_clear_candidate`). The chosen trajectory is checked by
+(``calls``: all pregrasps in one call, or one pregrasp per call in rank order) with the request's
+grasp-stage check, which seqspa's planner runs inside the call; a planner that does not (the
+baseline) has its feasible candidates checked after the call
+(:func:`~seqspa.framework.grasp_stages.first_clear_candidate`), and is re-called with the skipped ones
+when the winner is rejected. The chosen trajectory is checked by
 the exact :class:`~seqspa.planning.verify.TrajectoryVerifier`; a request succeeds when a trajectory
 was chosen and the verifier accepts it, and a chosen trajectory it rejects is a false feasible.
 """
@@ -41,6 +43,7 @@ class RequestOutcome:
     toppra_duration_s: float = math.nan  # time-optimal timing of its path under the same limits
     filter_matches: bool = True  # the filter ranked the recorded pregrasps again
     trajectory: object | None = None  # the chosen trajectory
+    pregrasp: int | None = None  # the chosen candidate's pregrasp (index into the request's)
 
     @property
     def success(self) -> bool:
@@ -89,6 +92,7 @@ def replay_request(
         out.filter_matches = tuple(r.index for r in ranked.ranked) == request.pregrasp_index
     plans = request.grasp_plans()
     boxes = request.box_obstacles()
+    stages = request.grasp_stage_check()
     rotation = request.target_pose(request.t_start)[:3, :3]
     checker = collision_planner if collision_planner is not None else planner
     k = len(plans)
@@ -108,6 +112,7 @@ def replay_request(
                 request.qd,
                 request.qdd,
                 latest_arrival=request.latest_arrival,
+                grasp_stages=stages.subset(remaining),
             )
             out.call_ms += 1e3 * (time.perf_counter() - start)
             out.calls += 1
@@ -118,13 +123,14 @@ def replay_request(
                 [plans[i] for i in remaining],
                 checker,
                 request.target_poses,
-                boxes,
+                [] if result.stages_checked else boxes,
                 request.timing,
                 request.check_margin_m,
             )
             out.select_ms += 1e3 * (time.perf_counter() - start)
             if index is not None:
                 chosen = result.candidates[index]
+                out.pregrasp = remaining[chosen.pregrasp_index]
             else:  # the planner skips what a valid candidate beats; if that one was rejected, their turn
                 remaining = [
                     remaining[c.pregrasp_index] for c in result.candidates if c.status == "not_planned"

@@ -2,8 +2,10 @@
 
 A trajectory ends at the pregrasp; the arm then approaches, closes and lifts. These functions predict
 those stages' joint configurations on the target's prediction (TCP goals through IK) and check them
-against obstacle boxes. The loop runs them on every feasible candidate before it takes one (METHOD 11;
-``EpisodeResult.rejected_after_trajectory``), and the request benchmark measures the same code.
+against obstacle boxes. seqspa's planner runs the same check in C++ at each candidate's meeting before
+it optimizes one (:mod:`seqspa.planning.stage_check`; a test holds the two equal); the loop runs these
+on a baseline planner's feasible candidates before it takes one, and on the plan it follows (METHOD 11;
+``EpisodeResult.rejected_after_trajectory``).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from seqspa.control.tracking import min_jerk_ramp
+from seqspa.planning.stage_check import StageTiming
 
 __all__ = [
     "GraspPlan",
@@ -31,22 +34,6 @@ __all__ = [
 
 Pose = NDArray[np.float64]
 Configs = list[tuple[float, NDArray[np.float64]]]
-
-
-@dataclass(frozen=True)
-class StageTiming:
-    """Durations and steps of the Cartesian stages (the fields of ``EpisodeSettings`` they use)."""
-
-    approach_time_s: float = 0.5  # T_app, s
-    close_time_s: float = 0.5  # T_close, s
-    lift_time_s: float = 1.0  # lift duration, s
-    lift_height_m: float = 0.2  # lift distance, m
-    post_check_step_s: float = 0.05  # step of the predicted stage configurations, s
-
-    @classmethod
-    def of(cls, settings: object) -> StageTiming:
-        """The timing of an object with these fields (an ``EpisodeSettings``)."""
-        return cls(**{name: float(getattr(settings, name)) for name in cls.__dataclass_fields__})
 
 
 class GraspPoses(Protocol):

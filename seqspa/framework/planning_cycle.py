@@ -24,8 +24,17 @@ from seqspa.framework.grasp_stages import first_clear_candidate
 from seqspa.framework.requests import ObservedBox, PlanningRequest, call_groups, method_calls
 from seqspa.framework.stage import PLANNING, Stage
 from seqspa.framework.state import LoopState, Plan, plan_for
+from seqspa.planning.stage_check import GraspStageCheck
 
-__all__ = ["RING_LOOKAHEAD_S", "charge", "commanded_state", "deliver", "planning_obstacles", "request_plan"]
+__all__ = [
+    "RING_LOOKAHEAD_S",
+    "charge",
+    "commanded_state",
+    "deliver",
+    "grasp_stage_check",
+    "planning_obstacles",
+    "request_plan",
+]
 
 # the turntable ring is modelled near the target's predicted place this far ahead, s
 RING_LOOKAHEAD_S = (0.0, 1.5, 3.0)
@@ -127,6 +136,7 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
         )
     # all pregrasps in one call; controller mode: the best-f one, next cycle again; one grasp:
     # the best-f one, on failure the next in rank order (METHOD 12.3)
+    stages = grasp_stage_check(ctx, t_start, ranked.ranked, motion)
     groups = call_groups(method_calls(ctx.config), len(poses))
     for group in groups:
         remaining = list(group)
@@ -141,6 +151,7 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
                 qd0,
                 qdd0,
                 latest_arrival=latest,
+                grasp_stages=stages.subset(remaining),
             )
             plan = _select(ctx, st, result, [ranked.ranked[i] for i in remaining], motion, t_start)
             if plan is not None:
@@ -160,6 +171,20 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
     else:
         tally.n_feasible += 1
     charge(ctx, st, t, wall0, plan)
+
+
+def grasp_stage_check(ctx: LoopContext, t_start: float, ranked: list, motion) -> GraspStageCheck:
+    """What APPROACH, CLOSE and LIFT after each ranked pregrasp's trajectory must keep clear of: every
+    observed box along its prediction from t_start (s) (none: no check), with the method's margin."""
+    plans = [plan_for(r, None, motion) for r in ranked]
+    return GraspStageCheck.of(
+        np.array([p.T_OG for p in plans]),
+        np.array([p.backoff_m for p in plans], dtype=np.float64),
+        box_obstacles(ctx, t_start) if ctx.has_boxes else [],
+        ctx.timing,
+        ctx.config.collision_check_margin_m,
+        motion.yaw_rate if motion.has_yaw else 0.0,
+    )
 
 
 def arrival_to_keep(ctx: LoopContext, st: LoopState, t_start: float) -> float | None:
@@ -214,9 +239,10 @@ def _request_record(
 
 def _select(ctx: LoopContext, st: LoopState, result, ranked: list, motion, t_start: float) -> Plan | None:
     """The fastest feasible candidate whose APPROACH, CLOSE and LIFT stay clear of every observed
-    obstacle box (predicted along their motions); None if there is none."""
+    obstacle box (predicted along their motions; checked here unless the planner did); None if there
+    is none."""
     plans = [plan_for(r, None, motion) for r in ranked]
-    boxes = box_obstacles(ctx, t_start) if ctx.has_boxes else []
+    boxes = box_obstacles(ctx, t_start) if ctx.has_boxes and not result.stages_checked else []
     chosen, rejected = first_clear_candidate(
         result.candidates,
         plans,
@@ -226,7 +252,7 @@ def _select(ctx: LoopContext, st: LoopState, result, ranked: list, motion, t_sta
         ctx.timing,
         ctx.config.collision_check_margin_m,
     )
-    st.tally.rejected_after_trajectory += rejected
+    st.tally.rejected_after_trajectory += rejected + sum(c.status == "stage_collision" for c in result.candidates)
     if chosen is None:
         return None
     candidate = result.candidates[chosen]

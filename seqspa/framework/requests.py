@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 from seqspa.framework.grasp_stages import GraspPlan, StageTiming
 from seqspa.framework.perception import predicted_pose, predicted_poses
 from seqspa.planning.obstacles import Obstacle
+from seqspa.planning.stage_check import GraspStageCheck
 from seqspa.prediction import Motion
 
 __all__ = [
@@ -152,6 +153,17 @@ class PlanningRequest:
     def box_obstacles(self) -> list[Obstacle]:
         """The observed boxes as planner obstacles (default clearances): the grasp-stage check's."""
         return [Obstacle(b.half_extents, b.rotation, b.motion) for b in self.boxes]
+
+    def grasp_stage_check(self) -> GraspStageCheck:
+        """The grasp-stage check of this request's pregrasps (rank order) as the planner takes it."""
+        return GraspStageCheck.of(
+            self.T_OG,
+            self.backoff_m,
+            self.box_obstacles(),
+            self.timing,
+            self.check_margin_m,
+            self.target_motion.yaw_rate if self.target_motion.has_yaw else 0.0,
+        )
 
     def oriented_boxes(self):
         """The observed boxes at t_start as a :class:`seqspa.OrientedBoxes` (the filter's), or None."""

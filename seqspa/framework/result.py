@@ -36,8 +36,9 @@ class EpisodeResult:
         obstacle_aborts: those of them caused by an obstacle's prediction.
         emergency_stops: times the arm braked to rest because its plan was predicted to hit a moving
             obstacle and the replan found nothing (it then waits for a new plan).
-        rejected_after_trajectory: feasible trajectories not taken because the APPROACH, CLOSE or LIFT
-            after them was predicted to hit an obstacle box.
+        rejected_after_trajectory: candidates not taken because the APPROACH, CLOSE or LIFT after
+            them was predicted to hit an obstacle box (seqspa's planner checks that before it optimizes
+            one, status ``stage_collision``; for a baseline planner the loop checks its feasible ones).
         evasions: moves of the TCP away from a moving obstacle predicted to hit the arm in LIFT, HOLD,
             RETREAT or at rest in WAIT (:mod:`seqspa.framework.evasion`).
         request_times_s: simulated time of every planning request, s.

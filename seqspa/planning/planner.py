@@ -18,6 +18,7 @@ from seqspa import _core
 from seqspa.arrays import joint_vector, real_array
 from seqspa.planning.obstacles import Obstacle, body_motion
 from seqspa.planning.settings import PlannerSettings
+from seqspa.planning.stage_check import GraspStageCheck
 from seqspa.planning.trajectory import Trajectory
 from seqspa.prediction import Motion
 from seqspa.robot import Robot
@@ -30,10 +31,12 @@ STATUSES = (
     "limit_violation",
     "terminal_mismatch",
     "not_planned",
+    "stage_collision",
 )
 """Candidate statuses: only "ok" trajectories are feasible. "not_planned": the candidate has a meeting
 time but was not optimized, because a valid candidate it cannot beat was found first
-(``PlannerSettings.plan_all=False``); its ``trajectory`` is None."""
+(``PlannerSettings.plan_all=False``); its ``trajectory`` is None. "stage_collision": the meeting is reachable, but APPROACH, CLOSE or LIFT after
+it would hit a box of the call's :class:`~seqspa.planning.stage_check.GraspStageCheck`; not optimized."""
 
 
 @dataclass(frozen=True)
@@ -50,7 +53,8 @@ class Candidate:
         cost: weighted cost terms at the optimum.
         iterations, evaluations: L-BFGS iterations and cost evaluations.
         solve_time_s: wall time of this candidate, s; of which intersection_time_s in the
-            intersection search, optimization_time_s in L-BFGS, validation_time_s in validation.
+            intersection search, optimization_time_s in L-BFGS, validation_time_s in validation,
+            stage_check_time_s in the grasp-stage check.
     """
 
     status: str
@@ -68,6 +72,7 @@ class Candidate:
     intersection_time_s: float
     optimization_time_s: float
     validation_time_s: float
+    stage_check_time_s: float = 0.0
 
     @property
     def feasible(self) -> bool:
@@ -76,11 +81,13 @@ class Candidate:
 
 @dataclass(frozen=True)
 class PlanResult:
-    """All candidates (request order), the index of the fastest feasible one, and the wall time (s)."""
+    """All candidates (request order), the index of the fastest feasible one, and the wall time (s).
+    ``stages_checked``: every feasible candidate passed the call's grasp-stage check."""
 
     candidates: tuple[Candidate, ...]
     best: int | None
     wall_time_s: float
+    stages_checked: bool = False
 
     @property
     def trajectory(self) -> Trajectory | None:
@@ -88,41 +95,33 @@ class PlanResult:
         return None if self.best is None else self.candidates[self.best].trajectory
 
 
-def _candidate(core: _core.Candidate, t_now: float) -> Candidate:
-    (
-        status,
-        index,
-        points,
-        dt,
-        arrival,
-        q_goal,
-        qd_goal,
-        pose,
-        velocity,
-        cost,
-        iterations,
-        evaluations,
-        solve_s,
-        intersection_s,
-        optimization_s,
-        validation_s,
-    ) = core.fields()  # one crossing, not sixteen
-    return Candidate(
-        status=status,
-        pregrasp_index=index,
-        trajectory=Trajectory.from_planner(points, dt, t_now) if points.shape[0] >= 4 else None,
-        arrival_time=arrival,
-        q_goal=q_goal,
-        qd_goal=qd_goal,
-        pregrasp_pose=pose,
-        pregrasp_velocity=velocity,
-        cost=cost,
-        iterations=iterations,
-        evaluations=evaluations,
-        solve_time_s=solve_s,
-        intersection_time_s=intersection_s,
-        optimization_time_s=optimization_s,
-        validation_time_s=validation_s,
+COST_TERMS = ("smoothness", "collision", "feasibility", "terminal", "joint_limits", "total")
+"""The keys of ``Candidate.cost``, in the order of the C++ result's cost columns."""
+
+
+def _candidates(core: _core.PlanResult, t_now: float) -> tuple[Candidate, ...]:
+    """The Python candidates of a C++ result (its fields as arrays: one crossing per result)."""
+    (statuses, index, arrival, q_goal, qd_goal, poses, velocity, cost, counts, times, points, dt) = core.arrays()
+    return tuple(
+        Candidate(
+            status=statuses[k],
+            pregrasp_index=int(index[k]),
+            trajectory=None if points[k] is None else Trajectory.from_planner(points[k], float(dt[k]), t_now),
+            arrival_time=float(arrival[k]),
+            q_goal=q_goal[k],
+            qd_goal=qd_goal[k],
+            pregrasp_pose=poses[k],
+            pregrasp_velocity=velocity[k],
+            cost=dict(zip(COST_TERMS, cost[k].tolist(), strict=True)),
+            iterations=int(counts[k, 0]),
+            evaluations=int(counts[k, 1]),
+            solve_time_s=float(times[k, 0]),
+            intersection_time_s=float(times[k, 1]),
+            optimization_time_s=float(times[k, 2]),
+            validation_time_s=float(times[k, 3]),
+            stage_check_time_s=float(times[k, 4]),
+        )
+        for k in range(len(statuses))
     )
 
 
@@ -150,6 +149,7 @@ class Planner:
         qd: ArrayLike | None = None,
         qdd: ArrayLike | None = None,
         latest_arrival: float | None = None,
+        grasp_stages: GraspStageCheck | None = None,
     ) -> PlanResult:
         """Plan a trajectory to each pregrasp and pick the fastest feasible one.
 
@@ -162,6 +162,8 @@ class Planner:
             obstacles: the obstacles, the belt and the target itself (``ignore_gripper=True``).
             latest_arrival: absolute time (s); a meeting after it is chosen only when no earlier one
                 can be (a replan that keeps the arrival of the plan it replaces). None: no preference.
+            grasp_stages: APPROACH, CLOSE and LIFT after each meeting, checked before the candidate is
+                optimized (one grasp per pregrasp); a hit makes it ``stage_collision``. None: no check.
 
         Raises:
             SeqspaError: (a ValueError) for invalid input: non-finite values, wrong shapes, a start
@@ -181,6 +183,13 @@ class Planner:
         latest = math.inf if latest_arrival is None else float(latest_arrival)
         if math.isnan(latest):
             raise ValueError("latest_arrival must be a time in s or None, got NaN")
+        stages = None
+        if grasp_stages is not None:
+            if len(grasp_stages.T_OG) != poses.shape[0]:
+                raise ValueError(
+                    f"grasp_stages has {len(grasp_stages.T_OG)} grasps for {poses.shape[0]} pregrasps"
+                )
+            stages = grasp_stages.to_core() if grasp_stages.boxes else None
         core = self._core.plan(
             joint_vector(q, "q"),
             zeros if qd is None else joint_vector(qd, "qd"),
@@ -191,9 +200,11 @@ class Planner:
             poses,
             [obstacle.to_core() for obstacle in obstacles],
             latest,
+            stages,
         )
-        candidates = tuple(_candidate(c, float(t_now)) for c in core.candidates)
-        return PlanResult(candidates, None if core.best < 0 else int(core.best), float(core.wall_time_s))
+        candidates = _candidates(core, float(t_now))
+        best = None if core.best < 0 else int(core.best)
+        return PlanResult(candidates, best, float(core.wall_time_s), stages_checked=stages is not None)
 
     def in_collision(
         self, q: ArrayLike, t: float, obstacles: Sequence[Obstacle], inflation_m: float = 0.0

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "seqspa/gradient_field.hpp"
+#include "seqspa/grasp_stages.hpp"
 #include "seqspa/intersection.hpp"
 #include "seqspa/lbfgs.hpp"
 #include "seqspa/obstacles.hpp"
@@ -27,6 +28,8 @@ enum class PlanStatus {
   NotPlanned,        ///< an intersection exists, but a valid candidate that it cannot beat was found
                      ///< first (PlannerSettings::plan_all = false); its trajectory is not optimized, and
                      ///< its meeting time may be the coarse search's (Intersection::refined)
+  StageCollision,    ///< the meeting is reachable, but APPROACH, CLOSE or LIFT after it would hit a box
+                     ///< (PlanRequest::stages); not optimized
 };
 std::string to_string(PlanStatus status);
 
@@ -38,6 +41,7 @@ struct PlanRequest {
   TargetState target;
   std::vector<Pose> pregrasps;
   std::vector<Obstacle> obstacles;
+  GraspStages stages;  ///< checked at each candidate's meeting before it is optimized (inactive: no boxes)
 };
 
 /// The outcome for one pregrasp.
@@ -54,6 +58,7 @@ struct Candidate {
   double intersection_time_s = 0.0;  ///< of which the intersection search, s
   double optimization_time_s = 0.0;  ///< of which L-BFGS (and its restart), s
   double validation_time_s = 0.0;    ///< of which validation, s
+  double stage_check_time_s = 0.0;   ///< of which the grasp-stage check, s
   double arrival_time = 0.0;  ///< absolute meeting time t_now + T*, s
 };
 
@@ -70,6 +75,8 @@ struct PlannerWorkspace {
   RobotWorkspace robot;
   CollisionWorkspace collision;  // goal checks of the intersection search, clearance offsets
   std::vector<Obstacle> obstacles;  // the request's, with the current candidate's goal offsets
+  std::vector<double> stage_times;  // the grasp-stage check's goal times, s
+  std::vector<Pose> stage_goals;    // ... and TCP goals
   TrajectoryCost cost;
   Lbfgs lbfgs;
 };
@@ -101,6 +108,11 @@ class Planner {
 
   /// The fine pass of a candidate's intersection search, if it has not run (updates arrival_time).
   void refine(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
+
+  /// The grasp-stage check of a candidate whose intersection was found (refined first): true, with
+  /// status StageCollision, when APPROACH, CLOSE or LIFT after its meeting hit one of request.stages'
+  /// boxes (their goals followed through IK from the goal, link OBBs grown by stages.margin_m).
+  bool stages_blocked(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
 
   /// Spline fit, L-BFGS and validation of a candidate whose intersection was found (refined first).
   void optimize(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
