@@ -46,6 +46,7 @@ add_library(seqspa_core STATIC
   cpp/src/lbfgs.cpp
   cpp/src/intersection.cpp
   cpp/src/grasp_stages.cpp
+  cpp/src/pregrasp_boxes.cpp
   cpp/src/planner.cpp
   cpp/src/planner_checks.cpp)
 target_include_directories(seqspa_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
@@ -72,7 +73,8 @@ if(SEQSPA_BUILD_PYTHON)
   pybind11_add_module(_core
     cpp/bindings/module.cpp
     cpp/bindings/bind_robot.cpp
-    cpp/bindings/bind_planning.cpp)
+    cpp/bindings/bind_planning.cpp
+    cpp/bindings/bind_grasping.cpp)
   target_link_libraries(_core PRIVATE seqspa_core)
   # The wheel's extension finds Pinocchio and coal in the cmeel prefix beside it.
   set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

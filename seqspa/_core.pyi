@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyMotion', 'Candidate', 'GraspStages', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost']
+__all__: list[str] = ['BodyMotion', 'Candidate', 'GraspStages', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'PregraspBoxes', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost']
 class SeqspaError(ValueError):
     pass
 class SphereLayout:
@@ -759,6 +759,21 @@ class TrajectoryCost:
         """
     @property
     def num_variables(self) -> int:
+        ...
+class PregraspBoxes:
+    """
+    Every pregrasp's gripper boxes (object frame), tested at once.
+    """
+    def __init__(self, centers: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], rotations: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], half_extents: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], owner: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], pregrasps: typing.SupportsInt | typing.SupportsIndex) -> None:
+        """
+        boxes (object frame: centres (n,3) m, rotations (n,3,3), half extents (n,3) m), box k of pregrasp owner[k] (non-decreasing)
+        """
+    def blocked(self, world_T_object: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"], centers: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], rotations: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], half_extents: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], belt_top_m: typing.SupportsFloat | typing.SupportsIndex, alive: collections.abc.Sequence[bool]) -> numpy.typing.NDArray[numpy.int8]:
+        """
+        per pregrasp (n,) int8: 0 kept, 1 below belt_top_m (m; NaN: no belt), 2 overlapping an obstacle box (centres (m,3), rotations (m,3,3), half extents (m,3), m); pregrasps not alive are left 0
+        """
+    @property
+    def pregrasps(self) -> int:
         ...
 def collision_cost(robot: RobotModel, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, obstacles: collections.abc.Sequence[Obstacle]) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]]:
     """

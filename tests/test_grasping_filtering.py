@@ -148,10 +148,12 @@ def test_predicted_target_pose_holds_the_orientation():
     np.testing.assert_allclose(T[:3, :3], R)
 
 
-def test_the_vectorised_separating_axis_test_agrees_with_coal_on_random_box_pairs():
+def test_the_pregrasp_box_test_agrees_with_coal_and_the_belt_formula_on_random_boxes():
+    """seqspa._core.PregraspBoxes (the filter's per-call test, C++): one box per pregrasp on a turned
+    target, against coal's exact box-box collision and against the lowest-corner belt formula."""
     import coal
 
-    from seqspa.grasping.filtering import obb_overlap
+    from seqspa import _core
     from seqspa.se3 import rotvec_to_matrix
 
     rng = np.random.default_rng(7)
@@ -160,23 +162,31 @@ def test_the_vectorised_separating_axis_test_agrees_with_coal_on_random_box_pair
     ha, hb = rng.uniform(0.005, 0.06, (n, 3)), rng.uniform(0.005, 0.06, (n, 3))
     Ra = np.array([rotvec_to_matrix(v) for v in rng.normal(0.0, 2.0, (n, 3))])
     Rb = np.array([rotvec_to_matrix(v) for v in rng.normal(0.0, 2.0, (n, 3))])
-    Rb[:50] = Ra[:50]  # parallel edges: the degenerate case of the edge-edge axes
-    ours = obb_overlap(ca, Ra, ha, cb, Rb, hb)
+    T = pose(rotvec_to_matrix([0.3, -0.2, 1.1]), [0.4, -0.1, 0.2])
+    Rb[:50] = T[:3, :3] @ Ra[:50]  # parallel edges in the world: the degenerate edge-edge axes
+    boxes = _core.PregraspBoxes(ca, Ra, ha, list(range(n)), n)
     request, result = coal.CollisionRequest(), coal.CollisionResult()
-    theirs = []
+    overlaps, lowest = [], []
     for i in range(n):
+        center, rotation = T[:3, :3] @ ca[i] + T[:3, 3], T[:3, :3] @ Ra[i]
+        world_b = T[:3, 3] + cb[i]
         result.clear()
-        theirs.append(
-            coal.collide(
-                coal.Box(*(2 * ha[i])),
-                coal.Transform3s(Ra[i], ca[i]),
-                coal.Box(*(2 * hb[i])),
-                coal.Transform3s(Rb[i], cb[i]),
-                request,
-                result,
-            )
-        )
-    theirs = np.array(theirs)
-    assert 0.2 < ours.mean() < 0.8  # both outcomes are well represented
+        a_box, b_box = coal.Box(*(2 * ha[i])), coal.Box(*(2 * hb[i]))
+        pair = (a_box, coal.Transform3s(rotation, center), b_box, coal.Transform3s(Rb[i], world_b))
+        overlaps.append(coal.collide(*pair, request, result))
+        lowest.append(center[2] - np.abs(rotation[2]) @ ha[i])
+    overlaps, lowest = np.array(overlaps), np.array(lowest)
+    alive = [True] * n
+    # one obstacle at a time (box b_i): is box a_i blocked by it
+    ours = [boxes.blocked(T, (T[:3, 3] + cb[i])[None], Rb[i][None], hb[i][None], np.nan, alive)[i] for i in range(n)]
+    assert set(ours) <= {0, 2}
+    assert 0.2 < overlaps.mean() < 0.8  # both outcomes are well represented
     # coal's GJK and the SAT may disagree on pairs that merely touch; there are none at this seed.
-    np.testing.assert_array_equal(ours, theirs)
+    np.testing.assert_array_equal(np.array(ours) == 2, overlaps)
+    none = (np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 3)))
+    belt_top = float(np.median(lowest))
+    np.testing.assert_array_equal(boxes.blocked(T, *none, belt_top, alive) == 1, lowest < belt_top)
+    # pregrasps not alive are not tested
+    assert not boxes.blocked(T, *none, 10.0, [False] * n).any()
+    with pytest.raises(ValueError, match="owners"):
+        _core.PregraspBoxes(ca[:2], Ra[:2], ha[:2], [1, 0], 2)

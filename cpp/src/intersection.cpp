@@ -93,7 +93,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
     if (score >= best_score && !s.intersection_earliest) return false;
     for (int j = 0; j < kArmDof; ++j) {
       if (std::abs(qd[j]) > v_cap || goal[j] < limits.lower[j] || goal[j] > limits.upper[j] ||
-          primitives[j].max_abs_acceleration() > a_cap || primitives[j].max_abs_velocity() > v_cap)
+          primitives[j].max_abs_acceleration() > a_cap || !primitives[j].velocity_within(v_cap))
         return false;
     }
     return true;

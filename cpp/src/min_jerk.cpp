@@ -84,6 +84,20 @@ double MinJerkAxis::max_abs_velocity() const {
   return best;
 }
 
+bool MinJerkAxis::velocity_within(double cap) const {
+  // v(T u) = d0 + d1 u + d2 u^2 + d3 u^3 + d4 u^4; Bernstein coefficients of degree 4.
+  const double d0 = v0, d1 = a0 * T, d2 = gamma / 2.0 * T * T, d3 = beta / 6.0 * T * T * T,
+               d4 = alpha / 24.0 * T * T * T * T;
+  const double b[5] = {d0, d0 + d1 / 4.0, d0 + d1 / 2.0 + d2 / 6.0, d0 + 0.75 * d1 + d2 / 2.0 + d3 / 4.0,
+                       d0 + d1 + d2 + d3 + d4};
+  if (std::abs(b[0]) > cap || std::abs(velocity(T)) > cap) return false;  // an end beyond the cap
+  // (a margin for the rounding of the coefficients: the hull test may only say "within" when it is)
+  const double slack = 1e-12 * (std::abs(d0) + std::abs(d1) + std::abs(d2) + std::abs(d3) + std::abs(d4));
+  bool hull_within = true;
+  for (double bi : b) hull_within = hull_within && std::abs(bi) + slack <= cap;
+  return hull_within || max_abs_velocity() <= cap;
+}
+
 MinJerkAxis min_jerk_free_end(double q0, double v0, double a0, double qf, double vf, double T) {
   if (!(T > 0.0) || !std::isfinite(T)) throw Error("min-jerk duration T must be finite and > 0");
   MinJerkAxis p;

@@ -137,6 +137,21 @@ TEST(MinJerk, MaxAbsAccelerationAndVelocityMatchDenseSampling) {
   }
 }
 
+TEST(MinJerk, TheVelocityCapTestAgreesWithTheExactMaximum) {
+  // The Bernstein-hull shortcut decides exactly as max_abs_velocity() <= cap, for caps on both sides
+  // of the maximum and right at it.
+  std::mt19937 rng(26);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Problem b = random_problem(rng);
+    const MinJerkAxis p = min_jerk_free_end(b.q0, b.v0, b.a0, b.qf, b.vf, b.T);
+    const double peak = p.max_abs_velocity();
+    for (double factor : {0.5, 0.9, 0.999, 1.0, 1.001, 1.1, 1.5, 3.0}) {
+      const double cap = factor * peak;
+      EXPECT_EQ(p.velocity_within(cap), peak <= cap) << "trial " << trial << " factor " << factor;
+    }
+  }
+}
+
 TEST(MinJerk, RestToRestMotionHasItsPeakVelocityInsideTheInterval) {
   const MinJerkAxis p = min_jerk_free_end(0.0, 0.0, 0.0, 1.0, 0.0, 2.0);
   // A rest-to-rest move with free end acceleration peaks strictly inside (0, T), above the mean speed.

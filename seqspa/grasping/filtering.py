@@ -4,16 +4,17 @@
 with the obstacles is precomputed: the collision boxes of the open gripper (palm and two fingers) and
 of the wrist stand-in (0.09 x 0.09 x 0.20 m behind the flange) in each pregrasp's frame, and the
 test against the target itself (coal: the gripper and wrist boxes against the object's convex hull,
-margin 0), which is the same in every target pose because the boxes move with the target. The
-per-call work is numpy only (no coal, no Python loop over box pairs) plus one IK call per survivor.
+margin 0), which is the same in every target pose because the boxes move with the target. Per call,
+steps 1-3 are one C++ call (``seqspa._core.PregraspBoxes``), then the ranking (numpy) and one IK call
+per survivor.
 :meth:`PregraspFilter.filter_and_rank` then, for a target pose T_WO:
 
 1. places every pregrasp (and, with ``check_grasp_pose``, its grasp: the gripper must also fit at the
    end of the approach) on the target: T_WP = T_WO T_OP;
 2. drops those with a box below the belt top (an analytic test on the box's lowest corner);
 3. drops those whose boxes touch an obstacle OBB inflated by m_c = 0.01 m (its half extents grown by
-   m_c, so the inflated obstacle is again a box): bounding spheres first, then an exact vectorised
-   separating-axis test (:func:`obb_overlap`) on the pairs that pass;
+   m_c, so the inflated obstacle is again a box): bounding spheres first, then the exact
+   separating-axis test (15 axes) on the pairs that pass;
 4. picks the symmetry variant (T_WP or T_WP S) nearer the current end-effector orientation and tests
    IK at the target's current pose (``Robot.ik_nearest``, the other variant if the first fails):
    unreachable ones are dropped (default; no-prediction modes) or penalised by w_IK;
@@ -32,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from seqspa import _core
 from seqspa.grasping.gripper import GripperModel, load_gripper
 from seqspa.grasping.pregrasp import Pregrasp
 from seqspa.objects import ObjectModel
@@ -121,49 +123,7 @@ def predicted_target_pose(motion, t: float, rotation: ArrayLike | None = None) -
     return out
 
 
-def obb_overlap(
-    center_a: NDArray[np.float64],
-    rotation_a: NDArray[np.float64],
-    half_a: NDArray[np.float64],
-    center_b: NDArray[np.float64],
-    rotation_b: NDArray[np.float64],
-    half_b: NDArray[np.float64],
-) -> NDArray[np.bool_]:
-    """Separating-axis test of P box pairs (Gottschalk et al. 1996): True where A and B overlap.
-
-    Args:
-        center_a: (P, 3) centres of the boxes A, m.
-        rotation_a: (P, 3, 3) their axes as columns.
-        half_a: (P, 3) their half extents, m.
-        center_b: (P, 3) centres of the boxes B, m.
-        rotation_b: (P, 3, 3) their axes.
-        half_b: (P, 3) their half extents, m.
-
-    Returns:
-        (P,) bool. Touching boxes count as overlapping. All 15 axes are tested (3 + 3 face normals,
-        9 edge cross products), so the answer is exact up to rounding.
-    """
-    # Work in A's frame: A's axes are e_0..2, B's axes the columns r_j of R = A^T B, B's centre t.
-    R = np.matmul(np.swapaxes(rotation_a, 1, 2), rotation_b)
-    t = np.einsum("pji,pj->pi", rotation_a, center_b - center_a)
-    # A's face normals e_i: |t_i| > a_i + sum_j b_j |R_ij|.
-    apart = np.any(np.abs(t) > half_a + np.einsum("pij,pj->pi", np.abs(R), half_b), axis=1)
-    # The other 12 candidate axes as rows (P, 12, 3): B's axes r_j and the 9 edge directions
-    # e_i x r_j = C_i r_j, all linear in R: R^T [I, C_0^T, C_1^T, C_2^T]. The test along an axis L is
-    # homogeneous in L, so the axes need no normalising; a parallel edge pair gives L = 0, where both
-    # sides are 0 and the epsilon keeps it from separating anything.
-    axes = (np.swapaxes(R, 1, 2) @ _AXIS_MAP).reshape(-1, 3, 4, 3).transpose(0, 2, 1, 3).reshape(-1, 12, 3)
-    # |L . t| against the projected radii sum_k a_k |L . e_k| + sum_k b_k |L . r_k|.
-    offset = np.abs(np.einsum("pai,pi->pa", axes, t))
-    radius = np.einsum("pai,pi->pa", np.abs(axes), half_a) + np.einsum(
-        "pai,pi->pa", np.abs(np.matmul(axes, R)), half_b
-    )
-    return ~(apart | np.any(offset > radius + 1e-12, axis=1))
-
-
-_AXIS_MAP = np.hstack(
-    [np.eye(3)] + [np.cross(np.eye(3)[i], np.eye(3)) for i in range(3)]
-)  # (3, 12): [I, C_0^T, C_1^T, C_2^T] with C_i v = e_i x v, so r @ C_i^T = e_i x r
+_NO_BOXES = (np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 3)))  # centres, rotations, half extents
 
 
 class PregraspFilter:
@@ -200,11 +160,8 @@ class PregraspFilter:
             np.einsum("nmij,bj->nmbi", stack[:, :, :3, :3], centers) + stack[:, :, None, :3, 3]
         ).reshape(-1, 3)  # (N, 3)
         self._box_h = np.tile(halves, (n * m, 1))  # (N, 3)
-        self._box_radius = np.linalg.norm(self._box_h, axis=1)  # (N,) bounding-sphere radii
-        # The same rotations side by side, (3, 3N): R_WO @ this rotates all N boxes in one matrix product.
-        self._box_R_O_wide = np.ascontiguousarray(self._box_R_O.transpose(1, 0, 2).reshape(3, -1))
         self._box_owner = np.repeat(np.arange(n), m * b)  # (N,) pregrasp of each box
-        self._boxes_per_pregrasp = m * b
+        self._boxes = _core.PregraspBoxes(self._box_c_O, self._box_R_O, self._box_h, self._box_owner.tolist(), n)
         self._success = np.array([p.success_rate for p in self.pregrasps], dtype=np.float64)
         self._index = np.array([p.index for p in self.pregrasps], dtype=np.int64)
         self._target_clear = np.ones(n, dtype=bool)
@@ -269,23 +226,9 @@ class PregraspFilter:
         T = np.asarray(T_WO, dtype=np.float64)
         if T.shape != (4, 4) or not math.isfinite(float(T.sum())):  # a sum is non-finite iff an entry is
             raise ValueError(f"T_WO must be a finite 4x4 pose, got shape {T.shape}")
-        R_WO, p_WO = T[:3, :3], T[:3, 3]
         alive = self._target_clear.copy()
         rejected = dict(self._target_rejected)
-        n_boxes = len(self._box_owner)
-
-        box_c = self._box_c_O @ R_WO.T + p_WO  # (N, 3)
-        if s.belt_height_m is not None:
-            # Lowest corner of each box: c_z - sum_j |R_zj| h_j, with R_z. the box rotation's last row.
-            row_z = np.abs(R_WO[2] @ self._box_R_O_wide).reshape(n_boxes, 3)
-            lowest = box_c[:, 2] - (row_z * self._box_h).sum(axis=1)
-            low = lowest.reshape(-1, self._boxes_per_pregrasp).min(axis=1)
-            below = alive & (low < s.belt_height_m + s.belt_margin_m)
-            for i in np.flatnonzero(below):
-                rejected[int(self._index[i])] = REJECT_BELT
-            alive &= ~below
-
-        if obstacles is not None and len(obstacles.centers) and alive.any():
+        if obstacles is not None and len(obstacles.centers):
             o_c = np.asarray(obstacles.centers, dtype=np.float64).reshape(-1, 3)
             o_R = np.asarray(obstacles.rotations, dtype=np.float64).reshape(-1, 3, 3)
             o_h = np.asarray(obstacles.half_extents, dtype=np.float64).reshape(-1, 3) + s.obstacle_margin_m
@@ -293,20 +236,14 @@ class PregraspFilter:
                 raise ValueError(
                     f"obstacles: {len(o_c)} centres, {len(o_R)} rotations, {len(o_h)} half extents"
                 )
-            # Broad phase: bounding spheres of the live boxes against those of the inflated obstacles.
-            delta = box_c[:, None, :] - o_c[None, :, :]
-            reach = self._box_radius[:, None] + np.sqrt((o_h * o_h).sum(axis=1))
-            near = ((delta * delta).sum(axis=2) <= reach * reach) & alive[self._box_owner, None]
-            rows, cols = np.nonzero(near)
-            if len(rows):
-                box_R = (R_WO @ self._box_R_O_wide).reshape(3, n_boxes, 3)[:, rows].transpose(1, 0, 2)
-                overlap = obb_overlap(box_c[rows], box_R, self._box_h[rows], o_c[cols], o_R[cols], o_h[cols])
-                if overlap.any():
-                    hit = np.zeros(len(alive), dtype=bool)
-                    hit[self._box_owner[rows[overlap]]] = True
-                    for i in np.flatnonzero(hit):
-                        rejected[int(self._index[i])] = REJECT_OBSTACLE
-                    alive &= ~hit
+        else:
+            o_c, o_R, o_h = _NO_BOXES
+        belt_top = math.nan if s.belt_height_m is None else s.belt_height_m + s.belt_margin_m
+        # the gripper boxes on the target against the belt's top and the inflated obstacles (C++)
+        blocked = self._boxes.blocked(T, o_c, o_R, o_h, belt_top, alive)
+        for i in np.flatnonzero(blocked):
+            rejected[int(self._index[i])] = REJECT_BELT if blocked[i] == 1 else REJECT_OBSTACLE
+        alive &= blocked == 0
 
         survivors = np.flatnonzero(alive)
         T_WP = np.matmul(T, self._T_OP[survivors])  # (k, 4, 4)

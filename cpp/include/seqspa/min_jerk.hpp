@@ -21,6 +21,10 @@ struct MinJerkAxis {
   double max_abs_acceleration() const;  ///< exact: endpoints and the roots of the jerk
   double max_abs_velocity() const;      ///< endpoints and the roots of the acceleration (a cubic, one per
                                         ///< interval between the jerk's roots; safeguarded Newton)
+  /// max_abs_velocity() <= cap, decided first by the velocity's Bernstein coefficients on [0, T] (the
+  /// quartic lies in their convex hull): all within cap, or one end beyond it, settles it without the
+  /// root search.
+  bool velocity_within(double cap) const;
 };
 
 /// The primitive from (q0, v0, a0) to (qf, vf) in time T (> 0), end acceleration free.
