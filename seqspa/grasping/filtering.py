@@ -240,7 +240,7 @@ class PregraspFilter:
             o_c, o_R, o_h = _NO_BOXES
         belt_top = math.nan if s.belt_height_m is None else s.belt_height_m + s.belt_margin_m
         # the gripper boxes on the target against the belt's top and the inflated obstacles (C++)
-        blocked = self._boxes.blocked(T, o_c, o_R, o_h, belt_top, alive)
+        blocked = self._boxes.blocked(T, o_c, o_R, o_h, belt_top, alive.tolist())
         for i in np.flatnonzero(blocked):
             rejected[int(self._index[i])] = REJECT_BELT if blocked[i] == 1 else REJECT_OBSTACLE
         alive &= blocked == 0
