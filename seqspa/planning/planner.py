@@ -102,27 +102,32 @@ COST_TERMS = ("smoothness", "collision", "feasibility", "terminal", "joint_limit
 def _candidates(core: _core.PlanResult, t_now: float) -> tuple[Candidate, ...]:
     """The Python candidates of a C++ result (its fields as arrays: one crossing per result)."""
     (statuses, index, arrival, q_goal, qd_goal, poses, velocity, cost, counts, times, points, dt) = core.arrays()
-    return tuple(
-        Candidate(
-            status=statuses[k],
-            pregrasp_index=int(index[k]),
-            trajectory=None if points[k] is None else Trajectory.from_planner(points[k], float(dt[k]), t_now),
-            arrival_time=float(arrival[k]),
-            q_goal=q_goal[k],
-            qd_goal=qd_goal[k],
-            pregrasp_pose=poses[k],
-            pregrasp_velocity=velocity[k],
-            cost=dict(zip(COST_TERMS, cost[k].tolist(), strict=True)),
-            iterations=int(counts[k, 0]),
-            evaluations=int(counts[k, 1]),
-            solve_time_s=float(times[k, 0]),
-            intersection_time_s=float(times[k, 1]),
-            optimization_time_s=float(times[k, 2]),
-            validation_time_s=float(times[k, 3]),
-            stage_check_time_s=float(times[k, 4]),
+    # scalars as Python lists at once (indexing numpy arrays element by element costs more)
+    index_, arrival_, cost_, counts_, times_, dt_ = (a.tolist() for a in (index, arrival, cost, counts, times, dt))
+    out = []
+    for k, status in enumerate(statuses):
+        spent = times_[k]
+        out.append(
+            Candidate(
+                status,
+                index_[k],
+                None if points[k] is None else Trajectory.from_planner(points[k], dt_[k], t_now),
+                arrival_[k],
+                q_goal[k],
+                qd_goal[k],
+                poses[k],
+                velocity[k],
+                dict(zip(COST_TERMS, cost_[k], strict=True)),
+                counts_[k][0],
+                counts_[k][1],
+                spent[0],
+                spent[1],
+                spent[2],
+                spent[3],
+                spent[4],
+            )
         )
-        for k in range(len(statuses))
-    )
+    return tuple(out)
 
 
 class Planner:
