@@ -727,6 +727,10 @@ class Planner:
     """
     def __init__(self, robot: RobotModel, settings: PlannerSettings) -> None:
         ...
+    def first_hit(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 6]"], times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], obstacles: collections.abc.Sequence[Obstacle], inflation_m: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> float:
+        """
+        The first of times (k,) s at which the arm at qs (k,6) rad overlaps an obstacle (link OBBs grown by inflation_m), or inf
+        """
     def first_hit_along(self, poses: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_from: typing.SupportsFloat | typing.SupportsIndex, obstacles: collections.abc.Sequence[Obstacle], inflation_m: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> float:
         """
         Follow tool poses (k,4,4) at times (k,) s through IK (each branch nearest the last, from seed; unreachable poses skipped): the first time >= t_from whose link OBBs (grown by inflation_m) overlap an obstacle, or inf

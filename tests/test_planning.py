@@ -283,3 +283,41 @@ def test_trajectory_cost_takes_goals_outside_the_limits_up_to_a_turn(robot):
         far[joint] = value
         with pytest.raises(ValueError, match=rf"q_goal\[{joint}\].*more than a turn outside"):
             cost(far)
+
+
+def test_first_hit_over_a_path_is_the_first_colliding_sample(robot, planner):
+    """Planner.first_hit (one C++ call for a whole path) against in_collision sample by sample, on
+    moving boxes placed on the forearm's path, with and without an inflation."""
+    rng = np.random.default_rng(11)
+    hits = 0
+    for _ in range(20):
+        q0, q1 = HOME_Q + rng.uniform(-0.4, 0.4, 6), HOME_Q + rng.uniform(-0.8, 0.8, 6)
+        qs = np.linspace(q0, q1, 30)
+        times = np.linspace(0.0, 1.5, 30)
+        at = robot.frame_pose(qs[rng.integers(30)], "forearm_link")[:3, 3] + rng.uniform(-0.1, 0.1, 3)
+        motion = Motion(np.array([at, at + rng.uniform(-0.2, 0.2, 3)]), 0.0, 1.5, 0.0)
+        boxes = [Obstacle(rng.uniform(0.02, 0.06, 3), np.eye(3), motion)]
+        for margin in (0.0, 0.02):
+            expected = next((t for t, q in zip(times, qs) if planner.in_collision(q, t, boxes, margin)), np.inf)
+            assert planner.first_hit(qs, times, boxes, margin) == expected
+            hits += expected < np.inf
+    assert 5 < hits < 35  # both outcomes occur
+    with pytest.raises(ValueError, match="one configuration per time"):
+        planner.first_hit(qs, times[:-1], boxes)
+    assert planner.first_hit(np.zeros((0, 6)), [], boxes) == np.inf
+
+
+def test_a_motion_crosses_into_cpp_once_and_stays_the_same_curve():
+    """body_motion keeps the latest conversions: the same Motion gives the same C++ object, another
+    Motion (even an equal one) its own, evaluated alike."""
+    from seqspa.planning.obstacles import body_motion
+
+    points = np.array([[0.1, 0.2, 0.3], [0.4, 0.1, 0.2], [0.5, 0.5, 0.1]])
+    a, b = Motion(points, 0.0, 2.0, 0.0), Motion(points.copy(), 0.0, 2.0, 0.0)
+    assert body_motion(a) is body_motion(a)
+    assert body_motion(b) is not body_motion(a)
+    for t in (-0.5, 0.3, 1.7, 2.5):
+        np.testing.assert_allclose(body_motion(a).position(t), a.position(t), atol=1e-12)
+    many = [Motion(points + k, 0.0, 2.0, 0.0) for k in range(200)]  # more than are kept
+    for m in many:
+        np.testing.assert_allclose(body_motion(m).position(1.0), m.position(1.0), atol=1e-12)

@@ -340,6 +340,25 @@ void bind_planning(py::module_& m) {
           py::arg("q"), py::arg("t"), py::arg("obstacles"), py::arg("inflation_m") = 0.0,
           "True when the link OBBs (grown by inflation_m) overlap an obstacle at time t")
       .def(
+          "first_hit",
+          [](const PyPlanner& p, const Real<RowPoints>& qs, const RealVector& times,
+             const std::vector<Obstacle>& obstacles, double inflation_m) {
+            require_finite(qs.value, "qs");
+            require_finite(times.value, "times");
+            if (qs.value.rows() != times.value.size()) throw Error("qs must hold one configuration per time");
+            std::vector<Vec6> configs(static_cast<std::size_t>(qs.value.rows()));
+            for (Eigen::Index k = 0; k < qs.value.rows(); ++k) configs[static_cast<std::size_t>(k)] = qs.value.row(k).transpose();
+            const std::vector<double> t(times.value.data(), times.value.data() + times.value.size());
+            const double grow = inflation(inflation_m);
+            for (std::size_t k = 0; k < obstacles.size(); ++k) validate_obstacle(obstacles[k], k);
+            py::gil_scoped_release release;
+            RobotWorkspace ws = p.planner.robot().make_workspace();
+            return p.planner.first_hit(configs, t, obstacles, grow, ws);
+          },
+          py::arg("qs"), py::arg("times"), py::arg("obstacles"), py::arg("inflation_m") = 0.0,
+          "The first of times (k,) s at which the arm at qs (k,6) rad overlaps an obstacle (link OBBs grown by "
+          "inflation_m), or inf")
+      .def(
           "first_hit_along",
           [](const PyPlanner& p, const Real<PoseArray>& poses, const RealVector& times, const RealVector& seed,
              double t_from, const std::vector<Obstacle>& obstacles, double inflation_m) {

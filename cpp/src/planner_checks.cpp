@@ -26,6 +26,13 @@ bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>&
   return false;
 }
 
+double Planner::first_hit(const std::vector<Vec6>& qs, const std::vector<double>& times,
+                          const std::vector<Obstacle>& obstacles, double inflation_m, RobotWorkspace& ws) const {
+  for (std::size_t k = 0; k < qs.size(); ++k)
+    if (in_collision(qs[k], times[k], obstacles, inflation_m, ws)) return times[k];
+  return INFINITY;
+}
+
 double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times,
                                 const Vec6& seed, double t_from, const std::vector<Obstacle>& obstacles,
                                 double inflation_m, RobotWorkspace& ws) const {

@@ -86,7 +86,7 @@ def rest_of_trajectory(ctx: LoopContext, st: LoopState, t: float) -> Configs:
     assert st.plan is not None
     traj = st.plan.trajectory
     times = np.arange(t, traj.t_end + 1e-9, ctx.config.collision_check_step_s)
-    return [(float(tc), traj.sample(float(tc))[0]) for tc in times]
+    return list(zip(times.tolist(), traj.sample(times)[0], strict=True))
 
 
 def plan_in_collision(ctx: LoopContext, st: LoopState, t: float, rest: Configs | None = None) -> bool:

@@ -130,11 +130,11 @@ def grasp_stage_hit(
 
 def first_hit(planner, configs: Configs, obstacles: Sequence, margin_m: float) -> float:
     """Time (s) of the first (t, q) of configs whose link OBBs, grown by margin_m (m), overlap an
-    obstacle at t (``planner.in_collision``); inf if none does."""
-    for tc, q in configs:
-        if planner.in_collision(q, tc, obstacles, margin_m):
-            return tc
-    return math.inf
+    obstacle at t (``planner.first_hit``: the obstacles cross into C++ once); inf if none does."""
+    if not configs:
+        return math.inf
+    times = np.array([tc for tc, _ in configs], dtype=np.float64)
+    return planner.first_hit(np.array([q for _, q in configs], dtype=np.float64), times, obstacles, margin_m)
 
 
 def first_clear_candidate(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,9 +14,24 @@ from seqspa.prediction import Motion
 
 
 def body_motion(motion: Motion) -> _core.BodyMotion:
-    """The C++ form of a predicted motion (the same curve, evaluated in C++)."""
+    """The C++ form of a predicted motion (the same curve, evaluated in C++). The latest conversions
+    are kept (a Motion is immutable: frozen, read-only control points), since the loop hands the same
+    predictions to the planner and to every collision check of a tick."""
+    entry = _CORE_MOTIONS.get(id(motion))
+    if entry is not None and entry[0] is motion:
+        return entry[1]
     points = real_array(motion.control_points, "motion.control_points")
-    return _core.BodyMotion(points, float(motion.t_start), float(motion.duration))
+    core = _core.BodyMotion(points, float(motion.t_start), float(motion.duration))
+    with _CORE_MOTIONS_LOCK:
+        if len(_CORE_MOTIONS) >= _CORE_MOTIONS_KEPT:
+            del _CORE_MOTIONS[next(iter(_CORE_MOTIONS))]  # the oldest
+        _CORE_MOTIONS[id(motion)] = (motion, core)  # the Motion kept too, so that its id is not reused
+    return core
+
+
+_CORE_MOTIONS: dict[int, tuple[Motion, _core.BodyMotion]] = {}
+_CORE_MOTIONS_KEPT = 64
+_CORE_MOTIONS_LOCK = threading.Lock()
 
 
 @dataclass(frozen=True)

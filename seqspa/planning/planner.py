@@ -221,6 +221,20 @@ class Planner:
             )
         )
 
+    def first_hit(
+        self, qs: ArrayLike, times: ArrayLike, obstacles: Sequence[Obstacle], inflation_m: float = 0.0
+    ) -> float:
+        """The first of times (k,) s at which the arm at qs (k, 6) rad overlaps an obstacle placed at
+        that time (link OBBs grown by inflation_m, m); inf if none does. One call for a whole path."""
+        return float(
+            self._core.first_hit(
+                real_array(qs, "qs").reshape(-1, 6),
+                real_array(times, "times").reshape(-1),
+                [o.to_core() for o in obstacles],
+                inflation_m,
+            )
+        )
+
     def first_hit_along(
         self,
         poses: ArrayLike,

@@ -174,6 +174,11 @@ class Planner {
                          double t_from, const std::vector<Obstacle>& obstacles, double inflation_m,
                          RobotWorkspace& ws) const;
 
+  /// The first times[k] at which the arm at qs[k] overlaps an obstacle (placed then) by OBBs grown by
+  /// inflation_m; inf if none does.
+  double first_hit(const std::vector<Vec6>& qs, const std::vector<double>& times,
+                   const std::vector<Obstacle>& obstacles, double inflation_m, RobotWorkspace& ws) const;
+
   /// True when the arm at q overlaps an obstacle (placed at time t) by OBBs grown by inflation_m.
   bool in_collision(const Vec6& q, double t, const std::vector<Obstacle>& obstacles, double inflation_m,
                     RobotWorkspace& ws) const;
