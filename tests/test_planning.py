@@ -294,7 +294,7 @@ def test_first_hit_over_a_path_is_the_first_colliding_sample(robot, planner):
         q0, q1 = HOME_Q + rng.uniform(-0.4, 0.4, 6), HOME_Q + rng.uniform(-0.8, 0.8, 6)
         qs = np.linspace(q0, q1, 30)
         times = np.linspace(0.0, 1.5, 30)
-        at = robot.frame_pose(qs[rng.integers(30)], "forearm_link")[:3, 3] + rng.uniform(-0.1, 0.1, 3)
+        at = robot.frame_pose(qs[rng.integers(30)], "forearm_link")[:3, 3] + rng.uniform(-0.3, 0.3, 3)
         motion = Motion(np.array([at, at + rng.uniform(-0.2, 0.2, 3)]), 0.0, 1.5, 0.0)
         boxes = [Obstacle(rng.uniform(0.02, 0.06, 3), np.eye(3), motion)]
         for margin in (0.0, 0.02):
