@@ -495,6 +495,22 @@ class PlannerSettings:
     def smoothness_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def stage_retries(self) -> int:
+        """
+        searches again after a meeting whose grasp stages are blocked
+        """
+    @stage_retries.setter
+    def stage_retries(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stage_retry_step_s(self) -> float:
+        """
+        each from this long after the blocked meeting, s
+        """
+    @stage_retry_step_s.setter
+    def stage_retry_step_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def terminal_angle_tolerance_rad(self) -> float:
         """
         2 degrees

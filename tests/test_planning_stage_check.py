@@ -104,7 +104,8 @@ def test_the_loop_chooses_as_early_as_with_the_check_after_the_call(with_boxes, 
 
 
 def test_a_candidate_whose_lift_hits_a_box_is_not_optimized(with_boxes, robot) -> None:
-    planner = Planner(robot, dataclasses.replace(corpus_settings()["corpus"], time_budget_s=0.0))
+    settings = dataclasses.replace(corpus_settings()["corpus"], time_budget_s=0.0, stage_retries=0)
+    planner = Planner(robot, settings)
     r = next(r for r in with_boxes if _plan(planner, r, None).best is not None)
     first = _plan(planner, r, None)
     best = first.candidates[first.best]
@@ -117,6 +118,10 @@ def test_a_candidate_whose_lift_hits_a_box_is_not_optimized(with_boxes, robot) -
     assert blocked.status == "stage_collision"
     assert blocked.trajectory is None and blocked.iterations == 0 and blocked.stage_check_time_s > 0.0
     assert again.best != first.best
+    # with later meetings tried, the blocked pregrasp is blocked at every one or meets later
+    retried = _plan(Planner(robot, dataclasses.replace(settings, stage_retries=8)), r, stages)
+    moved = retried.candidates[best.pregrasp_index]
+    assert moved.status == "stage_collision" or moved.arrival_time >= best.arrival_time + settings.stage_retry_step_s
     # nothing blocks without the box, and with the box far away
     far = GraspStageCheck.of(r.T_OG, r.backoff_m, [Obstacle.box([3.0, 3.0, 3.0], [0.05] * 3)], r.timing, 0.0, 0.0)
     assert _plan(planner, r, far).best == first.best

@@ -195,7 +195,9 @@ void bind_planning(py::module_& m) {
       .def_readwrite("terminal_angle_tolerance_rad", &PlannerSettings::terminal_angle_tolerance_rad, "2 degrees")
       .def_readwrite("terminal_velocity_tolerance_mps", &PlannerSettings::terminal_velocity_tolerance_mps, "terminal velocity tolerance mps")
       .def_readwrite("threads", &PlannerSettings::threads, "worker threads for several pregrasps (1 = the calling thread only)")
-      .def_readwrite("plan_all", &PlannerSettings::plan_all, "optimize every pregrasp (else skip those that cannot beat a valid one)");
+      .def_readwrite("plan_all", &PlannerSettings::plan_all, "optimize every pregrasp (else skip those that cannot beat a valid one)")
+      .def_readwrite("stage_retries", &PlannerSettings::stage_retries, "searches again after a meeting whose grasp stages are blocked")
+      .def_readwrite("stage_retry_step_s", &PlannerSettings::stage_retry_step_s, "each from this long after the blocked meeting, s");
 
   py::class_<BodyMotion>(m, "BodyMotion", "A Bezier motion with linear head and tail (seqspa Motion).")
       .def(py::init([](const Real<Eigen::Matrix<double, Eigen::Dynamic, 3>>& points, double t_start,

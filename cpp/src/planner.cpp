@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -59,6 +60,9 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
   require(s.validation_margin_m >= 0 && s.validation_min_gap_m > 0 && s.validation_max_step_s > 0,
           "PlannerSettings: validation_margin_m >= 0, validation_min_gap_m > 0, validation_max_step_s > 0");
   require(s.threads >= 1 && s.threads <= 64, "PlannerSettings: threads must be in [1, 64]");
+  require(s.stage_retries >= 0 && s.stage_retries <= 100 && std::isfinite(s.stage_retry_step_s) &&
+              s.stage_retry_step_s > 0.0,
+          "PlannerSettings: stage_retries must be in [0, 100] and stage_retry_step_s finite and > 0");
   // Every real-valued field finite (NaN passes none of the comparisons that use it later).
   const std::pair<const char*, double> reals[] = {
       {"intersection_t_min_s", s.intersection_t_min_s},
@@ -198,18 +202,38 @@ void Planner::refine(const PlanRequest& request, Candidate& c, PlannerWorkspace&
   c.arrival_time = request.t_now + c.intersection.duration;
 }
 
-bool Planner::stages_blocked(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
+bool Planner::stages_blocked(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws,
+                             const std::function<bool(const Candidate&)>& can_win) const {
   if (!request.stages.active()) return false;
   refine(request, c, ws);
-  const auto start_time = Clock::now();
-  grasp_stage_goals(request.stages, c.pregrasp_index, request.pregrasps[c.pregrasp_index], request.target.motion,
-                    request.target.rotation, request.t_now, c.arrival_time, ws.stage_times, ws.stage_goals);
-  const bool hit = first_hit_along(ws.stage_goals, ws.stage_times, c.intersection.q_goal, c.arrival_time,
-                                   request.stages.boxes, request.stages.margin_m, ws.robot) < INFINITY;
-  c.stage_check_time_s = seconds_since(start_time);
-  c.solve_time_s += c.stage_check_time_s;
-  if (hit) c.status = PlanStatus::StageCollision;
-  return hit;
+  for (int attempt = 0;; ++attempt) {
+    const auto start_time = Clock::now();
+    grasp_stage_goals(request.stages, c.pregrasp_index, request.pregrasps[c.pregrasp_index], request.target.motion,
+                      request.target.rotation, request.t_now, c.arrival_time, ws.stage_times, ws.stage_goals);
+    const bool hit = first_hit_along(ws.stage_goals, ws.stage_times, c.intersection.q_goal, c.arrival_time,
+                                     request.stages.boxes, request.stages.margin_m, ws.robot) < INFINITY;
+    c.stage_check_time_s += seconds_since(start_time);
+    c.solve_time_s = c.intersection_time_s + c.stage_check_time_s;
+    if (!hit) return false;
+    c.status = PlanStatus::StageCollision;
+    if (attempt >= settings_.stage_retries) return true;
+    // a later meeting: the earliest feasible one from stage_retry_step_s after this one (past the
+    // score's minimum, the earliest meeting is also the best-scoring one, nearly always)
+    PlannerSettings later = settings_;
+    later.intersection_t_min_s = c.intersection.duration + settings_.stage_retry_step_s;
+    later.intersection_earliest = true;
+    if (later.intersection_t_min_s > later.intersection_t_max_s) return true;
+    const auto search_start = Clock::now();
+    const GoalCheck goal_ok = [&](const Vec6& q, double t) { return goal_clearance(q, t, request.obstacles, ws.robot); };
+    Intersection again = find_intersection(robot_, ws.robot, request.start, request.t_now, request.target,
+                                           request.pregrasps[c.pregrasp_index], later, goal_ok, true);
+    c.intersection_time_s += seconds_since(search_start);
+    c.solve_time_s = c.intersection_time_s + c.stage_check_time_s;
+    if (!again.found) return true;
+    c.intersection = again;
+    c.arrival_time = request.t_now + again.duration;
+    if (can_win && !can_win(c)) return true;  // (still StageCollision: its meetings so far are blocked)
+  }
 }
 
 void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
@@ -508,7 +532,11 @@ PlanResult Planner::plan(const PlanRequest& given) const {
         const std::lock_guard<std::mutex> lock(mutex);
         if (cannot_win(k, c.arrival_time)) return;
       }
-      if (stages_blocked(request, c, ws)) return;
+      const auto can_win = [&](const Candidate& moved) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        return !cannot_win(k, moved.arrival_time);
+      };
+      if (stages_blocked(request, c, ws, can_win)) return;
       optimize(request, c, ws);
       if (c.status != PlanStatus::Ok) return;
       const std::lock_guard<std::mutex> lock(mutex);

@@ -67,7 +67,9 @@ TEST(GraspStages, TheGoalsApproachCloseAndLiftOnTheTurningTarget) {
 }
 
 TEST(GraspStages, ACandidateWhoseLiftHitsABoxIsNotOptimized) {
-  const Planner planner(robot(), deterministic_settings());
+  PlannerSettings settings = deterministic_settings();
+  settings.stage_retries = 0;  // no later meeting tried (see the next test)
+  const Planner planner(robot(), settings);
   PlanRequest request = simple_request(1);
   request.stages = stages_for(request, {box_at(Vec3(3.0, 3.0, 3.0))});  // far away: nothing to hit
   const PlanResult free = planner.plan(request);
@@ -89,6 +91,36 @@ TEST(GraspStages, ACandidateWhoseLiftHitsABoxIsNotOptimized) {
   // no boxes: the check is off
   request.stages.boxes.clear();
   EXPECT_EQ(planner.plan(request).candidates[0].stage_check_time_s, 0.0);
+}
+
+TEST(GraspStages, ABlockedMeetingIsSearchedAgainLater) {
+  // A box that the lift after the first meeting hits and that moves away: a later meeting is clear.
+  const Planner planner(robot(), deterministic_settings());
+  PlanRequest request = simple_request(1);
+  request.stages = stages_for(request, {box_at(Vec3(3.0, 3.0, 3.0))});
+  const PlanResult free = planner.plan(request);
+  ASSERT_EQ(free.best, 0);
+  const double first = free.candidates[0].arrival_time;
+  std::vector<double> times;
+  std::vector<Pose> goals;
+  grasp_stage_goals(request.stages, 0, request.pregrasps[0], request.target.motion, request.target.rotation,
+                    request.t_now, first, times, goals);
+  const Vec3 top = goals.back().translation() + Vec3(0.0, 0.0, 0.05);
+  // there until the first approach ends, then 1 m up within 0.3 s (a cubic at rest at both ends, so
+  // its linear head and tail hold still)
+  Eigen::Matrix<double, 4, 3> away;
+  away.row(0) = away.row(1) = top.transpose();
+  away.row(2) = away.row(3) = (top + Vec3(0.0, 0.0, 1.0)).transpose();
+  Obstacle leaving = box_at(top);
+  leaving.motion = BodyMotion(away, first + 0.5, 0.3);
+  request.stages.boxes = {leaving};
+  const PlanResult moved = planner.plan(request);
+  ASSERT_EQ(moved.best, 0) << to_string(moved.candidates[0].status);
+  EXPECT_GT(moved.candidates[0].arrival_time, first + 0.29);  // at least one retry step later
+  // with the retries off, the same request has no plan
+  PlannerSettings no_retry = deterministic_settings();
+  no_retry.stage_retries = 0;
+  EXPECT_EQ(Planner(robot(), no_retry).plan(request).best, -1);
 }
 
 TEST(GraspStages, BadStagesThrowNamingTheField) {

@@ -74,6 +74,10 @@ class PlannerSettings:
     # Multi-pregrasp planning.
     threads: int = 1  # worker threads for several pregrasps (1 = the calling thread only)
     plan_all: bool = False  # optimize every pregrasp (else skip those that cannot beat a valid one)
+    # a meeting whose grasp stages are blocked is searched again this many times, each from
+    # stage_retry_step_s (s) after the blocked one (0: the candidate is dropped)
+    stage_retries: int = 8
+    stage_retry_step_s: float = 0.5
 
     def to_core(self) -> _core.PlannerSettings:
         """The C++ struct with the same values (the C++ planner validates ranges)."""

@@ -3,6 +3,7 @@
 // B-spline from the primitives -> L-BFGS on the gradient-field cost -> independent validation; the
 // fastest valid trajectory wins.
 
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -111,8 +112,12 @@ class Planner {
 
   /// The grasp-stage check of a candidate whose intersection was found (refined first): true, with
   /// status StageCollision, when APPROACH, CLOSE or LIFT after its meeting hit one of request.stages'
-  /// boxes (their goals followed through IK from the goal, link OBBs grown by stages.margin_m).
-  bool stages_blocked(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
+  /// boxes (their goals followed through IK from the goal, link OBBs grown by stages.margin_m) at
+  /// every meeting tried: the search runs again from stage_retry_step_s after a blocked meeting, up to
+  /// stage_retries times, and stops early once a moved meeting cannot win (`can_win`, if given).
+  /// False: the candidate (its meeting possibly later) may be optimized.
+  bool stages_blocked(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws,
+                      const std::function<bool(const Candidate&)>& can_win = nullptr) const;
 
   /// Spline fit, L-BFGS and validation of a candidate whose intersection was found (refined first).
   void optimize(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;

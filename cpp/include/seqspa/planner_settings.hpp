@@ -68,6 +68,10 @@ struct PlannerSettings {
   // Multi-pregrasp planning.
   int threads = 1;  ///< worker threads for several pregrasps (1 = the calling thread only)
   bool plan_all = false;  ///< optimize every pregrasp (else skip those that cannot beat a valid one)
+  /// A meeting whose grasp stages are blocked (PlanRequest::stages) is searched again this many
+  /// times, each from stage_retry_step_s after the blocked one (0: the candidate is dropped).
+  int stage_retries = 8;
+  double stage_retry_step_s = 0.5;  ///< s
 };
 
 }  // namespace seqspa
