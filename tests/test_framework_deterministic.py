@@ -4,7 +4,8 @@
 measured planning wall times) that ``seqspa bench run --deterministic`` wrote for seven episodes
 before the loop was split into its stages (issue 17): an evasion, an abort, emergency stops,
 candidates rejected for their grasp stages, collisions and a knocked-over target, across the
-``full``, ``one_grasp``, ``no_prediction``, ``ompl_toppra`` and ``pbvs`` methods. A change that
+``full``, ``one_grasp``, ``no_prediction``, ``constant_velocity``, ``ompl_toppra`` and ``pbvs`` methods
+(``constant_velocity`` is what ``no_prediction`` planned to before issue 16). A change that
 alters any number of them changes the loop's behaviour; if that is intended, regenerate the file
 (``python tests/test_framework_deterministic.py --write``) and say so in the commit.
 """

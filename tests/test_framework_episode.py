@@ -16,7 +16,7 @@ from seqspa.framework import (
     get_method,
     run_episode,
 )
-from seqspa.framework.methods import BASELINE_METHODS, PAPER_METHODS
+from seqspa.framework.methods import ABLATION_METHODS, BASELINE_METHODS, PAPER_METHODS
 from seqspa.sim.conditions import make_episode
 
 FIXED = EpisodeSettings(charge_planning_time="fixed", fixed_planning_time_s=0.005)
@@ -72,11 +72,12 @@ def test_measured_charging_runs_end_to_end() -> None:
 
 
 def test_methods_are_configurations_of_one_loop() -> None:
-    assert set(METHODS) == set(PAPER_METHODS) | set(BASELINE_METHODS)
+    assert set(METHODS) == set(PAPER_METHODS) | set(ABLATION_METHODS) | set(BASELINE_METHODS)
     assert PAPER_METHODS == ("full", "one_grasp", "no_prediction", "no_prediction_one_grasp")
     assert get_method("ompl_toppra").planner == "ompl_toppra" and get_method("ompl_toppra").controller is None
     assert get_method("ruckig").controller == "ruckig" and get_method("pbvs").controller == "pbvs"
-    assert all(get_method(m).planner == "seqspa" and get_method(m).controller is None for m in PAPER_METHODS)
+    seqspa_methods = PAPER_METHODS + ABLATION_METHODS
+    assert all(get_method(m).planner == "seqspa" and get_method(m).controller is None for m in seqspa_methods)
     with pytest.raises(ValueError, match="planner"):
         MethodConfig("bad", planner="rrt_star")
     with pytest.raises(ValueError, match="controller"):

@@ -139,7 +139,7 @@ def test_wait_brakes_every_joint_to_rest_at_its_acceleration_limit(loop):
 def test_the_controller_schedule_asks_at_its_rate_and_only_with_the_target_seen(loop):
     ctx, st, _ = loop
     ctx = dataclasses.replace(ctx, config=get_method("no_prediction"))
-    ctx.perception.use_prediction = False
+    ctx.perception.prediction = "none"
     assert not needs_plan(ctx, st, 0.0)  # no observation of the target yet
     ctx.perception.update([Observation("target", "target", 0, 0.0, 0.05, np.zeros(3), np.eye(3), np.ones(3))])
     asked = [k * H for k in range(240) if needs_plan(ctx, st, k * H)]

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from seqspa.framework.perception import PREDICTIONS
+
 __all__ = [
+    "ABLATION_METHODS",
     "BASELINE_METHODS",
     "CONTROLLERS",
     "METHODS",
@@ -25,12 +28,17 @@ CONTROLLERS = ("ruckig", "pbvs")
 class MethodConfig:
     """How the SeqSPA loop plans and replans.
 
-    With prediction, a plan is made once and replaced only on a trigger (METHOD 10.1); without it,
-    the planner runs as a controller at ``control_rate_hz`` on static current poses (METHOD 10.2).
+    With Bezier prediction, a plan is made once and replaced only on a trigger (METHOD 10.1);
+    without it, the planner runs as a controller at ``control_rate_hz`` (METHOD 10.2) on the current
+    poses (``"none"``) or on the target moved on at its measured velocity (``"constant_velocity"``).
     """
 
     name: str = "full"
-    use_prediction: bool = True  # Bezier predictions of the target and moving obstacles (else static)
+    # the target model planned to (seqspa.framework.perception.PREDICTIONS): "bezier" (Bezier
+    # predictions of the target and the moving obstacles), "constant_velocity" (the latest observation
+    # moved on at its finite-difference velocity) or "none" (at rest at the latest observation, METHOD
+    # 7.3's static case); obstacles are static unless "bezier"
+    prediction: str = "bezier"
     all_pregrasps: bool = True  # plan to every surviving pregrasp (else the best-f one only)
     control_rate_hz: float | None = None  # fixed replanning rate, Hz (no-prediction modes); None: triggers
     prediction_error_threshold_m: float = 0.02  # epsilon_p of the prediction-error trigger, m
@@ -52,7 +60,19 @@ class MethodConfig:
     planner: str = "seqspa"  # "seqspa" (the B-spline optimizer) or "ompl_toppra" (baselines/)
     controller: str | None = None  # "ruckig" or "pbvs": a reactive baseline drives PREGRASP, no planner
 
+    @property
+    def use_prediction(self) -> bool:
+        """Whether the method plans on Bezier predictions and replans on triggers (METHOD 10.1)."""
+        return self.prediction == "bezier"
+
     def __post_init__(self) -> None:
+        if self.prediction not in PREDICTIONS:
+            raise ValueError(f"MethodConfig.prediction must be one of {PREDICTIONS}, got {self.prediction!r}")
+        if not self.use_prediction and self.control_rate_hz is None:
+            raise ValueError(
+                f"MethodConfig.control_rate_hz must be set with prediction={self.prediction!r}: without "
+                "Bezier prediction there are no replanning triggers, the planner runs as a controller"
+            )
         if self.planner not in PLANNERS:
             raise ValueError(f"MethodConfig.planner must be one of {PLANNERS}, got {self.planner!r}")
         if self.controller is not None and self.controller not in CONTROLLERS:
@@ -74,25 +94,38 @@ class MethodConfig:
 METHODS: dict[str, MethodConfig] = {
     # every method plans with the same PlannerSettings (planner_settings below): a comparison of
     # methods compares prediction and pregrasp choice, not optimizer budgets
-    "full": MethodConfig("full", use_prediction=True, all_pregrasps=True),
-    "one_grasp": MethodConfig("one_grasp", use_prediction=True, all_pregrasps=False),
+    "full": MethodConfig("full", prediction="bezier", all_pregrasps=True),
+    "one_grasp": MethodConfig("one_grasp", prediction="bezier", all_pregrasps=False),
+    # the paper's ablation: the planner as a controller on the target's current pose, at rest
     "no_prediction": MethodConfig(
-        "no_prediction", use_prediction=False, all_pregrasps=True, control_rate_hz=50.0
+        "no_prediction", prediction="none", all_pregrasps=True, control_rate_hz=50.0
     ),
     "no_prediction_one_grasp": MethodConfig(
-        "no_prediction_one_grasp", use_prediction=False, all_pregrasps=False, control_rate_hz=100.0
+        "no_prediction_one_grasp", prediction="none", all_pregrasps=False, control_rate_hz=100.0
+    ),
+    # The same controllers on a constant-velocity prediction (the latest observation moved on at its
+    # measured velocity; what no_prediction planned to before issue 16): Bezier against constant
+    # velocity, where the two no_prediction methods measure Bezier against none.
+    "constant_velocity": MethodConfig(
+        "constant_velocity", prediction="constant_velocity", all_pregrasps=True, control_rate_hz=50.0
+    ),
+    "constant_velocity_one_grasp": MethodConfig(
+        "constant_velocity_one_grasp",
+        prediction="constant_velocity",
+        all_pregrasps=False,
+        control_rate_hz=100.0,
     ),
     # Baselines: the same loop, perception, grasp ranking and stages; only PREGRASP differs.
     # OMPL RRT-Connect + toppra to the best-ranked pregrasp (the next on failure), replanned on the
     # same triggers as ``full``.
     "ompl_toppra": MethodConfig(
-        "ompl_toppra", use_prediction=True, all_pregrasps=False, planner="ompl_toppra"
+        "ompl_toppra", prediction="bezier", all_pregrasps=False, planner="ompl_toppra"
     ),
     # Reactive: every physics step toward the best-ranked pregrasp's moving pose (re-ranked at each
     # camera frame, latest observation moved on at its measured velocity); no obstacle model.
     "ruckig": MethodConfig(
         "ruckig",
-        use_prediction=False,
+        prediction="constant_velocity",
         all_pregrasps=False,
         control_rate_hz=20.0,
         controller="ruckig",
@@ -100,24 +133,28 @@ METHODS: dict[str, MethodConfig] = {
     ),
     "pbvs": MethodConfig(
         "pbvs",
-        use_prediction=False,
+        prediction="constant_velocity",
         all_pregrasps=False,
         control_rate_hz=20.0,
         controller="pbvs",
         evade_obstacles=False,
     ),
 }
-"""The named methods: METHOD 12.3's four (OUR = ``full``) and the baselines of issue 7."""
+"""The named methods: METHOD 12.3's four (OUR = ``full``), the constant-velocity variants of the
+no-prediction two, and the baselines of issue 7."""
 
 
 PAPER_METHODS = ("full", "one_grasp", "no_prediction", "no_prediction_one_grasp")
 """The four methods of the paper's Table 1."""
+ABLATION_METHODS = ("constant_velocity", "constant_velocity_one_grasp")
+"""The no-prediction controllers on a constant-velocity prediction (not in the paper)."""
 BASELINE_METHODS = ("ompl_toppra", "ruckig", "pbvs")
 """The classical baselines (``baselines/``)."""
 
 
 def get_method(method: str | MethodConfig) -> MethodConfig:
-    """A MethodConfig by name (:data:`PAPER_METHODS`, :data:`BASELINE_METHODS`)."""
+    """A MethodConfig by name (:data:`PAPER_METHODS`, :data:`ABLATION_METHODS`,
+    :data:`BASELINE_METHODS`)."""
     if isinstance(method, MethodConfig):
         return method
     try:

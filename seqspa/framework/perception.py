@@ -1,8 +1,18 @@
 """What the loop knows about the world: the camera's observations and the predictions made from them.
 
 One :class:`~seqspa.prediction.BezierPredictor` per moving body (the target, belt and external boxes);
-static boxes at their latest observed pose. Without prediction (METHOD 7.3) the target is the latest
-observation moved on at its low-passed finite-difference velocity.
+static boxes at their latest observed pose. What the planner is given for the target depends on the
+method's ``prediction`` (:data:`PREDICTIONS`):
+
+- ``"bezier"``: the Bezier prediction (METHOD 6), also for the moving obstacles;
+- ``"constant_velocity"``: the latest observation moved on at its low-passed finite-difference
+  velocity (a constant-velocity predictor; obstacles static);
+- ``"none"``: the paper's *no prediction* (METHOD 7.3's static case, 10.2): the target at rest at its
+  latest observed pose, obstacles static.
+
+The Cartesian stages and the reactive baselines track :meth:`Perception.tracked_pose`: without Bezier
+prediction that is the latest observation moved on at its finite-difference velocity (METHOD 11.2),
+whatever the planner was given.
 """
 
 from __future__ import annotations
@@ -15,7 +25,10 @@ from numpy.typing import NDArray
 
 from seqspa.se3 import rot_z, yaw_of
 
-__all__ = ["Perception", "predicted_pose", "predicted_poses"]
+__all__ = ["PREDICTIONS", "Perception", "predicted_pose", "predicted_poses"]
+
+PREDICTIONS = ("bezier", "constant_velocity", "none")
+"""The target models a method can plan to (see the module docstring)."""
 
 
 def predicted_poses(motion, observed_rotation: NDArray[np.float64], times) -> NDArray[np.float64]:
@@ -44,11 +57,13 @@ def predicted_pose(motion, observed_rotation: NDArray[np.float64], t: float) -> 
 class Perception:
     """Predictors fed by the camera: the target and every moving obstacle; static boxes as observed."""
 
-    def __init__(self, use_prediction: bool) -> None:
+    def __init__(self, prediction: str = "bezier") -> None:
         from seqspa.prediction import BezierPredictor
 
+        if prediction not in PREDICTIONS:
+            raise ValueError(f"Perception prediction must be one of {PREDICTIONS}, got {prediction!r}")
         self._make = BezierPredictor
-        self.use_prediction = use_prediction
+        self.prediction = prediction
         self.predictors: dict[str, Any] = {}
         self.latest: dict[str, Any] = {}  # name -> newest Observation
         self.previous: dict[str, Any] = {}  # name -> the one before
@@ -76,24 +91,44 @@ class Perception:
                 target_updates.append((obs.stamp_s, obs.position))
         return target_updates
 
+    @property
+    def use_prediction(self) -> bool:
+        """Whether the Bezier predictors feed the plans (``prediction == "bezier"``)."""
+        return self.prediction == "bezier"
+
     def motion(self, name: str, t: float):
-        """The body's Motion for planning: its prediction, or (no prediction / not ready) static."""
+        """The body's Motion for planning: its Bezier prediction, the target moved on at constant
+        velocity, or (no prediction, not predicted yet, static boxes) at rest where last seen."""
         from seqspa.prediction import Motion
 
         obs = self.latest[name]
         predictor = self.predictors.get(name)
         if self.use_prediction and predictor is not None and predictor.motion is not None:
             return predictor.motion
+        if self.prediction == "constant_velocity" and name == "target":
+            return self._moved_on(name)
+        # "none" (METHOD 7.3's static case): zero velocity, so the planner's end velocity is zero too
+        return Motion.static(obs.position, obs.stamp_s, yaw=yaw_of(obs.rotation))
+
+    def _moved_on(self, name: str):
+        """The latest observation moved on at the measured (finite-difference, low-passed) velocity;
+        at rest before a second observation. The planner takes its end velocity from the Motion, so
+        the pose moves on at that velocity too."""
+        from seqspa.prediction import Motion
+
+        obs = self.latest[name]
         velocity = self.velocity.get(name)
-        if self.use_prediction or velocity is None or name != "target":
+        if velocity is None:
             return Motion.static(obs.position, obs.stamp_s, yaw=yaw_of(obs.rotation))
-        # No prediction (METHOD 7.3): the current pose with the measured (finite-difference, low-passed)
-        # velocity. The planner takes its end velocity from the Motion, so the pose moves on at that
-        # velocity too (a deviation from "static": the Planner API has no separate end velocity).
         horizon = 2.0
         points = np.array([obs.position, obs.position + velocity * horizon])
         return Motion(
-            points, obs.stamp_s, horizon, obs.stamp_s, yaw_ref=yaw_of(obs.rotation), source="static"
+            points,
+            obs.stamp_s,
+            horizon,
+            obs.stamp_s,
+            yaw_ref=yaw_of(obs.rotation),
+            source="constant_velocity",
         )
 
     def target_ready(self) -> bool:
@@ -105,8 +140,15 @@ class Perception:
         return predictor is not None and predictor.motion is not None
 
     def target_pose(self, t: float) -> NDArray[np.float64]:
-        """X_O(t) (4, 4): predicted position and yaw (upright tilt from the latest observation)."""
+        """X_O(t) (4, 4) as planned to: :meth:`motion`'s position and yaw (upright tilt from the latest
+        observation)."""
         return predicted_pose(self.motion("target", t), self.latest["target"].rotation, t)
+
+    def tracked_pose(self, t: float) -> NDArray[np.float64]:
+        """X_O(t) (4, 4) as the Cartesian stages and reactive baselines follow it (METHOD 11.2): the
+        Bezier prediction, else the latest observation moved on at its finite-difference velocity."""
+        motion = self.motion("target", t) if self.use_prediction else self._moved_on("target")
+        return predicted_pose(motion, self.latest["target"].rotation, t)
 
     def target_poses(self, times) -> NDArray[np.float64]:
         """X_O (k, 4, 4) at times (k,) s: :meth:`target_pose` at many times at once."""
@@ -114,7 +156,8 @@ class Perception:
         return predicted_poses(self.motion("target", float(ts[0])), self.latest["target"].rotation, ts)
 
     def target_twist(self, t: float) -> NDArray[np.float64]:
-        """(v; w) (6,) of the target frame at t: m/s, rad/s (no prediction: finite difference)."""
+        """(v; w) (6,) of :meth:`tracked_pose` at t: m/s, rad/s (no Bezier prediction: the
+        finite-difference velocity)."""
         twist = np.zeros(6)
         if self.use_prediction:
             motion = self.motion("target", t)

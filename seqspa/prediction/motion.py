@@ -61,7 +61,8 @@ class Motion:
         residual_m: fit quality, m. Bezier: weighted RMS distance between the curve and the queued
             observations (weights w_j). Kalman: norm of the last measurement innovation. Static: 0.
         n_observations: number of observations behind this prediction.
-        source: "bezier", "bezier_fallback", "kalman_cv", "kalman_ca" or "static".
+        source: "bezier", "bezier_fallback", "kalman_cv", "kalman_ca", "static" or "constant_velocity"
+            (the framework's constant-velocity target model).
     """
 
     control_points: NDArray[np.float64]

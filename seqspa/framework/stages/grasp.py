@@ -32,7 +32,7 @@ def grasp_goal(ctx: LoopContext, st: LoopState, t: float) -> tuple[NDArray[np.fl
     """APPROACH / CLOSE: the desired TCP pose (4, 4) at t (s) and its twist (6,) (m/s; rad/s)."""
     perception, plan, s = ctx.perception, st.plan, ctx.settings
     assert plan is not None, "APPROACH and CLOSE track a plan's grasp"
-    X_O = perception.target_pose(t)
+    X_O = perception.tracked_pose(t)
     twist_O = perception.target_twist(t)
     elapsed = t - st.stage_start
     X_d = cartesian_goal(st.stage, elapsed, X_O, plan, st.cartesian.start_pose, ctx.timing)

@@ -28,7 +28,7 @@ def at_pregrasp(
     """No-prediction methods: the TCP at joints q (6,) rad, rates qd (6,) rad/s, is at the current
     pregrasp, moving with the target."""
     assert st.plan is not None
-    X_P = ctx.perception.target_pose(t) @ st.plan.T_OP
+    X_P = ctx.perception.tracked_pose(t) @ st.plan.T_OP
     pose = ctx.robot.fk(q)
     dp = float(np.linalg.norm(X_P[:3, 3] - pose[:3, 3]))
     c = ctx.config
@@ -77,7 +77,7 @@ class Pregrasp:
     def _react(self, ctx: LoopContext, st: LoopState, t: float) -> None:
         measured = ctx.arm.read()
         q_meas, qd_meas = measured.q, measured.qd
-        X_O = ctx.perception.target_pose(t)
+        X_O = ctx.perception.tracked_pose(t)
         twist_O = ctx.perception.target_twist(t)
         assert st.plan is not None
         X_goal = X_O @ st.plan.T_OP
