@@ -254,7 +254,7 @@ def _add_grasps_commands(commands) -> None:
 
 
 def parse_conditions(text: str) -> list[int]:
-    """``1-7``, ``1,3,5`` or a mix (``1-3,7``) as a list of condition numbers."""
+    """``1-10``, ``1,3,5`` or a mix (``1-3,7``) as a list of condition numbers."""
     conditions: list[int] = []
     for part in text.split(","):
         part = part.strip()
@@ -282,7 +282,7 @@ def bench_run(args: argparse.Namespace) -> int:
         conditions = parse_conditions(args.conditions)
     except ValueError:
         print(
-            f"seqspa bench run: --conditions: expected e.g. 1-7 or 1,3,5, got {args.conditions!r}",
+            f"seqspa bench run: --conditions: expected e.g. 1-10 or 1,3,5, got {args.conditions!r}",
             file=sys.stderr,
         )
         return 2
@@ -335,7 +335,9 @@ def _add_bench_commands(commands) -> None:
     bench = commands.add_parser("bench", help="experiment campaigns: run, report")
     sub = bench.add_subparsers(dest="bench_command", required=True)
     run = sub.add_parser("run", help="run or resume a campaign (parallel, progress bar, resumable)")
-    run.add_argument("--conditions", default="1-7", help="working conditions: 1-7, 1,3,5 or a mix")
+    run.add_argument(
+        "--conditions", default="1-10", help="working conditions: 1-10 (8-10: issue 16's), 1,3,5 or a mix"
+    )
     run.add_argument(
         "--methods", default="all", help="comma-separated method names, or all (baselines included)"
     )
@@ -358,15 +360,15 @@ def _add_bench_commands(commands) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from seqspa.sim.conditions import CONDITIONS
+
     parser = argparse.ArgumentParser(prog="seqspa", description="Real-time dynamic grasping.")
     commands = parser.add_subparsers(dest="command", required=True)
     demo_parser = commands.add_parser(
         "demo", help="one seeded condition-5 episode, headless: prints the outcome, writes a GIF and a plot"
     )
     demo_parser.add_argument("--out", default="demo", help="output directory (default ./demo)")
-    demo_parser.add_argument(
-        "--condition", type=int, default=5, choices=range(1, 8), help="working condition"
-    )
+    demo_parser.add_argument("--condition", type=int, default=5, choices=CONDITIONS, help="working condition")
     demo_parser.add_argument("--object", default="mustard_bottle", help="target object name")
     demo_parser.add_argument("--seed", type=int, default=0, help="episode seed")
     demo_parser.add_argument("--method", default="full", help="method name (full, one_grasp, ...)")

@@ -295,7 +295,7 @@ def test_a_second_runner_on_the_same_folder_is_refused(fake_episodes, tmp_path: 
 
 def test_bad_arguments_are_clear_errors(tmp_path: Path, capsys) -> None:
     for arguments, message in [
-        (dict(conditions=(8,)), "8 is not one of"),
+        (dict(conditions=(11,)), "11 is not one of"),
         (dict(methods=("nope",)), "method must be one of"),
         (dict(objects=["teapot"]), "'teapot' is not one of"),
         (dict(trials=0), "trials must be a positive integer"),
@@ -307,6 +307,22 @@ def test_bad_arguments_are_clear_errors(tmp_path: Path, capsys) -> None:
     assert "--conditions" in capsys.readouterr().err
     assert main(["bench", "report", str(tmp_path / "missing")]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_the_cli_runs_the_new_conditions_and_methods(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "new"
+    arguments = ["bench", "run", "--conditions", "8-10", "--methods", "constant_velocity,no_prediction"]
+    arguments += ["--objects", OBJECT, "--trials", "1", "--time-limit", "0.3", "--deterministic"]
+    assert main([*arguments, "--executor", "serial", "--no-progress", "--out", str(out)]) == 0
+    rows = read_episodes(out / "episodes.jsonl")
+    assert {(r["condition"], r["method"]) for r in rows} == {
+        (c, m) for c in (8, 9, 10) for m in ("constant_velocity", "no_prediction")
+    }
+    assert all(r["failure"] != ERROR_FAILURE for r in rows), [r["detail"] for r in rows]
+    configs = json.loads((out / "campaign.json").read_text())["method_configs"]
+    assert configs["no_prediction"]["prediction"] == "none"
+    assert configs["constant_velocity"]["prediction"] == "constant_velocity"
+    capsys.readouterr()
 
 
 # -- (d) a local Ray instance -----------------------------------------------------------------------

@@ -115,3 +115,13 @@ def test_no_prediction_keeps_its_control_rate() -> None:
     # 100 Hz while the fixed 5 ms charge fits in the 10 ms period (the first frame arrives at 0.05 s)
     assert result.n_requests >= 0.95 * 100.0 * planning_window_s - 1
     assert result.n_requests <= 100.0 * planning_window_s + 3  # both ends of the window count
+
+
+@pytest.mark.parametrize("condition", (8, 9, 10))
+def test_an_episode_of_each_harder_condition_runs_to_an_end_state(condition: int) -> None:
+    settings = EpisodeSettings(charge_planning_time="fixed", time_limit_s=8.0)
+    spec = make_episode(condition, "mustard_bottle", 1)
+    result = run_episode(spec, "full", settings=settings)
+    _check_valid(result)
+    assert result.condition == condition and result.n_requests >= 1
+    assert result.failure != "collision" or "touched" in result.detail

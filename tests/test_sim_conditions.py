@@ -1,4 +1,5 @@
-"""The seven working conditions: ranges of METHOD.md 12.2, reproducibility, common random numbers."""
+"""The working conditions: ranges of METHOD.md 12.2 (1-7) and issue 16 (8-10), reproducibility, common
+random numbers."""
 
 from __future__ import annotations
 
@@ -143,7 +144,7 @@ def test_same_seed_gives_the_same_spec_and_different_seeds_differ() -> None:
 
 def test_bad_arguments_are_refused() -> None:
     with pytest.raises(ValueError, match="condition"):
-        make_episode(8, "sugar_box", 0)
+        make_episode(11, "sugar_box", 0)
     with pytest.raises(ValueError, match="object_name"):
         make_episode(1, "teapot", 0)
     with pytest.raises(ValueError, match="seed"):
@@ -168,3 +169,111 @@ def test_external_nominal_center_follows_its_profile() -> None:
     for t in (0.0, 2.0, 9.0):
         expected = np.array(external.start) + [external.profile.distance(t), 0.0, 0.0]
         np.testing.assert_allclose(external.nominal_center(t), expected)
+
+
+def test_fast_condition_has_condition_5s_layout_at_its_speeds() -> None:
+    external_speeds = []
+    for spec in _episodes(8):
+        assert spec.path == "linear" and _within(spec.belt_radius_m, C.LINEAR_RADIUS_M)
+        assert _within(spec.start_offset_m, C.FAST_START_M)
+        v = spec.profile.speeds[0]
+        assert len(spec.profile.speeds) == 1 and _within(abs(v), C.FAST_SPEED_M_S)
+        assert spec.target_start == pytest.approx(
+            (-math.copysign(spec.start_offset_m, v), spec.belt_radius_m)
+        )
+        assert [o.kind for o in spec.obstacles] == ["static", "belt", "external"]
+        static, belt, external = spec.obstacles
+        _check_static(spec, static)
+        _check_belt_box(spec, belt)
+        assert external.profile is not None
+        external_speeds += [abs(u) for u in external.profile.speeds]
+    assert all(_within(u, C.FAST_EXTERNAL_SPEED_M_S) for u in external_speeds)
+    assert max(external_speeds) > C.EXTERNAL_SPEED_M_S[1]  # faster than condition 4's box
+
+
+def _bounds(obstacle) -> tuple[np.ndarray, np.ndarray]:
+    centre, half = np.array(obstacle.start), np.array(obstacle.half_extents)
+    return centre - half, centre + half
+
+
+def test_clutter_boxes_keep_their_ranges_and_start_clear_of_the_path_and_each_other() -> None:
+    counts, kinds = set(), set()
+    for spec in _episodes(9):
+        _check_linear_target(spec)
+        assert len(spec.profile.speeds) == 1
+        boxes = spec.obstacles
+        counts.add(len(boxes))
+        assert C.CLUTTER_BOXES[0] <= len(boxes) <= C.CLUTTER_BOXES[1]
+        static = spec.obstacles_of("static")
+        sweeping = spec.obstacles_of("external")
+        assert static and sweeping and list(boxes) == [*static, *sweeping]
+        assert len({o.name for o in boxes}) == len(boxes)
+        kinds |= {len(static)}
+        for box in boxes:
+            assert all(_within(2 * h, C.CLUTTER_SIDE_M) for h in box.half_extents)
+            x, y, z = box.start
+            assert _within(x, C.CLUTTER_X_M) and _within(y - spec.belt_radius_m, C.CLUTTER_DY_M)
+            assert _within(z, C.CLUTTER_SWEEP_Z_M if box.kind == "external" else C.CLUTTER_STATIC_Z_M)
+            assert (box.profile is not None) == (box.kind == "external")
+            lower, upper = _bounds(box)
+            half_path = C.BELT_WIDTH_M / 2 + C.CLUTTER_PATH_MARGIN_M
+            over_belt = (
+                lower[1] < spec.belt_radius_m + half_path and upper[1] > spec.belt_radius_m - half_path
+            )
+            assert not over_belt or lower[2] > C.CLUTTER_PATH_HEIGHT_M  # the target rides below
+        for i, a in enumerate(boxes):
+            for b in boxes[i + 1 :]:
+                (la, ua), (lb, ub) = _bounds(a), _bounds(b)
+                assert np.any(la > ub + C.CLUTTER_BOX_CLEARANCE_M - 1e-12) or np.any(
+                    lb > ua + C.CLUTTER_BOX_CLEARANCE_M - 1e-12
+                )
+    assert len(counts) >= 5 and len(kinds) >= 3
+
+
+def test_wander_condition_stays_in_reach_and_in_its_speed_range() -> None:
+    directions = set()
+    for spec in _episodes(10):
+        path = spec.wander
+        assert spec.path == "wander" and path is not None and spec.obstacles == ()
+        assert spec.target_start == pytest.approx(tuple(path.position(0.0)))
+        centre_azimuth = math.degrees(math.atan2(path.centre[1], path.centre[0]))
+        assert _within(centre_azimuth, C.WANDER_CENTRE_AZIMUTH_DEG)
+        assert _within(math.hypot(*path.centre), C.WANDER_CENTRE_RADIUS_M)
+        assert all(_within(a, C.WANDER_AXES_M) for a in path.axes)
+        times = np.arange(0.0, spec.time_limit_s, 0.25)
+        speeds = [path.speed(t) for t in times]
+        assert all(_within(v, C.WANDER_SPEED_M_S) for v in speeds)
+        assert max(speeds) - min(speeds) > 0.01  # the speed changes
+        radii = [np.linalg.norm(spec.target_nominal_xy(t)) for t in times]
+        assert all(_within(r, C.WANDER_REACH_M) for r in radii)
+        (cx, cy), (hx, hy) = path.table()
+        assert spec.belt_width_m == pytest.approx(2 * hy) and spec.belt_length_m == pytest.approx(2 * hx)
+        for t in times:  # the target stays on the table, a margin from its edges
+            x, y = spec.target_nominal_xy(t)
+            assert abs(x - cx) <= hx - C.WANDER_TABLE_MARGIN_M + 1e-4  # bounds: a sampled curve
+            assert abs(y - cy) <= hy - C.WANDER_TABLE_MARGIN_M + 1e-4
+        nearest = np.maximum(np.abs([cx, cy]) - np.array([hx, hy]), 0.0)
+        assert np.linalg.norm(nearest) >= C.WANDER_TABLE_BASE_CLEARANCE_M
+        directions.add(path.direction)
+    assert directions == {-1.0, 1.0}
+
+
+@pytest.mark.parametrize("condition", (8, 9, 10))
+def test_the_harder_conditions_start_clear_of_the_arm_at_home(condition: int) -> None:
+    from seqspa.grasping.filtering import obb_overlap
+    from seqspa.robot import HOME_Q, Robot
+    from seqspa.se3 import rot_z
+
+    arm = Robot().obbs(HOME_Q)
+    for spec in _episodes(condition):
+        for box in spec.obstacles:
+            n = len(arm.half_extents)
+            hit = obb_overlap(
+                arm.centers,
+                arm.rotations,
+                arm.half_extents,
+                np.tile(box.start, (n, 1)),
+                np.tile(rot_z(box.yaw), (n, 1, 1)),
+                np.tile(np.array(box.half_extents) + 0.03, (n, 1)),
+            )
+            assert not hit.any(), (condition, spec.seed, box.name)

@@ -67,6 +67,26 @@ def test_circular_belt_carries_the_target_around_the_base(robot: Robot) -> None:
         assert world.target_tilt() < 0.05
 
 
+def test_the_wander_table_slides_the_target_along_its_curve(robot: Robot) -> None:
+    spec = make_episode(10, "mustard_bottle", 4)
+    with World(spec, robot=robot) as world:
+        for _ in range(12):
+            world.step(0.5)
+            nominal = spec.target_nominal_xy(world.time)
+            assert np.linalg.norm(world.target_pose()[:2, 3] - nominal) < 0.01
+        assert world.target_tilt() < 0.05 and world.target_height_above_belt() < 0.005
+        assert world.contact_log == []
+
+
+@pytest.mark.parametrize("condition", (8, 9))
+def test_the_harder_conditions_boxes_start_clear_of_the_arm(robot: Robot, condition: int) -> None:
+    for seed in range(8):
+        with World(make_episode(condition, "sugar_box", seed), robot=robot) as world:
+            assert world.min_clearance() > 0.01
+            world.step(0.1)
+            assert world.contact_log == []
+
+
 def test_belt_box_rides_and_external_box_follows_its_path(robot: Robot) -> None:
     spec = make_episode(5, "potted_meat_can", 4)
     external = spec.obstacles_of("external")[0]

@@ -1,6 +1,7 @@
 """The planner's model of the conveyor: boxes whose tops lie in the belt surface (z = 0).
 
-The linear belt is one box along x at y = r. The turntable ring of the circular condition is cut
+The linear belt is one box along x at y = r, condition 10's table one box under the wander path
+(:meth:`~seqspa.sim.wander.WanderPath.table`). The turntable ring of the circular condition is cut
 into ``RING_PLANNING_SEGMENTS`` chord boxes; only the ones near the arm and the target are planned
 against (the rest of the ring is out of the arm's way and would only slow the cost down). Each
 chord box is widened radially so that the ring's inner edge, which sags between the box ends,
@@ -49,6 +50,12 @@ def linear_belt_box(
     """The linear belt: a slab of width belt_width_m along x over |x| <= belt_end_x_m, centred on
     y = belt_y_m (m); the arm keeps clearance_m (m) from it."""
     return _slab((0.0, belt_y_m), (belt_end_x_m, belt_width_m / 2), None, clearance_m)
+
+
+def table_box(centre_xy: tuple[float, float], half_xy: tuple[float, float], clearance_m: float) -> Obstacle:
+    """The wander condition's table: a slab of half sizes half_xy around centre_xy in the surface
+    plane (m); the arm keeps clearance_m (m) from it."""
+    return _slab(centre_xy, half_xy, None, clearance_m)
 
 
 def _angle_gap(a: float, b: float) -> float:

@@ -17,7 +17,7 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from seqspa.framework.belt_model import linear_belt_box, ring_belt_boxes
+from seqspa.framework.belt_model import linear_belt_box, ring_belt_boxes, table_box
 from seqspa.framework.checks import box_obstacles
 from seqspa.framework.context import LoopContext, set_stage
 from seqspa.framework.grasp_stages import first_clear_candidate
@@ -34,7 +34,7 @@ RING_LOOKAHEAD_S = (0.0, 1.5, 3.0)
 def planning_obstacles(ctx: LoopContext, t: float, q0: NDArray[np.float64]) -> list:
     """What the planner avoids from t (s) on, the arm starting at q0 (rad): the conveyor (for the
     ring, the chord boxes near the arm and the target's predicted path), the target and the
-    observed boxes along their predictions."""
+    observed boxes along their predictions (the wander condition: its table)."""
     from seqspa.planning.obstacles import Obstacle
 
     s, spec, perception = ctx.settings, ctx.spec, ctx.perception
@@ -42,6 +42,9 @@ def planning_obstacles(ctx: LoopContext, t: float, q0: NDArray[np.float64]) -> l
         obstacles = [
             linear_belt_box(spec.belt_radius_m, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
         ]
+    elif spec.wander is not None:
+        centre_xy, half_xy = spec.wander.table()
+        obstacles = [table_box(centre_xy, half_xy, s.belt_clearance_m)]
     else:
         motion = perception.motion("target", t)
         points = [motion.position(t + dt) for dt in RING_LOOKAHEAD_S]

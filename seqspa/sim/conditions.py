@@ -1,4 +1,5 @@
-"""The seven working conditions of METHOD.md section 12.2 as seeded episode generators (no pybullet).
+"""The working conditions as seeded episode generators (no pybullet): METHOD.md 12.2's seven, and
+three harder ones of issue 16 (8-10).
 
 :func:`make_episode` turns (condition, object, seed) into an :class:`EpisodeSpec`: the belt, the target's
 start and speed profile, and the obstacles with their sizes and motions. The spec depends on nothing
@@ -24,6 +25,25 @@ Conditions (ranges exactly as METHOD.md 12.2; choices that the table leaves open
    U[1, 3] s.
 7. circular: uniform motion around the base on radius r ~ U[0.40, 0.60] m, |v| ~ U[0.05, 0.10] m/s,
    start angle U[-pi, pi], random direction (+ = counter-clockwise); the object turns with its path.
+
+The harder conditions (issue 16; every range our choice unless stated in the issue):
+
+8. fast: condition 5's layout (one static box, one belt box, one external box) with the target at
+   |v| ~ U[0.20, 0.40] m/s (issue 16), starting further upstream, l ~ U[0.60, 0.90] m, and the
+   external box's speeds U[0.05, 0.40] m/s (issue 16: up to 0.4 m/s).
+9. clutter: condition 1 among 3-9 random axis-aligned boxes (issue 16; sides U[0.04, 0.12] m), 1 to
+   n - 1 of them static, the others sweeping along x like condition 4's external box; centres at
+   x ~ U[-0.70, 0.70] m, y ~ r + U[-0.45, 0.30] m, z ~ U[0.05, 0.60] m (static) or U[0.20, 0.80] m
+   (sweeping). A box is resampled when it starts within 5 cm of the arm's home-pose boxes (a
+   sweeping box: when its track along x passes them), within 2 cm of another box, or inside the
+   column over the belt (its width + 3 cm) below z = 0.30 m, where the target rides.
+10. wander: the target on a table (top z = 0) that slides it along a random smooth closed curve
+    (:class:`~seqspa.sim.wander.WanderPath`) at a smoothly varying speed in [0.05, 0.20] m/s (issue
+    16): the curve's centre at azimuth U[60, 120] deg and U[0.45, 0.55] m from the base, an ellipse
+    of half axes U[0.10, 0.20] m rotated by U[-pi, pi], with 2nd and 3rd harmonics; every curve point
+    0.30-0.70 m from the base axis, the table (the curve's bounds + 0.12 m) at least 0.15 m from it.
+    The speed is a mean U[0.08, 0.17] m/s plus two sinusoids of U[0.4, 1.5] rad/s that stay inside
+    the range. The object does not turn.
 """
 
 from __future__ import annotations
@@ -36,8 +56,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from seqspa.objects import OBJECT_NAMES
+from seqspa.sim.wander import WanderPath
 
-CONDITIONS = (1, 2, 3, 4, 5, 6, 7)
+CONDITIONS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10)
 CONDITION_NAMES = {
     1: "linear",
     2: "linear_static_obstacles",
@@ -46,7 +67,11 @@ CONDITION_NAMES = {
     5: "linear_all_obstacles",
     6: "linear_varying_speed",
     7: "circular",
+    8: "fast",
+    9: "clutter",
+    10: "wander",
 }
+PATHS = ("linear", "circular", "wander")  # the target's path kinds (EpisodeSpec.path)
 BELT_WIDTH_M = 0.30  # belt width across its motion, m (METHOD 12.1)
 BELT_LENGTH_M = 2.0  # linear belt length along x, centred on x = 0, m
 BELT_END_X_M = 1.0  # an episode ends when the target passes |x| = 1.0 m (linear belt)
@@ -75,6 +100,28 @@ EXTERNAL_REVERSAL_PROBABILITY = 0.3
 VARYING_CHANGES = (3, 5)  # condition 6: number of speed changes, inclusive
 VARYING_INTERVAL_S = (1.0, 3.0)  # condition 6: time between changes, s
 CIRCULAR_RADIUS_M = (0.40, 0.60)
+FAST_SPEED_M_S = (0.20, 0.40)  # condition 8: |v| of the target
+FAST_START_M = (0.60, 0.90)  # condition 8: l, the start distance
+FAST_EXTERNAL_SPEED_M_S = (0.05, 0.40)  # condition 8: the external box's speeds
+CLUTTER_BOXES = (3, 9)  # condition 9: number of boxes, inclusive
+CLUTTER_SIDE_M = (0.04, 0.12)  # condition 9: box sides
+CLUTTER_X_M = (-0.70, 0.70)  # condition 9: box centre x
+CLUTTER_DY_M = (-0.45, 0.30)  # condition 9: box centre y - r
+CLUTTER_STATIC_Z_M = (0.05, 0.60)  # condition 9: static box centre height
+CLUTTER_SWEEP_Z_M = (0.20, 0.80)  # condition 9: sweeping box centre height
+CLUTTER_ARM_CLEARANCE_M = 0.05  # condition 9: boxes keep this far from the arm's home-pose boxes
+CLUTTER_BOX_CLEARANCE_M = 0.02  # condition 9: boxes start this far apart
+CLUTTER_PATH_MARGIN_M = 0.03  # condition 9: the kept-free column is the belt's width + this each side
+CLUTTER_PATH_HEIGHT_M = 0.30  # condition 9: ... up to this height, m
+WANDER_SPEED_M_S = (0.05, 0.20)  # condition 10: the speed stays in this range
+WANDER_SPEED_MEAN_M_S = (0.08, 0.17)  # condition 10: mean speed
+WANDER_SPEED_OMEGA_RAD_S = (0.4, 1.5)  # condition 10: angular frequencies of the speed's sinusoids
+WANDER_CENTRE_AZIMUTH_DEG = (60.0, 120.0)  # condition 10: the curve centre's azimuth
+WANDER_CENTRE_RADIUS_M = (0.45, 0.55)  # condition 10: ... and distance from the base
+WANDER_AXES_M = (0.10, 0.20)  # condition 10: the base ellipse's half axes
+WANDER_REACH_M = (0.30, 0.70)  # condition 10: every curve point this far from the base axis
+WANDER_TABLE_MARGIN_M = 0.12  # condition 10: the table extends this far beyond the curve
+WANDER_TABLE_BASE_CLEARANCE_M = 0.15  # condition 10: the table keeps this far from the base axis
 _SEED_SALT = 20261213  # keeps these streams apart from other seeded generators of the project
 
 
@@ -143,23 +190,27 @@ class EpisodeSpec:
     """One seeded episode: everything the world needs, nothing about the method.
 
     Attributes:
-        condition: 1..7 (METHOD 12.2).
+        condition: 1..10 (:data:`CONDITIONS`).
         object_name: one of :data:`seqspa.objects.OBJECT_NAMES`.
         seed: the episode seed.
-        path: ``"linear"`` (belt along x at y = r) or ``"circular"`` (a turntable ring about the base z
-            axis, centre line on radius r).
-        belt_radius_m: r, m (linear: the belt centre line's y; circular: the ring's centre radius).
+        path: ``"linear"`` (belt along x at y = r), ``"circular"`` (a turntable ring about the base z
+            axis, centre line on radius r) or ``"wander"`` (a table sliding the target along
+            :attr:`wander`).
+        belt_radius_m: r, m (linear: the belt centre line's y; circular: the ring's centre radius;
+            wander: the curve centre's distance from the base).
         start_offset_m: l, m, the linear start distance (x0 = -sign(v) l); 0 for circular.
         start_angle_rad: the circular start azimuth, rad; 0 for linear.
         target_start: (x, y) of the target at t = 0, m (its bottom rests on the belt, z = 0).
         target_yaw_rad: the target's yaw at t = 0, rad.
-        profile: the belt's speed profile (signed).
+        profile: the belt's speed profile (signed; wander: the mean speed, the table follows
+            :attr:`wander`).
         obstacles: the obstacles, in the order static, belt, external.
         time_limit_s: episode time limit, s.
         belt_width_m: the belt's width across its motion, m (the world's conveyor and the planner's
             model of it).
         belt_length_m: the linear belt's length along x, centred on x = 0, m; the episode ends when
             the target passes its end (:attr:`belt_end_x_m`).
+        wander: the wander path (path ``"wander"``), else None.
     """
 
     condition: int
@@ -176,6 +227,7 @@ class EpisodeSpec:
     time_limit_s: float = EPISODE_TIME_LIMIT_S
     belt_width_m: float = BELT_WIDTH_M
     belt_length_m: float = BELT_LENGTH_M
+    wander: WanderPath | None = None
 
     @property
     def belt_end_x_m(self) -> float:
@@ -187,8 +239,10 @@ class EpisodeSpec:
 
         The nominal, slip-free path (for tests and the harness's bookkeeping; the world moves bodies by
         friction)."""
-        s = self.profile.distance(t)
         x, y = start_xy
+        if self.wander is not None:
+            return np.array([x, y]) + self.wander.position(t) - self.wander.position(0.0)
+        s = self.profile.distance(t)
         if self.path == "linear":
             return np.array([x + s, y])
         angle = s / self.belt_radius_m
@@ -249,28 +303,144 @@ def _belt_box(rng: np.random.Generator, target: tuple[float, float], name: str) 
     )
 
 
-def _external_box(rng: np.random.Generator, x0: float, r: float, name: str) -> ObstacleSpec:
+def _external_profile(rng: np.random.Generator, speed_range: tuple[float, float]) -> SpeedProfile:
+    """An external box's speed along x: a random direction, 1-3 steps (condition 4)."""
+    direction = float(rng.choice([-1.0, 1.0]))
+    speeds = [direction * rng.uniform(*speed_range)]
+    count = int(rng.integers(EXTERNAL_STEPS[0], EXTERNAL_STEPS[1] + 1))
+    times = np.sort(rng.uniform(*EXTERNAL_STEP_TIME_S, size=count))
+    for _ in range(count):
+        if rng.random() < EXTERNAL_REVERSAL_PROBABILITY:
+            direction = -direction
+        speeds.append(direction * rng.uniform(*speed_range))
+    return SpeedProfile((0.0, *map(float, times)), tuple(map(float, speeds)))
+
+
+def _external_box(
+    rng: np.random.Generator,
+    x0: float,
+    r: float,
+    name: str,
+    speed_range: tuple[float, float] = EXTERNAL_SPEED_M_S,
+) -> ObstacleSpec:
     sides = rng.uniform(*EXTERNAL_SIDE_M, size=3)
     start = (
         x0 + rng.uniform(*EXTERNAL_DX_M),
         r + rng.uniform(*EXTERNAL_DY_M),
         rng.uniform(*EXTERNAL_HEIGHT_M),
     )
-    direction = float(rng.choice([-1.0, 1.0]))
-    speeds = [direction * rng.uniform(*EXTERNAL_SPEED_M_S)]
-    count = int(rng.integers(EXTERNAL_STEPS[0], EXTERNAL_STEPS[1] + 1))
-    times = np.sort(rng.uniform(*EXTERNAL_STEP_TIME_S, size=count))
-    for _ in range(count):
-        if rng.random() < EXTERNAL_REVERSAL_PROBABILITY:
-            direction = -direction
-        speeds.append(direction * rng.uniform(*EXTERNAL_SPEED_M_S))
-    profile = SpeedProfile((0.0, *map(float, times)), tuple(map(float, speeds)))
+    profile = _external_profile(rng, speed_range)
     half_x, half_y, half_z = (float(v) for v in sides / 2)
     return ObstacleSpec("external", name, (half_x, half_y, half_z), start, 0.0, profile)
 
 
+def _overlap(lower_a, upper_a, lower_b, upper_b) -> NDArray[np.bool_]:
+    """Which of the boxes b ((n, 3) bounds) overlap box a ((3,) bounds)."""
+    return np.all((np.asarray(lower_b) <= upper_a) & (np.asarray(upper_b) >= lower_a), axis=-1)
+
+
+def _clutter_box_ok(
+    lower: NDArray[np.float64], upper: NDArray[np.float64], sweeping: bool, r: float, placed: list
+) -> bool:
+    """Condition 9's placement rules for a box of bounds (3,) + (3,), m (see the module docstring)."""
+    arm_lower, arm_upper = _home_boxes()
+    grow = CLUTTER_ARM_CLEARANCE_M
+    track_lower, track_upper = lower - grow, upper + grow
+    if sweeping:  # its whole track along x
+        track_lower[0], track_upper[0] = -math.inf, math.inf
+    if np.any(_overlap(track_lower, track_upper, arm_lower, arm_upper)):
+        return False
+    half_path = BELT_WIDTH_M / 2 + CLUTTER_PATH_MARGIN_M
+    path_lower = np.array([-math.inf, r - half_path, -math.inf])
+    path_upper = np.array([math.inf, r + half_path, CLUTTER_PATH_HEIGHT_M])
+    if np.any(_overlap(lower, upper, path_lower, path_upper)):
+        return False
+    gap = CLUTTER_BOX_CLEARANCE_M
+    return not any(_overlap(lower - gap, upper + gap, lo, up) for lo, up in placed)
+
+
+def _clutter(rng: np.random.Generator, r: float) -> list[ObstacleSpec]:
+    """Condition 9's boxes: static ones first, then the sweeping ones (as ``external``)."""
+    count = int(rng.integers(CLUTTER_BOXES[0], CLUTTER_BOXES[1] + 1))
+    n_static = int(rng.integers(1, count))
+    placed: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+    boxes = []
+    for index in range(count):
+        sweeping = index >= n_static
+        for _ in range(10_000):
+            half = rng.uniform(*CLUTTER_SIDE_M, size=3) / 2
+            z_range = CLUTTER_SWEEP_Z_M if sweeping else CLUTTER_STATIC_Z_M
+            centre = np.array(
+                [rng.uniform(*CLUTTER_X_M), r + rng.uniform(*CLUTTER_DY_M), rng.uniform(*z_range)]
+            )
+            if _clutter_box_ok(centre - half, centre + half, sweeping, r, placed):
+                break
+        else:  # pragma: no cover - the rules leave most of the region free
+            raise RuntimeError("condition 9: could not place a clutter box")
+        placed.append((centre - half, centre + half))
+        kind, number = ("external", index - n_static) if sweeping else ("static", index)
+        profile = _external_profile(rng, EXTERNAL_SPEED_M_S) if sweeping else None
+        half_t = (float(half[0]), float(half[1]), float(half[2]))
+        start = (float(centre[0]), float(centre[1]), float(centre[2]))
+        boxes.append(ObstacleSpec(kind, f"{kind}_{number}", half_t, start, 0.0, profile))
+    return boxes
+
+
+def _wander_path(rng: np.random.Generator) -> WanderPath:
+    """Condition 10's path (see the module docstring), resampled until it is in reach."""
+    while True:
+        azimuth = math.radians(rng.uniform(*WANDER_CENTRE_AZIMUTH_DEG))
+        radius = rng.uniform(*WANDER_CENTRE_RADIUS_M)
+        a, b = (float(v) for v in rng.uniform(*WANDER_AXES_M, size=2))
+        budget = 0.5 * min(a, b)  # sum_k k |harmonic_k| stays below this: no cusps
+        shares = rng.dirichlet([1.0, 1.0, 1.0])[:2]  # the third share is left unused
+        harmonics = []
+        for k, share in zip((2, 3), shares, strict=True):
+            size, angle = share * budget / k, rng.uniform(0.0, 2.0 * math.pi)
+            phases = rng.uniform(0.0, 2.0 * math.pi, size=2)
+            harmonics.append(
+                (k, size * math.cos(angle), float(phases[0]), size * math.sin(angle), float(phases[1]))
+            )
+        mean = rng.uniform(*WANDER_SPEED_MEAN_M_S)
+        room = min(mean - WANDER_SPEED_M_S[0], WANDER_SPEED_M_S[1] - mean) * rng.uniform(0.3, 1.0)
+        split = rng.uniform(0.2, 0.8)
+        terms = tuple(
+            (
+                float(room * w),
+                float(rng.uniform(*WANDER_SPEED_OMEGA_RAD_S)),
+                float(rng.uniform(0, 2 * math.pi)),
+            )
+            for w in (split, 1.0 - split)
+        )
+        path = WanderPath(
+            centre=(radius * math.cos(azimuth), radius * math.sin(azimuth)),
+            axes=(a, b),
+            harmonics=tuple(harmonics),
+            rotation_rad=float(rng.uniform(-math.pi, math.pi)),
+            theta0=float(rng.uniform(0.0, 2.0 * math.pi)),
+            direction=float(rng.choice([-1.0, 1.0])),
+            speed_mean=float(mean),
+            speed_terms=terms,
+            table_margin_m=WANDER_TABLE_MARGIN_M,
+        )
+        if _wander_in_reach(path):
+            return path
+
+
+def _wander_in_reach(path: WanderPath) -> bool:
+    """Every curve point within WANDER_REACH_M of the base axis, the table clear of the base."""
+    lower, upper = path.bounds()
+    radii = np.linalg.norm(path.curve(np.linspace(0.0, 2.0 * math.pi, 721)), axis=-1)
+    if radii.min() < WANDER_REACH_M[0] or radii.max() > WANDER_REACH_M[1]:
+        return False
+    (cx, cy), (hx, hy) = path.table()
+    nearest = np.maximum(np.abs([cx, cy]) - np.array([hx, hy]), 0.0)  # origin to the rectangle
+    return float(np.linalg.norm(nearest)) >= WANDER_TABLE_BASE_CLEARANCE_M
+
+
 def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
-    """The seeded episode ``seed`` of working condition ``condition`` (1..7) for one object.
+    """The seeded episode ``seed`` of working condition ``condition`` (:data:`CONDITIONS`) for one
+    object.
 
     Raises:
         ValueError: an unknown condition or object name, or a negative seed.
@@ -303,9 +473,12 @@ def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
             obstacles=(),
         )
 
+    if condition == 10:
+        return _wander_episode(rng, object_name, int(seed), float(yaw))
+
     r = rng.uniform(*LINEAR_RADIUS_M)
-    length = rng.uniform(*LINEAR_START_M)
-    speed = rng.uniform(*LINEAR_SPEED_M_S) * rng.choice([-1.0, 1.0])
+    length = rng.uniform(*(FAST_START_M if condition == 8 else LINEAR_START_M))
+    speed = rng.uniform(*(FAST_SPEED_M_S if condition == 8 else LINEAR_SPEED_M_S)) * rng.choice([-1.0, 1.0])
     x0 = -math.copysign(length, speed)
     target = (float(x0), float(r))
     times, speeds = [0.0], [float(speed)]
@@ -317,12 +490,16 @@ def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
     obstacles: list[ObstacleSpec] = []
     if condition == 2:
         obstacles += [_static_box(rng, region, r, f"static_{region}") for region in range(3)]
-    if condition == 5:
+    if condition in (5, 8):
         obstacles.append(_static_box(rng, int(rng.integers(0, 3)), r, "static_0"))
-    if condition in (3, 5):
+    if condition in (3, 5, 8):
         obstacles.append(_belt_box(rng, target, "belt_0"))
     if condition in (4, 5):
         obstacles.append(_external_box(rng, x0, r, "external_0"))
+    if condition == 8:
+        obstacles.append(_external_box(rng, x0, r, "external_0", FAST_EXTERNAL_SPEED_M_S))
+    if condition == 9:
+        obstacles += _clutter(rng, r)
     return EpisodeSpec(
         condition=condition,
         object_name=object_name,
@@ -335,4 +512,27 @@ def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
         target_yaw_rad=float(yaw),
         profile=SpeedProfile(tuple(times), tuple(speeds)),
         obstacles=tuple(obstacles),
+    )
+
+
+def _wander_episode(rng: np.random.Generator, object_name: str, seed: int, yaw: float) -> EpisodeSpec:
+    """Condition 10's episode: the target at the start of a wander path, on its table."""
+    path = _wander_path(rng)
+    start = path.position(0.0)
+    _, (hx, hy) = path.table()
+    return EpisodeSpec(
+        condition=10,
+        object_name=object_name,
+        seed=seed,
+        path="wander",
+        belt_radius_m=float(math.hypot(*path.centre)),
+        start_offset_m=0.0,
+        start_angle_rad=0.0,
+        target_start=(float(start[0]), float(start[1])),
+        target_yaw_rad=yaw,
+        profile=SpeedProfile((0.0,), (path.speed_mean,)),
+        obstacles=(),
+        belt_width_m=2.0 * hy,
+        belt_length_m=2.0 * hx,
+        wander=path,
     )

@@ -4,9 +4,11 @@ Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). Worl
 ``base_link`` (z up), belt top at z = 0, SI units; poses are 4x4 matrices.
 
 - **Conveyor**: a heavy dynamic slab (linear: 2.0 x 0.30 m along x at y = r; circular: a ring of box
-  segments about the base z axis, centre radius r, width 0.30 m). Before every physics step it is put
-  back at its pose and given its surface velocity (linear: (v, 0, 0); circular: angular rate v / r about
-  z), so it moves bodies resting on it **by friction** only; bodies are never teleported.
+  segments about the base z axis, centre radius r, width 0.30 m; wander: a table under the wander
+  path, :meth:`~seqspa.sim.wander.WanderPath.table`). Before every physics step it is put back at its
+  pose and given its surface velocity (linear: (v, 0, 0); circular: angular rate v / r about z;
+  wander: the path's velocity), so it moves bodies resting on it **by friction** only; bodies are
+  never teleported.
 - **Target**: the object's URDF from ``assets/objects`` (convex hull collision), resting upright, started
   at the belt's velocity.
 - **Obstacles**: static boxes (fixed), belt boxes (dynamic, carried by the belt like the target) and
@@ -179,17 +181,16 @@ class World(PybulletSession):
         half_t = BELT_THICKNESS_M / 2
         half_width = spec.belt_width_m / 2
         self._belts: list[int] = []
-        if spec.path == "linear":
-            shape = p.createCollisionShape(
-                p.GEOM_BOX, halfExtents=[spec.belt_length_m / 2, half_width, half_t], physicsClientId=c
-            )
+        if spec.path in ("linear", "wander"):
+            centre_xy = (0.0, spec.belt_radius_m)
+            if spec.wander is not None:
+                centre_xy, _ = spec.wander.table()
+            half = [spec.belt_length_m / 2, half_width, half_t]
+            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
             visual = p.createVisualShape(
-                p.GEOM_BOX,
-                halfExtents=[spec.belt_length_m / 2, half_width, half_t],
-                rgbaColor=[0.2, 0.2, 0.2, 1],
-                physicsClientId=c,
+                p.GEOM_BOX, halfExtents=half, rgbaColor=[0.2, 0.2, 0.2, 1], physicsClientId=c
             )
-            self._belt_position = [0.0, spec.belt_radius_m, -half_t]
+            self._belt_position = [*centre_xy, -half_t]
             self._belts.append(
                 p.createMultiBody(s.belt_mass_kg, shape, visual, self._belt_position, physicsClientId=c)
             )
@@ -238,6 +239,8 @@ class World(PybulletSession):
 
     def _surface_velocity(self, xy: Sequence[float] | NDArray[np.float64], t: float) -> NDArray[np.float64]:
         """The belt surface velocity (3,) at point (x, y) and time t, m/s."""
+        if self.spec.wander is not None:
+            return np.array([*self.spec.wander.velocity(t), 0.0])
         v = self.spec.profile.speed(t)
         if self.spec.path == "linear":
             return np.array([v, 0.0, 0.0])
@@ -245,8 +248,8 @@ class World(PybulletSession):
         return np.array([-omega * xy[1], omega * xy[0], 0.0])
 
     def _surface_spin(self) -> list[float]:
-        """The belt surface's angular velocity (3,) now, rad/s (zero for the linear belt)."""
-        if self.spec.path == "linear":
+        """The belt surface's angular velocity (3,) now, rad/s (zero but for the ring)."""
+        if self.spec.path != "circular":
             return [0.0, 0.0, 0.0]
         return [0.0, 0.0, self.spec.profile.speed(self.time) / self.spec.belt_radius_m]
 
@@ -326,11 +329,11 @@ class World(PybulletSession):
     # -- stepping -------------------------------------------------------------------------------
     def _drive_belt(self, t: float) -> None:
         p, c = self._p, self._client
-        v = self.spec.profile.speed(t)
-        if self.spec.path == "linear":
-            linear, angular = [v, 0.0, 0.0], [0.0, 0.0, 0.0]
+        if self.spec.path == "circular":
+            linear = [0.0, 0.0, 0.0]
+            angular = [0.0, 0.0, self.spec.profile.speed(t) / self.spec.belt_radius_m]
         else:
-            linear, angular = [0.0, 0.0, 0.0], [0.0, 0.0, v / self.spec.belt_radius_m]
+            linear, angular = self._surface_velocity((0.0, 0.0), t).tolist(), [0.0, 0.0, 0.0]
         for belt in self._belts:
             p.resetBasePositionAndOrientation(belt, self._belt_position, [0, 0, 0, 1], physicsClientId=c)
             p.resetBaseVelocity(belt, linear, angular, physicsClientId=c)
