@@ -67,11 +67,12 @@ bench: setup
 	$(PY) -m seqspa.bench.planner --corpus default --scenes 200 --seed 0 --json build/bench/planner.json
 	$(PY) -m seqspa.bench.grasping --json build/bench/grasping.json
 
-# Table 1: every method (the paper's four and the baselines) on every condition and object, resumable.
+# Table 1: every method (the paper's four and the baselines) on every condition (1-7 and issue 16's 8-10)
+# and object, resumable.
 CAMPAIGN_DIR    ?= build/campaign
 CAMPAIGN_TRIALS ?= 10
 campaign: setup
-	$(VENV)/bin/seqspa bench run --conditions 1-7 --objects all --trials $(CAMPAIGN_TRIALS) --seed 0 \
+	$(VENV)/bin/seqspa bench run --conditions 1-10 --objects all --trials $(CAMPAIGN_TRIALS) --seed 0 \
 	    --methods full,one_grasp,no_prediction,no_prediction_one_grasp,ompl_toppra,ruckig,pbvs --out $(CAMPAIGN_DIR)
 	$(VENV)/bin/seqspa bench report $(CAMPAIGN_DIR)
 
