@@ -67,7 +67,7 @@ def test_tiny_campaign_has_one_row_per_condition_and_method(tiny: Path) -> None:
     rows = read_episodes(tiny / EPISODES_FILE)
     keys = [row_key(row) for row in rows]
     assert sorted(keys) == sorted(campaign_keys(CONDITIONS, METHODS4, [OBJECT], 1))
-    assert len(set(keys)) == len(keys) == 28
+    assert len(set(keys)) == len(keys) == len(CONDITIONS) * len(METHODS4) == 40
     for row in rows:
         assert row["trial"] == 0 and row["wall_time_s"] > 0.0 and row["cpu_time_s"] > 0.0
         assert row["failure"] != ERROR_FAILURE, row["detail"]
@@ -117,7 +117,7 @@ def test_rerunning_a_finished_campaign_runs_nothing(tiny: Path) -> None:
     summary = run_campaign(
         CONDITIONS, METHODS4, [OBJECT], 1, 0, tiny, workers=2, settings=FAST, progress=False
     )
-    assert (summary.n_run, summary.n_skipped) == (0, 28)
+    assert (summary.n_run, summary.n_skipped) == (0, len(CONDITIONS) * len(METHODS4))
     assert (tiny / EPISODES_FILE).read_bytes() == before
 
 

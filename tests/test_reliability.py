@@ -134,6 +134,8 @@ EPISODE_LIMITS_S = {
     "one_grasp": 3.5,
     "no_prediction": 0.4,
     "no_prediction_one_grasp": 1.0,
+    "constant_velocity": 0.4,  # the same controllers on a constant-velocity target (issue 16)
+    "constant_velocity_one_grasp": 1.0,
     "ompl_toppra": 3.5,  # the baselines (issue 7)
     "ruckig": 2.0,
     "pbvs": 6.5,
