@@ -225,6 +225,7 @@ class OmplToppraPlanner:
         qdd: ArrayLike | None = None,
         latest_arrival: float | None = None,
         grasp_stages: GraspStageCheck | None = None,
+        target_velocity: ArrayLike | None = None,
     ) -> PlanResult:
         """Plan to each pregrasp; the earliest feasible arrival wins (as :class:`Planner`).
 
@@ -238,7 +239,16 @@ class OmplToppraPlanner:
         if not self.robot.within_limits(q0):
             raise ValueError(f"q must lie within the joint limits, got {q0}")
         goals = self._intersection.plan(
-            q0, t_now, target_motion, target_rotation, pregrasps, obstacles, qd0, qdd, latest_arrival
+            q0,
+            t_now,
+            target_motion,
+            target_rotation,
+            pregrasps,
+            obstacles,
+            qd0,
+            qdd,
+            latest_arrival,
+            target_velocity=target_velocity,
         )
         own_start = time.perf_counter()
         obstacles = tuple(obstacles)

@@ -755,9 +755,9 @@ class Planner:
         """
         True when the link OBBs (grown by inflation_m) overlap an obstacle at time t
         """
-    def plan(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_now: typing.SupportsFloat | typing.SupportsIndex, target_motion: BodyMotion, target_rotation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], pregrasps: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], obstacles: collections.abc.Sequence[Obstacle], latest_arrival: typing.SupportsFloat | typing.SupportsIndex = ..., stages: GraspStages | None = None) -> PlanResult:
+    def plan(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_now: typing.SupportsFloat | typing.SupportsIndex, target_motion: BodyMotion, target_rotation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], pregrasps: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], obstacles: collections.abc.Sequence[Obstacle], latest_arrival: typing.SupportsFloat | typing.SupportsIndex = ..., stages: GraspStages | None = None, target_velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] | None = None) -> PlanResult:
         """
-        Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s); meetings after latest_arrival (absolute s) only when no earlier one can be; with stages, a candidate whose APPROACH, CLOSE or LIFT would hit a box is not optimized (stage_collision)
+        Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s); meetings after latest_arrival (absolute s) only when no earlier one can be; with stages, a candidate whose APPROACH, CLOSE or LIFT would hit a box is not optimized (stage_collision); target_velocity (3,) m/s: the pregrasp is met with it instead of the motion's velocity
         """
 class TrajectoryCost:
     """

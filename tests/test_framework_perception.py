@@ -101,6 +101,8 @@ def _latest_before(seen: dict[float, Observation], t: float) -> Observation:
 
 
 def test_no_prediction_hands_the_planner_the_latest_observation_at_rest() -> None:
+    """...met with the measured velocity (METHOD 7.3: the planner's target_velocity), which the
+    recorded request keeps; the other models leave it to the Motion."""
     requests, trace = _episode("no_prediction_one_grasp")
     seen = _target_observations(trace)
     assert len(requests) >= 10
@@ -111,6 +113,10 @@ def test_no_prediction_hands_the_planner_the_latest_observation_at_rest() -> Non
         for t in (request.t_start, request.t_start + 1.0):
             np.testing.assert_array_equal(motion.velocity(t), np.zeros(3))
             np.testing.assert_allclose(motion.position(t), latest.position, atol=1e-12)
+        assert request.target_velocity is not None and request.target_velocity.shape == (3,)
+    assert np.linalg.norm(requests[-1].target_velocity) > 0.01  # the belt moves it
+    np.testing.assert_allclose(_seen("none").meeting_velocity(), VELOCITY, atol=1e-9)
+    assert _seen("bezier").meeting_velocity() is None and _seen("constant_velocity").meeting_velocity() is None
 
 
 def test_constant_velocity_hands_the_planner_the_observed_velocity() -> None:

@@ -313,7 +313,7 @@ void bind_planning(py::module_& m) {
              double t_now, const BodyMotion& target_motion, const RealMatrix3& target_rotation,
              const Real<PoseArray>& pregrasps,
              const std::vector<Obstacle>& obstacles, double latest_arrival,
-             const std::optional<GraspStages>& stages) {
+             const std::optional<GraspStages>& stages, const std::optional<Eigen::Vector3d>& target_velocity) {
             PlanRequest request;
             request.start = to_state(q, qd, qdd);
             request.t_now = t_now;
@@ -323,15 +323,21 @@ void bind_planning(py::module_& m) {
             request.pregrasps = to_poses(pregrasps);
             request.obstacles = obstacles;
             if (stages) request.stages = *stages;
+            if (target_velocity) {
+              require_finite(*target_velocity, "target_velocity");
+              request.target.end_velocity = *target_velocity;
+            }
             py::gil_scoped_release release;
             return p.planner.plan(request);
           },
           py::arg("q"), py::arg("qd"), py::arg("qdd"), py::arg("t_now"), py::arg("target_motion"),
           py::arg("target_rotation"), py::arg("pregrasps"), py::arg("obstacles"),
           py::arg("latest_arrival") = INFINITY, py::arg("stages") = py::none(),
+          py::arg("target_velocity") = py::none(),
           "Plan every pregrasp (object_T_tool, (k,4,4)) from the arm state (rad, rad/s, rad/s^2) at t_now (s); "
           "meetings after latest_arrival (absolute s) only when no earlier one can be; with stages, a "
-          "candidate whose APPROACH, CLOSE or LIFT would hit a box is not optimized (stage_collision)")
+          "candidate whose APPROACH, CLOSE or LIFT would hit a box is not optimized (stage_collision); "
+          "target_velocity (3,) m/s: the pregrasp is met with it instead of the motion's velocity")
       .def(
           "in_collision",
           [](const PyPlanner& p, const RealVector& q, double t, const std::vector<Obstacle>& obstacles,

@@ -75,7 +75,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
   const auto away_from_singularity = [&](const Vec6& q) { return std::abs(std::sin(q[4])) >= s.min_abs_sin_wrist; };
   std::optional<Vec6> q = pick_ik(robot, pregrasp, seed, branch, away_from_singularity);
   if (!q) return false;
-  const Vec3 v = target.motion.velocity(t);
+  const Vec3 v = target.velocity_at(t);
   std::array<MinJerkAxis, kArmDof> primitives;
   Vec6 qd;
   const double v_cap = s.intersection_feasibility * s.max_velocity;

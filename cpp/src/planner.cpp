@@ -154,6 +154,9 @@ void Planner::validate_request(const PlanRequest& r) const {
   }
   if (!std::isfinite(r.t_now)) throw Error("t_now must be finite");
   if (std::isnan(r.target.latest_arrival)) throw Error("target.latest_arrival must not be NaN (inf: none)");
+  if (!r.target.end_velocity.allFinite() && !r.target.end_velocity.array().isNaN().all()) {
+    throw Error("target.end_velocity must be finite, or NaN in every entry (the motion's velocity)");
+  }
   require_finite(r.target.rotation, "target.rotation");
   if ((r.target.rotation.transpose() * r.target.rotation - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6) {
     throw Error("target.rotation must be a rotation matrix");
@@ -170,7 +173,7 @@ Candidate Planner::plan_one(const PlanRequest& request, std::size_t index, Plann
   Candidate c = intersect(request, index, ws);
   if (!c.intersection.found) return c;
   refine(request, c, ws);
-  if (!stages_blocked(request, c, ws)) optimize(request, c, ws);
+  if (!stages_blocked(request, c, ws) || meet_later(request, c, ws)) optimize(request, c, ws);
   return c;
 }
 
@@ -202,38 +205,42 @@ void Planner::refine(const PlanRequest& request, Candidate& c, PlannerWorkspace&
   c.arrival_time = request.t_now + c.intersection.duration;
 }
 
-bool Planner::stages_blocked(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws,
-                             const std::function<bool(const Candidate&)>& can_win) const {
+bool Planner::stages_blocked(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
   if (!request.stages.active()) return false;
   refine(request, c, ws);
-  for (int attempt = 0;; ++attempt) {
-    const auto start_time = Clock::now();
-    grasp_stage_goals(request.stages, c.pregrasp_index, request.pregrasps[c.pregrasp_index], request.target.motion,
-                      request.target.rotation, request.t_now, c.arrival_time, ws.stage_times, ws.stage_goals);
-    const bool hit = first_hit_along(ws.stage_goals, ws.stage_times, c.intersection.q_goal, c.arrival_time,
-                                     request.stages.boxes, request.stages.margin_m, ws.robot) < INFINITY;
-    c.stage_check_time_s += seconds_since(start_time);
-    c.solve_time_s = c.intersection_time_s + c.stage_check_time_s;
-    if (!hit) return false;
-    c.status = PlanStatus::StageCollision;
-    if (attempt >= settings_.stage_retries) return true;
-    // a later meeting: the earliest feasible one from stage_retry_step_s after this one (past the
-    // score's minimum, the earliest meeting is also the best-scoring one, nearly always)
+  const auto start_time = Clock::now();
+  grasp_stage_goals(request.stages, c.pregrasp_index, request.pregrasps[c.pregrasp_index], request.target.motion,
+                    request.target.rotation, request.t_now, c.arrival_time, ws.stage_times, ws.stage_goals);
+  const bool hit = first_hit_along(ws.stage_goals, ws.stage_times, c.intersection.q_goal, c.arrival_time,
+                                   request.stages.boxes, request.stages.margin_m, ws.robot) < INFINITY;
+  c.stage_check_time_s += seconds_since(start_time);
+  c.solve_time_s = c.intersection_time_s + c.stage_check_time_s;
+  if (hit) c.status = PlanStatus::StageCollision;
+  return hit;
+}
+
+bool Planner::meet_later(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws,
+                         const std::function<bool(const Candidate&)>& can_win) const {
+  for (int attempt = 0; attempt < settings_.stage_retries; ++attempt) {
+    // the earliest feasible meeting from stage_retry_step_s after the blocked one (past the score's
+    // minimum, the earliest meeting is also the best-scoring one, nearly always)
     PlannerSettings later = settings_;
     later.intersection_t_min_s = c.intersection.duration + settings_.stage_retry_step_s;
     later.intersection_earliest = true;
-    if (later.intersection_t_min_s > later.intersection_t_max_s) return true;
+    if (later.intersection_t_min_s > later.intersection_t_max_s) return false;
     const auto search_start = Clock::now();
     const GoalCheck goal_ok = [&](const Vec6& q, double t) { return goal_clearance(q, t, request.obstacles, ws.robot); };
     Intersection again = find_intersection(robot_, ws.robot, request.start, request.t_now, request.target,
                                            request.pregrasps[c.pregrasp_index], later, goal_ok, true);
     c.intersection_time_s += seconds_since(search_start);
     c.solve_time_s = c.intersection_time_s + c.stage_check_time_s;
-    if (!again.found) return true;
+    if (!again.found) return false;
     c.intersection = again;
     c.arrival_time = request.t_now + again.duration;
-    if (can_win && !can_win(c)) return true;  // (still StageCollision: its meetings so far are blocked)
+    if (can_win && !can_win(c)) return false;  // (still StageCollision: its meetings so far are blocked)
+    if (!stages_blocked(request, c, ws)) return true;
   }
+  return false;
 }
 
 void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
@@ -520,6 +527,15 @@ PlanResult Planner::plan(const PlanRequest& given) const {
       return false;
     };
     const double coarse_slack = fine_steps(settings_) * settings_.intersection_step_s + 1e-9;
+    std::vector<std::size_t> blocked;  // candidates whose first meeting's grasp stages are blocked
+    // Optimizes candidate k and, when it is valid, records it for cannot_win.
+    const auto optimize_candidate = [&](std::size_t k, Candidate& c, PlannerWorkspace& ws) {
+      optimize(request, c, ws);
+      if (c.status != PlanStatus::Ok) return;
+      const std::lock_guard<std::mutex> lock(mutex);
+      earliest_ok = std::min(earliest_ok, c.arrival_time);
+      valid.emplace_back(k, c.arrival_time);
+    };
     parallel(order.size(), [&](std::size_t position, PlannerWorkspace& ws) {
       const std::size_t k = order[position];
       Candidate& c = result.candidates[k];
@@ -532,16 +548,27 @@ PlanResult Planner::plan(const PlanRequest& given) const {
         const std::lock_guard<std::mutex> lock(mutex);
         if (cannot_win(k, c.arrival_time)) return;
       }
+      if (stages_blocked(request, c, ws)) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        blocked.push_back(k);
+        return;
+      }
+      optimize_candidate(k, c, ws);
+    });
+    // Then later meetings of the blocked ones (PlannerSettings::stage_retries), in order of arrival,
+    // for those that can still win: a request that has a valid first meeting pays little for them.
+    std::sort(blocked.begin(), blocked.end(), [&](std::size_t a, std::size_t b) {
+      const double ta = result.candidates[a].arrival_time, tb = result.candidates[b].arrival_time;
+      return ta < tb || (ta == tb && a < b);
+    });
+    parallel(blocked.size(), [&](std::size_t position, PlannerWorkspace& ws) {
+      const std::size_t k = blocked[position];
+      Candidate& c = result.candidates[k];
       const auto can_win = [&](const Candidate& moved) {
         const std::lock_guard<std::mutex> lock(mutex);
         return !cannot_win(k, moved.arrival_time);
       };
-      if (stages_blocked(request, c, ws, can_win)) return;
-      optimize(request, c, ws);
-      if (c.status != PlanStatus::Ok) return;
-      const std::lock_guard<std::mutex> lock(mutex);
-      earliest_ok = std::min(earliest_ok, c.arrival_time);
-      valid.emplace_back(k, c.arrival_time);
+      if (meet_later(request, c, ws, can_win)) optimize_candidate(k, c, ws);
     });
   }
   // The earliest valid arrival; within 0.05 s the earlier pregrasp in the request (lower f) wins.

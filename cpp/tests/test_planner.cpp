@@ -527,3 +527,24 @@ TEST(Planner, AReplanKeepsTheArrivalOfThePlanItReplacesWhenItCan) {
   request.target.latest_arrival = std::nan("");
   EXPECT_THROW(planner.plan(request), Error);
 }
+
+TEST(Planner, ATargetAtRestIsMetWithTheGivenEndVelocity) {
+  // METHOD 7.3's no-prediction case: the target held at its current pose, met with its measured
+  // velocity; the trajectory ends at the pregrasp moving with it (validation checks the tool velocity).
+  const Planner planner(robot(), deterministic_settings());
+  PlanRequest request = simple_request(1);
+  const Vec3 here = request.target.motion.position(request.t_now);
+  request.target.motion = BodyMotion::fixed(here);
+  request.target.end_velocity = Vec3(0.03, 0.0, 0.0);
+  const PlanResult met = planner.plan(request);
+  ASSERT_EQ(met.best, 0) << to_string(met.candidates[0].status);
+  const Candidate& c = met.candidates[0];
+  EXPECT_TRUE(c.intersection.pregrasp_velocity.isApprox(request.target.end_velocity, 1e-12));
+  EXPECT_NEAR((c.intersection.pregrasp.translation() - here).norm(),
+              (request.pregrasps[0].translation()).norm(), 1e-9);  // the pose does not move on
+  RobotWorkspace ws = robot().make_workspace();
+  const Mat6 J = robot().frame_jacobian(c.intersection.q_goal, robot().tool_frame(), ws);
+  EXPECT_LT(((J * c.intersection.qd_goal).head<3>() - request.target.end_velocity).norm(), 1e-3);
+  request.target.end_velocity = Vec3(NAN, 0.0, 0.0);  // partly NaN: refused
+  EXPECT_THROW(planner.plan(request), Error);
+}

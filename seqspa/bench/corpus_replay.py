@@ -113,6 +113,7 @@ def replay_request(
                 request.qdd,
                 latest_arrival=request.latest_arrival,
                 grasp_stages=stages.subset(remaining),
+                target_velocity=request.target_velocity,
             )
             out.call_ms += 1e3 * (time.perf_counter() - start)
             out.calls += 1

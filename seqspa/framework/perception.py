@@ -144,6 +144,16 @@ class Perception:
         observation)."""
         return predicted_pose(self.motion("target", t), self.latest["target"].rotation, t)
 
+    def meeting_velocity(self) -> NDArray[np.float64] | None:
+        """The velocity (3,) m/s the planner meets the target with in place of its Motion's: with
+        ``prediction == "none"`` (METHOD 7.3: the target at rest at its current pose, met with its
+        measured velocity) the low-passed finite-difference velocity (zero before a second
+        observation); None otherwise (the Motion's own)."""
+        if self.prediction != "none":
+            return None
+        velocity = self.velocity.get("target")
+        return np.zeros(3) if velocity is None else np.array(velocity, dtype=np.float64)
+
     def tracked_pose(self, t: float) -> NDArray[np.float64]:
         """X_O(t) (4, 4) as the Cartesian stages and reactive baselines follow it (METHOD 11.2): the
         Bezier prediction, else the latest observation moved on at its finite-difference velocity."""

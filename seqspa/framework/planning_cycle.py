@@ -132,10 +132,13 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
     obstacles = planning_obstacles(ctx, t_start, q0)
     poses = [plan_for(c, None, motion).T_OP for c in ranked.ranked]
     latest = arrival_to_keep(ctx, st, t_start)
+    meeting_velocity = perception.meeting_velocity()
     if ctx.requests is not None:
         state = (q0, qd0, qdd0)
         ctx.requests.append(
-            _request_record(ctx, st, t, t_start, state, motion, boxes, obstacles, ranked.ranked, latest)
+            _request_record(
+                ctx, st, t, t_start, state, motion, boxes, obstacles, ranked.ranked, latest, meeting_velocity
+            )
         )
     # all pregrasps in one call; controller mode: the best-f one, next cycle again; one grasp:
     # the best-f one, on failure the next in rank order (METHOD 12.3)
@@ -155,6 +158,7 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
                 qdd0,
                 latest_arrival=latest,
                 grasp_stages=stages.subset(remaining),
+                target_velocity=meeting_velocity,
             )
             plan = _select(ctx, st, result, [ranked.ranked[i] for i in remaining], motion, t_start)
             if plan is not None:
@@ -203,7 +207,17 @@ def arrival_to_keep(ctx: LoopContext, st: LoopState, t_start: float) -> float | 
 
 
 def _request_record(
-    ctx: LoopContext, st: LoopState, t: float, t_start: float, state, motion, boxes, obstacles, ranked, latest
+    ctx: LoopContext,
+    st: LoopState,
+    t: float,
+    t_start: float,
+    state,
+    motion,
+    boxes,
+    obstacles,
+    ranked,
+    latest,
+    meeting_velocity,
 ) -> PlanningRequest:
     """The request being made, as the corpus keeps it."""
     plans = [plan_for(r, None, motion) for r in ranked]
@@ -237,6 +251,7 @@ def _request_record(
         timing=ctx.timing,
         check_margin_m=ctx.config.collision_check_margin_m,
         latest_arrival=latest,
+        target_velocity=meeting_velocity,
     )
 
 

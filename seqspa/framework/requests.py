@@ -96,6 +96,8 @@ class PlanningRequest:
         timing: the Cartesian stages' timing; check_margin_m the grasp-stage check's OBB growth, m.
         latest_arrival: the arrival (s) of the plan this replan would replace, the planner's
             ``latest_arrival``; None for a first plan (and in files written before it was recorded).
+        target_velocity: (3,) m/s the pregrasp is met with instead of the motion's (the planner's
+            ``target_velocity``; the no-prediction methods); None: the motion's.
     """
 
     condition: int
@@ -125,6 +127,7 @@ class PlanningRequest:
     timing: StageTiming = field(default_factory=StageTiming)
     check_margin_m: float = 0.01
     latest_arrival: float | None = None
+    target_velocity: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         if self.calls not in CALLS:
@@ -222,6 +225,7 @@ class PlanningRequest:
             "timing": {name: getattr(self.timing, name) for name in StageTiming.__dataclass_fields__},
             "check_margin_m": self.check_margin_m,
             "latest_arrival": self.latest_arrival,
+            "target_velocity": self.target_velocity,
         }
 
     @classmethod
@@ -258,6 +262,9 @@ class PlanningRequest:
             timing=StageTiming(**tree["timing"]),
             check_margin_m=float(tree["check_margin_m"]),
             latest_arrival=None if tree.get("latest_arrival") is None else float(tree["latest_arrival"]),
+            target_velocity=None
+            if tree.get("target_velocity") is None
+            else np.asarray(tree["target_velocity"], dtype=np.float64),
         )
 
 

@@ -155,6 +155,7 @@ class Planner:
         qdd: ArrayLike | None = None,
         latest_arrival: float | None = None,
         grasp_stages: GraspStageCheck | None = None,
+        target_velocity: ArrayLike | None = None,
     ) -> PlanResult:
         """Plan a trajectory to each pregrasp and pick the fastest feasible one.
 
@@ -169,6 +170,9 @@ class Planner:
                 can be (a replan that keeps the arrival of the plan it replaces). None: no preference.
             grasp_stages: APPROACH, CLOSE and LIFT after each meeting, checked before the candidate is
                 optimized (one grasp per pregrasp); a hit makes it ``stage_collision``. None: no check.
+            target_velocity: (3,) m/s, the velocity the pregrasp is met with instead of the motion's
+                (METHOD 7.3's no-prediction case: the target at rest at its current pose, met with
+                its measured velocity). None: the motion's velocity at the meeting.
 
         Raises:
             SeqspaError: (a ValueError) for invalid input: non-finite values, wrong shapes, a start
@@ -206,6 +210,7 @@ class Planner:
             [obstacle.to_core() for obstacle in obstacles],
             latest,
             stages,
+            None if target_velocity is None else real_array(target_velocity, "target_velocity").reshape(3),
         )
         candidates = _candidates(core, float(t_now))
         best = None if core.best < 0 else int(core.best)

@@ -19,6 +19,13 @@ struct TargetState {
   /// A meeting after this absolute time (s) is taken only when no earlier one can be: a replan keeps
   /// the arrival of the plan it replaces instead of pushing it back (inf: no preference).
   double latest_arrival = INFINITY;
+  /// The velocity (m/s) the pregrasp is met with, in place of the motion's: the no-prediction case
+  /// (METHOD 7.3), a target at rest at its current pose met with its measured velocity. NaN: the
+  /// motion's velocity at the meeting.
+  Vec3 end_velocity = Vec3::Constant(NAN);
+
+  /// The velocity (m/s) the pregrasp is met with at absolute time t (s).
+  Vec3 velocity_at(double t) const { return end_velocity.allFinite() ? end_velocity : motion.velocity(t); }
 };
 
 struct Intersection {

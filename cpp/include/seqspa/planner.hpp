@@ -112,12 +112,15 @@ class Planner {
 
   /// The grasp-stage check of a candidate whose intersection was found (refined first): true, with
   /// status StageCollision, when APPROACH, CLOSE or LIFT after its meeting hit one of request.stages'
-  /// boxes (their goals followed through IK from the goal, link OBBs grown by stages.margin_m) at
-  /// every meeting tried: the search runs again from stage_retry_step_s after a blocked meeting, up to
-  /// stage_retries times, and stops early once a moved meeting cannot win (`can_win`, if given).
-  /// False: the candidate (its meeting possibly later) may be optimized.
-  bool stages_blocked(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws,
-                      const std::function<bool(const Candidate&)>& can_win = nullptr) const;
+  /// boxes (their goals followed through IK from the goal, link OBBs grown by stages.margin_m).
+  bool stages_blocked(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
+
+  /// Later meetings for a candidate whose meeting's stages are blocked: up to stage_retries times, the
+  /// earliest feasible meeting from stage_retry_step_s after the last one, until its stages are clear
+  /// (true: the candidate, met then, may be optimized) or it can no longer win (`can_win`, if given),
+  /// has no meeting left, or the retries are spent (false; status StageCollision).
+  bool meet_later(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws,
+                  const std::function<bool(const Candidate&)>& can_win = nullptr) const;
 
   /// Spline fit, L-BFGS and validation of a candidate whose intersection was found (refined first).
   void optimize(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
