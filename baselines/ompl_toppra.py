@@ -61,8 +61,8 @@ from numpy.typing import ArrayLike, NDArray
 from seqspa.arrays import joint_vector
 from seqspa.planning.obstacles import Obstacle
 from seqspa.planning.planner import Candidate, Planner, PlanResult
-from seqspa.planning.stage_check import GraspStageCheck
 from seqspa.planning.settings import PlannerSettings
+from seqspa.planning.stage_check import GraspStageCheck
 from seqspa.prediction import Motion
 from seqspa.robot import Robot
 

@@ -281,6 +281,16 @@ def test_resuming_with_other_parameters_is_refused_but_extending_is_not(
     custom = dataclasses.replace(seqspa.framework.get_method("full"), prediction_error_threshold_m=0.05)
     with pytest.raises(CampaignError, match=r"method 'full' was configured differently \(prediction_error"):
         _fake_campaign(tmp_path, methods=(custom, "one_grasp"))
+    # a field the code no longer has (no_prediction's use_prediction before issue 16): refused
+    stored = json.loads((tmp_path / CAMPAIGN_FILE).read_text())
+    original = json.dumps(stored)
+    stored["method_configs"]["full"]["use_prediction"] = True
+    (tmp_path / CAMPAIGN_FILE).write_text(json.dumps(stored))
+    with pytest.raises(
+        CampaignError, match=r"method 'full' was configured differently \(lost use_prediction"
+    ):
+        _fake_campaign(tmp_path)
+    (tmp_path / CAMPAIGN_FILE).write_text(original)
     extended = _fake_campaign(tmp_path, conditions=(1, 3, 7), trials=3)
     assert (extended.n_skipped, extended.n_run) == (8, 3 * 2 * 3 - 8)
     stored = json.loads((tmp_path / CAMPAIGN_FILE).read_text())

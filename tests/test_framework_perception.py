@@ -116,7 +116,9 @@ def test_no_prediction_hands_the_planner_the_latest_observation_at_rest() -> Non
         assert request.target_velocity is not None and request.target_velocity.shape == (3,)
     assert np.linalg.norm(requests[-1].target_velocity) > 0.01  # the belt moves it
     np.testing.assert_allclose(_seen("none").meeting_velocity(), VELOCITY, atol=1e-9)
-    assert _seen("bezier").meeting_velocity() is None and _seen("constant_velocity").meeting_velocity() is None
+    assert (
+        _seen("bezier").meeting_velocity() is None and _seen("constant_velocity").meeting_velocity() is None
+    )
 
 
 def test_constant_velocity_hands_the_planner_the_observed_velocity() -> None:

@@ -70,8 +70,15 @@ def test_an_obstacle_moving_onto_the_plan_triggers_a_replan(scene):
     assert result.min_clearance_m > 0.0
 
 
-def test_the_arm_brakes_when_no_replan_clears_the_predicted_collision(scene):
-    # a box large enough (16 cm) and fast enough that no replan clears the path it moves onto
+def test_the_arm_brakes_when_no_replan_clears_the_predicted_collision(scene, monkeypatch):
+    # a box large enough (16 cm) and fast enough that no replan clears the path it moves onto, with
+    # the planner's later meetings for blocked grasp stages off (one of them clears it)
+    import seqspa.framework.context as context
+    from seqspa.planning import PlannerSettings
+
+    monkeypatch.setattr(
+        context, "planner_settings", lambda budget: PlannerSettings(time_budget_s=budget, stage_retries=0)
+    )
     slow, t_switch = _with_box(scene, -0.2, half_m=0.08)
     # the obstacle trigger alone: with the target's trigger too, an early refit of the target replans
     # before the box moves, onto a path the box no longer blocks

@@ -178,7 +178,10 @@ def test_the_pregrasp_box_test_agrees_with_coal_and_the_belt_formula_on_random_b
     overlaps, lowest = np.array(overlaps), np.array(lowest)
     alive = [True] * n
     # one obstacle at a time (box b_i): is box a_i blocked by it
-    ours = [boxes.blocked(T, (T[:3, 3] + cb[i])[None], Rb[i][None], hb[i][None], np.nan, alive)[i] for i in range(n)]
+    ours = [
+        boxes.blocked(T, (T[:3, 3] + cb[i])[None], Rb[i][None], hb[i][None], np.nan, alive)[i]
+        for i in range(n)
+    ]
     assert set(ours) <= {0, 2}
     assert 0.2 < overlaps.mean() < 0.8  # both outcomes are well represented
     # coal's GJK and the SAT may disagree on pairs that merely touch; there are none at this seed.

@@ -298,7 +298,10 @@ def test_first_hit_over_a_path_is_the_first_colliding_sample(robot, planner):
         motion = Motion(np.array([at, at + rng.uniform(-0.2, 0.2, 3)]), 0.0, 1.5, 0.0)
         boxes = [Obstacle(rng.uniform(0.02, 0.06, 3), np.eye(3), motion)]
         for margin in (0.0, 0.02):
-            expected = next((t for t, q in zip(times, qs) if planner.in_collision(q, t, boxes, margin)), np.inf)
+            expected = next(
+                (t for t, q in zip(times, qs, strict=True) if planner.in_collision(q, t, boxes, margin)),
+                np.inf,
+            )
             assert planner.first_hit(qs, times, boxes, margin) == expected
             hits += expected < np.inf
     assert 5 < hits < 35  # both outcomes occur

@@ -43,7 +43,9 @@ def _plan(planner: Planner, r: PlanningRequest, stages: GraspStageCheck | None):
 def test_the_check_in_the_call_equals_the_loops_python_check(with_boxes, robot) -> None:
     """At every meeting the search found, stage_collision exactly where grasp_stage_hit (the loop's
     check of the stages' TCP goals, vectorized in numpy) finds a hit."""
-    settings = dataclasses.replace(corpus_settings()["corpus"], plan_all=True, max_iterations=0, time_budget_s=0.0)
+    settings = dataclasses.replace(
+        corpus_settings()["corpus"], plan_all=True, max_iterations=0, time_budget_s=0.0
+    )
     planner = Planner(robot, settings)
     verdicts = []
     for r in with_boxes[::25]:
@@ -54,7 +56,9 @@ def test_the_check_in_the_call_equals_the_loops_python_check(with_boxes, robot) 
             if c.status in ("no_intersection", "start_in_collision"):
                 continue
             plan = plans[c.pregrasp_index]
-            hit = grasp_stage_hit(planner, r.target_poses, plan, c.arrival_time, c.q_goal, boxes, r.check_margin_m, r.timing)
+            hit = grasp_stage_hit(
+                planner, r.target_poses, plan, c.arrival_time, c.q_goal, boxes, r.check_margin_m, r.timing
+            )
             assert (c.status == "stage_collision") == (hit < math.inf), (r.index, c.pregrasp_index)
             verdicts.append(hit < math.inf)
     assert len(verdicts) > 100
@@ -91,7 +95,9 @@ def test_the_loop_chooses_as_early_as_with_the_check_after_the_call(with_boxes, 
         assert inside.pregrasp is not None
         plan = r.grasp_plans()[inside.pregrasp]
         q_end = chosen.sample(chosen.t_end)[0]
-        hit = grasp_stage_hit(planner, r.target_poses, plan, chosen.t_end, q_end, r.box_obstacles(), r.check_margin_m, r.timing)
+        hit = grasp_stage_hit(
+            planner, r.target_poses, plan, chosen.t_end, q_end, r.box_obstacles(), r.check_margin_m, r.timing
+        )
         assert hit == math.inf
         if after.chosen:
             both += 1
@@ -121,9 +127,14 @@ def test_a_candidate_whose_lift_hits_a_box_is_not_optimized(with_boxes, robot) -
     # with later meetings tried, the blocked pregrasp is blocked at every one or meets later
     retried = _plan(Planner(robot, dataclasses.replace(settings, stage_retries=8)), r, stages)
     moved = retried.candidates[best.pregrasp_index]
-    assert moved.status == "stage_collision" or moved.arrival_time >= best.arrival_time + settings.stage_retry_step_s
+    assert (
+        moved.status == "stage_collision"
+        or moved.arrival_time >= best.arrival_time + settings.stage_retry_step_s
+    )
     # nothing blocks without the box, and with the box far away
-    far = GraspStageCheck.of(r.T_OG, r.backoff_m, [Obstacle.box([3.0, 3.0, 3.0], [0.05] * 3)], r.timing, 0.0, 0.0)
+    far = GraspStageCheck.of(
+        r.T_OG, r.backoff_m, [Obstacle.box([3.0, 3.0, 3.0], [0.05] * 3)], r.timing, 0.0, 0.0
+    )
     assert _plan(planner, r, far).best == first.best
 
 

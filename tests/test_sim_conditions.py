@@ -260,20 +260,13 @@ def test_wander_condition_stays_in_reach_and_in_its_speed_range() -> None:
 
 @pytest.mark.parametrize("condition", (8, 9, 10))
 def test_the_harder_conditions_start_clear_of_the_arm_at_home(condition: int) -> None:
-    from seqspa.grasping.filtering import obb_overlap
+    """No obstacle box starts within 3 cm of the arm's link OBBs at HOME (the planner's OBB test)."""
+    from seqspa.planning import Obstacle, Planner
     from seqspa.robot import HOME_Q, Robot
     from seqspa.se3 import rot_z
 
-    arm = Robot().obbs(HOME_Q)
+    planner = Planner(Robot())
     for spec in _episodes(condition):
         for box in spec.obstacles:
-            n = len(arm.half_extents)
-            hit = obb_overlap(
-                arm.centers,
-                arm.rotations,
-                arm.half_extents,
-                np.tile(box.start, (n, 1)),
-                np.tile(rot_z(box.yaw), (n, 1, 1)),
-                np.tile(np.array(box.half_extents) + 0.03, (n, 1)),
-            )
-            assert not hit.any(), (condition, spec.seed, box.name)
+            obstacle = Obstacle.box(box.start, box.half_extents, rot_z(box.yaw))
+            assert not planner.in_collision(HOME_Q, 0.0, [obstacle], 0.03), (condition, spec.seed, box.name)

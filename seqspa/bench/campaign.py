@@ -290,15 +290,14 @@ def _parameters(
 
 
 def _changed_fields(old: dict[str, Any], new: dict[str, Any], path: Path, what: str) -> list[str]:
-    """Fields of both ``old`` and ``new`` whose values differ; fields only in one (the code gained or
-    lost a setting since the campaign began) are logged, not refused."""
+    """Fields of both ``old`` and ``new`` whose values differ, and fields the code has lost since the
+    campaign began (``lost <name>``: their meaning may have moved to another field, so the rows could
+    mix two definitions); a field the code gained (a new setting at its default) is only logged."""
     added = sorted(set(new) - set(old))
-    removed = sorted(set(old) - set(new))
-    if added or removed:
-        _LOG.warning(
-            "%s: %s gained fields %s, lost fields %s since the campaign began", path, what, added, removed
-        )
-    return sorted(k for k in set(old) & set(new) if old[k] != new[k])
+    if added:
+        _LOG.warning("%s: %s gained fields %s since the campaign began", path, what, added)
+    lost = [f"lost {k}" for k in sorted(set(old) - set(new))]
+    return sorted(k for k in set(old) & set(new) if old[k] != new[k]) + lost
 
 
 def _merge(stored: dict[str, Any], requested: dict[str, Any], path: Path) -> dict[str, Any]:

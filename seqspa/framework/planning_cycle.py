@@ -270,7 +270,9 @@ def _select(ctx: LoopContext, st: LoopState, result, ranked: list, motion, t_sta
         ctx.timing,
         ctx.config.collision_check_margin_m,
     )
-    st.tally.rejected_after_trajectory += rejected + sum(c.status == "stage_collision" for c in result.candidates)
+    st.tally.rejected_after_trajectory += rejected + sum(
+        c.status == "stage_collision" for c in result.candidates
+    )
     if chosen is None:
         return None
     candidate = result.candidates[chosen]

@@ -161,7 +161,9 @@ class PregraspFilter:
         ).reshape(-1, 3)  # (N, 3)
         self._box_h = np.tile(halves, (n * m, 1))  # (N, 3)
         self._box_owner = np.repeat(np.arange(n), m * b)  # (N,) pregrasp of each box
-        self._boxes = _core.PregraspBoxes(self._box_c_O, self._box_R_O, self._box_h, self._box_owner.tolist(), n)
+        self._boxes = _core.PregraspBoxes(
+            self._box_c_O, self._box_R_O, self._box_h, self._box_owner.tolist(), n
+        )
         self._success = np.array([p.success_rate for p in self.pregrasps], dtype=np.float64)
         self._index = np.array([p.index for p in self.pregrasps], dtype=np.int64)
         self._target_clear = np.ones(n, dtype=bool)

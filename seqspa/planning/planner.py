@@ -35,8 +35,10 @@ STATUSES = (
 )
 """Candidate statuses: only "ok" trajectories are feasible. "not_planned": the candidate has a meeting
 time but was not optimized, because a valid candidate it cannot beat was found first
-(``PlannerSettings.plan_all=False``); its ``trajectory`` is None. "stage_collision": the meeting is reachable, but APPROACH, CLOSE or LIFT after
-it would hit a box of the call's :class:`~seqspa.planning.stage_check.GraspStageCheck`; not optimized."""
+(``PlannerSettings.plan_all=False``); its ``trajectory`` is None. "stage_collision": the meeting is
+reachable, but APPROACH, CLOSE or LIFT after it (and after every later meeting tried,
+``PlannerSettings.stage_retries``) would hit a box of the call's
+:class:`~seqspa.planning.stage_check.GraspStageCheck`; not optimized."""
 
 
 @dataclass(frozen=True)
@@ -101,9 +103,13 @@ COST_TERMS = ("smoothness", "collision", "feasibility", "terminal", "joint_limit
 
 def _candidates(core: _core.PlanResult, t_now: float) -> tuple[Candidate, ...]:
     """The Python candidates of a C++ result (its fields as arrays: one crossing per result)."""
-    (statuses, index, arrival, q_goal, qd_goal, poses, velocity, cost, counts, times, points, dt) = core.arrays()
+    (statuses, index, arrival, q_goal, qd_goal, poses, velocity, cost, counts, times, points, dt) = (
+        core.arrays()
+    )
     # scalars as Python lists at once (indexing numpy arrays element by element costs more)
-    index_, arrival_, cost_, counts_, times_, dt_ = (a.tolist() for a in (index, arrival, cost, counts, times, dt))
+    index_, arrival_, cost_, counts_, times_, dt_ = (
+        a.tolist() for a in (index, arrival, cost, counts, times, dt)
+    )
     out = []
     for k, status in enumerate(statuses):
         spent = times_[k]
