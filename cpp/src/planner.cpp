@@ -221,15 +221,15 @@ bool Planner::stages_blocked(const PlanRequest& request, Candidate& c, PlannerWo
 
 bool Planner::meet_later(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws,
                          const std::function<bool(const Candidate&)>& can_win) const {
+  // the earliest feasible meeting from stage_retry_step_s after the blocked one (past the score's
+  // minimum, the earliest meeting is also the best-scoring one, nearly always)
+  PlannerSettings later = settings_;
+  later.intersection_earliest = true;
+  const GoalCheck goal_ok = [&](const Vec6& q, double t) { return goal_clearance(q, t, request.obstacles, ws.robot); };
   for (int attempt = 0; attempt < settings_.stage_retries; ++attempt) {
-    // the earliest feasible meeting from stage_retry_step_s after the blocked one (past the score's
-    // minimum, the earliest meeting is also the best-scoring one, nearly always)
-    PlannerSettings later = settings_;
     later.intersection_t_min_s = c.intersection.duration + settings_.stage_retry_step_s;
-    later.intersection_earliest = true;
     if (later.intersection_t_min_s > later.intersection_t_max_s) return false;
     const auto search_start = Clock::now();
-    const GoalCheck goal_ok = [&](const Vec6& q, double t) { return goal_clearance(q, t, request.obstacles, ws.robot); };
     Intersection again = find_intersection(robot_, ws.robot, request.start, request.t_now, request.target,
                                            request.pregrasps[c.pregrasp_index], later, goal_ok, true);
     c.intersection_time_s += seconds_since(search_start);
