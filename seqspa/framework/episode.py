@@ -101,7 +101,8 @@ def run_episode(
     from seqspa.sim.world import World
 
     seed = spec.seed if seed is None else int(seed)
-    with World(spec, robot=robot_model()) as world:
+    pictures = trace is not None and trace.frame_size is not None  # only pictures need visual meshes
+    with World(spec, robot=robot_model(), visual_shapes=pictures) as world:
         camera = Camera(seed=seed)
         world.attach_camera(camera)
         arm: RobotInterface = PybulletArm(world)

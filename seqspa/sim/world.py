@@ -26,6 +26,7 @@ only; the planner must use :mod:`seqspa.sim.observations`.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from collections.abc import Sequence
@@ -35,7 +36,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.objects import load_object, objects_dir
+from seqspa.objects import ObjectModel, load_object, objects_dir
 from seqspa.robot import HOME_Q, Robot
 from seqspa.se3 import quaternion_xyzw, rot_z
 from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
@@ -96,6 +97,12 @@ class Contact:
     distance_m: float
 
 
+@functools.cache
+def _shipped_object(name: str) -> ObjectModel:
+    """The shipped object model by name, loaded once per process (its hull and bounds take ~0.1 s)."""
+    return load_object(name)
+
+
 def _pose(position: ArrayLike, quat_xyzw: Sequence[float], pybullet) -> NDArray[np.float64]:
     pose = np.eye(4)
     pose[:3, :3] = np.reshape(pybullet.getMatrixFromQuaternion(list(quat_xyzw)), (3, 3))
@@ -112,6 +119,9 @@ class World(PybulletSession):
         robot: the robot model (its URDF and joint names); default :class:`seqspa.Robot`.
         gui: open the pybullet GUI instead of DIRECT.
         q_start: (6,) initial arm joints, rad (default HOME_Q).
+        visual_shapes: load the robot's and the target's visual meshes (for pictures and the GUI).
+            Without them a world builds in ~0.05 s instead of ~0.5 s (the UR5's COLLADA meshes);
+            they take no part in the physics, which is the same either way.
 
     Use as a context manager or call :meth:`close`.
     """
@@ -123,6 +133,7 @@ class World(PybulletSession):
         robot: Robot | None = None,
         gui: bool = False,
         q_start: ArrayLike | None = None,
+        visual_shapes: bool = True,
     ) -> None:
         self.spec = spec
         self.settings = s = settings or WorldSettings()
@@ -134,6 +145,7 @@ class World(PybulletSession):
         else:
             self._client = connect_direct()
         c = self._client
+        self._urdf_flags = 0 if visual_shapes or gui else p.URDF_IGNORE_VISUAL_SHAPES
         self._step_count = 0
         self._cameras: list[Camera] = []
         self.contact_log: list[Contact] = []
@@ -157,7 +169,9 @@ class World(PybulletSession):
     def _build_robot(self, q_start: ArrayLike | None) -> None:
         p, c, s = self._p, self._client, self.settings
         with silenced_output():
-            self._robot = p.loadURDF(str(self.robot.urdf_path), useFixedBase=True, physicsClientId=c)
+            self._robot = p.loadURDF(
+                str(self.robot.urdf_path), useFixedBase=True, flags=self._urdf_flags, physicsClientId=c
+            )
         assert c is not None
         joints = joint_indices(self._robot, c)
         self._arm = [joints[name] for name in self.robot.joint_names]
@@ -255,10 +269,10 @@ class World(PybulletSession):
 
     def _build_target(self) -> None:
         p, c, s, spec = self._p, self._client, self.settings, self.spec
-        self.object_model = model = load_object(spec.object_name)
+        self.object_model = model = _shipped_object(spec.object_name)
         path = Path(objects_dir()) / f"{spec.object_name}.urdf"
         with silenced_output():
-            self._target = p.loadURDF(str(path), physicsClientId=c)
+            self._target = p.loadURDF(str(path), flags=self._urdf_flags, physicsClientId=c)
         p.changeDynamics(self._target, -1, lateralFriction=s.object_friction, physicsClientId=c)
         info = p.getDynamicsInfo(self._target, -1, physicsClientId=c)
         self._target_inertial = (list(info[3]), list(info[4]))  # O_T_inertial (position, xyzw)
