@@ -147,6 +147,8 @@ class World(PybulletSession):
         c = self._client
         self._urdf_flags = 0 if visual_shapes or gui else p.URDF_IGNORE_VISUAL_SHAPES
         self._step_count = 0
+        self._memo: dict[str, tuple[int, object]] = {}  # per-step reads: name -> (step count, value)
+        self._quaternions: dict[float, tuple[float, ...]] = {}  # yaw (rad) -> xyzw
         self._cameras: list[Camera] = []
         self.contact_log: list[Contact] = []
         p.setGravity(0.0, 0.0, -s.gravity_m_s2, physicsClientId=c)
@@ -179,6 +181,8 @@ class World(PybulletSession):
         self._link_names = {-1: p.getBodyInfo(self._robot, physicsClientId=c)[0].decode()}
         for j in range(p.getNumJoints(self._robot, physicsClientId=c)):
             self._link_names[j] = p.getJointInfo(self._robot, j, physicsClientId=c)[12].decode()
+        self._arm_forces = list(s.arm_torque_nm)
+        self._position_gains, self._velocity_gains = [s.position_gain] * 6, [s.velocity_gain] * 6
         self._tcp_link = next(j for j, n in self._link_names.items() if n == self.robot.spec.tool_frame)
         for j in self._link_names:
             p.changeDynamics(self._robot, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
@@ -342,12 +346,16 @@ class World(PybulletSession):
 
     # -- stepping -------------------------------------------------------------------------------
     def _drive_belt(self, t: float) -> None:
-        p, c = self._p, self._client
-        if self.spec.path == "circular":
+        p, c, spec = self._p, self._client, self.spec
+        angular = [0.0, 0.0, 0.0]
+        if spec.path == "circular":
             linear = [0.0, 0.0, 0.0]
-            angular = [0.0, 0.0, self.spec.profile.speed(t) / self.spec.belt_radius_m]
+            angular[2] = spec.profile.speed(t) / spec.belt_radius_m
+        elif spec.wander is not None:
+            vx, vy = spec.wander.velocity(t)
+            linear = [float(vx), float(vy), 0.0]
         else:
-            linear, angular = self._surface_velocity((0.0, 0.0), t).tolist(), [0.0, 0.0, 0.0]
+            linear = [float(spec.profile.speed(t)), 0.0, 0.0]
         for belt in self._belts:
             p.resetBasePositionAndOrientation(belt, self._belt_position, [0, 0, 0, 1], physicsClientId=c)
             p.resetBaseVelocity(belt, linear, angular, physicsClientId=c)
@@ -357,8 +365,15 @@ class World(PybulletSession):
         for body, obstacle in self._obstacles.values():
             if obstacle.kind == "external":
                 center = obstacle.nominal_center(t)
-                quat = p.getQuaternionFromEuler([0.0, 0.0, obstacle.yaw])
+                quat = self._yaw_quaternion(obstacle.yaw)
                 p.resetBasePositionAndOrientation(body, center.tolist(), quat, physicsClientId=c)
+
+    def _yaw_quaternion(self, yaw: float) -> tuple[float, ...]:
+        """pybullet's quaternion (xyzw) of a rotation by yaw (rad) about z (kept per yaw)."""
+        quat = self._quaternions.get(yaw)
+        if quat is None:
+            quat = self._quaternions[yaw] = tuple(self._p.getQuaternionFromEuler([0.0, 0.0, yaw]))
+        return quat
 
     def attach_camera(self, camera: Camera) -> None:
         """Let ``camera`` capture true states whenever a frame is due (checked every physics step)."""
@@ -391,16 +406,23 @@ class World(PybulletSession):
             self._p.resetJointState(
                 self._robot, joint, float(value), float(rate), physicsClientId=self._client
             )
+        self._memo.clear()
         self.command_positions(q)
 
     def arm_state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Measured joint positions (6,) rad and velocities (6,) rad/s."""
-        states = self._p.getJointStates(self._robot, self._arm, physicsClientId=self._client)
-        return np.array([st[0] for st in states]), np.array([st[1] for st in states])
+        memo = self._memo.get("arm")
+        if memo is None or memo[0] != self._step_count:  # read once per physics step
+            states = self._p.getJointStates(self._robot, self._arm, physicsClientId=self._client)
+            memo = self._memo["arm"] = (
+                self._step_count,
+                (np.array([st[0] for st in states]), np.array([st[1] for st in states])),
+            )
+        q, qd = memo[1]  # type: ignore[misc]
+        return q.copy(), qd.copy()
 
     def command_positions(self, q: ArrayLike, qd: ArrayLike | None = None) -> None:
         """Joint position targets q (6,) rad, with optional velocity feed-forward qd (6,) rad/s."""
-        s = self.settings
         q = np.asarray(q, dtype=np.float64)
         qd = np.zeros(6) if qd is None else np.asarray(qd, dtype=np.float64)
         if q.shape != (6,) or qd.shape != (6,):
@@ -411,9 +433,9 @@ class World(PybulletSession):
             self._p.POSITION_CONTROL,
             targetPositions=q.tolist(),
             targetVelocities=qd.tolist(),
-            forces=list(s.arm_torque_nm),
-            positionGains=[s.position_gain] * 6,
-            velocityGains=[s.velocity_gain] * 6,
+            forces=self._arm_forces,
+            positionGains=self._position_gains,
+            velocityGains=self._velocity_gains,
             physicsClientId=self._client,
         )
 
@@ -455,15 +477,19 @@ class World(PybulletSession):
     # -- true state (harness only) --------------------------------------------------------------
     def target_pose(self) -> NDArray[np.float64]:
         """True pose (4, 4) of the target's object frame O (centre of its bounds)."""
-        p, c = self._p, self._client
-        position, quat = p.getBasePositionAndOrientation(self._target, physicsClientId=c)
-        inv_pos, inv_quat = p.invertTransform(*self._target_inertial)
-        position, quat = p.multiplyTransforms(position, quat, inv_pos, inv_quat)
-        return _pose(position, quat, p)
+        memo = self._memo.get("target")
+        if memo is None or memo[0] != self._step_count:  # read once per physics step
+            p, c = self._p, self._client
+            position, quat = p.getBasePositionAndOrientation(self._target, physicsClientId=c)
+            inv_pos, inv_quat = p.invertTransform(*self._target_inertial)
+            position, quat = p.multiplyTransforms(position, quat, inv_pos, inv_quat)
+            memo = self._memo["target"] = (self._step_count, _pose(position, quat, p))
+        return memo[1].copy()  # type: ignore[attr-defined]
 
     def set_target_pose(self, pose: ArrayLike, velocity: ArrayLike | None = None) -> None:
         """Place the target's frame O at pose (4, 4) with linear velocity (3,) m/s (default: the belt's)."""
         p, c = self._p, self._client
+        self._memo.clear()
         pose = np.asarray(pose, dtype=np.float64)
         rotation = pose[:3, :3]
         quat = list(quaternion_xyzw(rotation))
