@@ -42,6 +42,7 @@ from seqspa.prediction import (
     PredictionStatus,
     bernstein_basis,
     bernstein_gram,
+    bezier,
     build_bezier_qp,
     confidence_weights,
     polynomial_to_bezier,
@@ -293,6 +294,35 @@ def test_qp_equals_the_kkt_solve_when_no_inequality_is_active():
         margin = np.minimum(qp.upper - cx, cx - qp.lower)
         assert np.all(margin > 0.05)  # strictly inside: no active inequality at the KKT point
         np.testing.assert_allclose(predictor.motion.control_points[:, axis], ctrl, atol=1e-8)
+
+
+def test_a_fit_with_no_active_bound_is_the_closed_form_minimum_and_the_qp_agrees():
+    from proxsuite import proxqp
+
+    times, positions = _linear(speed=(0.07, 0.02, 0.0), n=45, noise=SIGMA, seed=3)
+    predictor = BezierPredictor()
+    results = _feed(predictor, times, positions)
+    assert results[-1].status is PredictionStatus.UPDATED
+    assert results[-1].qp_iterations == 0  # no ProxQP solve: H x = -g, strictly inside the bounds
+    qp = predictor.last_qp
+    x, inside = bezier._unconstrained_minimum(qp)
+    assert inside.all()
+    for axis in range(3):
+        cold = proxqp.dense.QP(6, 0, 9)
+        cold.settings.eps_abs = 1e-12
+        cold.settings.eps_rel = 0.0
+        cold.init(qp.hessian, qp.gradient[:, axis], None, None, qp.ineq_matrix, qp.lower, qp.upper)
+        cold.solve()
+        np.testing.assert_allclose(x[:, axis], cold.results.x, atol=1e-9)
+        np.testing.assert_allclose(
+            predictor.motion.control_points[:, axis], cold.results.x + qp.origin[axis], atol=1e-9
+        )
+    # a fast body drives a bound: that axis is left to ProxQP
+    times, positions = _linear(speed=(0.5, 0.0, 0.0), n=45, noise=SIGMA, seed=3)
+    predictor = BezierPredictor()
+    results = _feed(predictor, times, positions)
+    assert results[-1].qp_iterations > 0
+    assert not bezier._unconstrained_minimum(predictor.last_qp)[1][0]
 
 
 def test_warm_started_solution_equals_a_cold_solve():
@@ -587,6 +617,8 @@ def test_qp_failure_falls_back_to_holding_the_last_velocity(monkeypatch):
     _feed(predictor, times[:30], positions[:30])
     never = SimpleNamespace(QPSolverOutput=SimpleNamespace(PROXQP_SOLVED=object()))
     monkeypatch.setattr(predictor, "_proxqp", never)  # every solve now counts as failed
+    # and the closed-form minimum (no bound active) is not taken, so that the QP is solved
+    monkeypatch.setattr(bezier, "_unconstrained_minimum", lambda qp: (None, np.zeros(3, dtype=bool)))
     result = predictor.update(times[30], positions[30])
     assert result.status is PredictionStatus.FALLBACK
     motion = result.motion

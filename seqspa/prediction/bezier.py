@@ -200,6 +200,20 @@ def build_bezier_qp(
     )
 
 
+def _unconstrained_minimum(qp: BezierQP) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """The minimum x (n + 1, 3) of the QP without its bounds (H x = -g, all three axes in one solve),
+    and per axis whether it lies strictly inside the bounds (3,): then it is the QP's minimum too.
+
+    Usually no bound is active (a body slower than v_max, and smooth), and this replaces ProxQP."""
+    try:
+        x = np.linalg.solve(qp.hessian, -qp.gradient)
+    except np.linalg.LinAlgError:  # not positive definite (cannot happen with N >= 3): ProxQP decides
+        return np.zeros_like(qp.gradient), np.zeros(3, dtype=bool)
+    cx = qp.ineq_matrix @ x
+    inside = ((cx > qp.lower[:, None]) & (cx < qp.upper[:, None])).all(axis=0)
+    return x, inside
+
+
 def _refit_control_points(
     motion: Motion, t_start: float, duration: float, degree: int
 ) -> NDArray[np.float64]:
@@ -252,7 +266,7 @@ class BezierPredictor:
             qp.settings.initial_guess = proxqp.InitialGuess.WARM_START
             qp.settings.verbose = False
             self._qps.append(qp)
-        self._qp_initialised = False
+        self._qp_initialised = [False, False, False]
         self._times: deque[float] = deque(maxlen=cfg.queue_size)
         self._positions: deque[NDArray[np.float64]] = deque(maxlen=cfg.queue_size)
         self._yaws: deque[float] = deque(maxlen=cfg.queue_size)
@@ -365,11 +379,8 @@ class BezierPredictor:
         positions = np.array(self._positions)
         qp = build_bezier_qp(times, positions, cfg, self._const)
         n_var = cfg.degree + 1
-        # warm start: the previous curve on the new window, in the new origin; previous duals
-        if self._motion is not None and self._motion.source == "bezier":
-            x0 = _refit_control_points(self._motion, qp.t_start, qp.duration, cfg.degree) - qp.origin
-        else:
-            x0 = np.zeros((n_var, 3))
+        free = _unconstrained_minimum(qp) if self._n_eq == 0 else None
+        x0 = None
         zero_b = np.zeros(self._n_eq)
         ctrl = np.empty((n_var, 3))
         duals = []
@@ -377,8 +388,17 @@ class BezierPredictor:
         ok = True
         solved = self._proxqp.QPSolverOutput.PROXQP_SOLVED
         for axis, solver in enumerate(self._qps):
+            if free is not None and free[1][axis]:  # no bound active: the QP's minimum, exactly
+                ctrl[:, axis] = free[0][:, axis]
+                duals.append((np.zeros(self._n_eq), np.zeros(qp.lower.size)))
+                continue
+            if x0 is None:  # warm start: the previous curve on the new window, in the new origin
+                x0 = np.zeros((n_var, 3))
+                if self._motion is not None and self._motion.source == "bezier":
+                    x0 = _refit_control_points(self._motion, qp.t_start, qp.duration, cfg.degree) - qp.origin
             g = qp.gradient[:, axis].copy()
-            if not self._qp_initialised:
+            if not self._qp_initialised[axis]:
+                self._qp_initialised[axis] = True
                 solver.init(qp.hessian, g, qp.eq_matrix, zero_b, qp.ineq_matrix, qp.lower, qp.upper)
             else:
                 solver.update(
@@ -397,7 +417,6 @@ class BezierPredictor:
                 break
             ctrl[:, axis] = x
             duals.append((np.array(res.y, dtype=np.float64), np.array(res.z, dtype=np.float64)))
-        self._qp_initialised = True
         yaw_ref, yaw_rate = self._fit_yaw(times, qp.weights)
         if not ok:
             self._duals = None
