@@ -99,6 +99,13 @@ def test_tiny_campaign_report_writes_table_summary_and_plots(tiny: Path, capsys)
         "full_n",
     ]
     summary = json.loads((tiny / "summary.json").read_text())
+    rows = read_episodes(tiny / EPISODES_FILE)
+    assert summary["simulated_time_s"] == pytest.approx(sum(r["end_time_s"] for r in rows))
+    assert summary["worker_wall_time_s"] == pytest.approx(sum(r["wall_time_s"] for r in rows))
+    assert summary["sim_speed_per_worker"] == pytest.approx(
+        summary["simulated_time_s"] / summary["worker_wall_time_s"]
+    )
+    assert f"Throughput: {summary['sim_speed_per_worker']:.2f} simulated s per wall s per worker" in printed
     for condition in CONDITIONS:
         for method in METHODS4:
             assert summary["n_episodes"][str(condition)][method] == 1
@@ -338,18 +345,36 @@ def test_the_cli_runs_the_new_conditions_and_methods(tmp_path: Path, capsys) -> 
 # -- (d) a local Ray instance -----------------------------------------------------------------------
 
 
-def test_tiny_campaign_on_a_local_ray_instance(tiny: Path, tmp_path: Path, monkeypatch) -> None:
+MEASURED_FIELDS = ("wall_time_s", "cpu_time_s", "planning_times_s")
+"""Row fields that are wall or CPU times (never reproducible); every other field is."""
+
+
+def test_tiny_campaign_on_a_local_ray_instance_gives_the_process_executors_rows(
+    tiny: Path, tmp_path: Path, monkeypatch
+) -> None:
     pytest.importorskip("ray", reason="Ray is an optional extra: pip install 'seqspa[ray]'")
     monkeypatch.chdir(tmp_path)  # Ray's workers start in the driver's directory: not the source tree
+    conditions, methods = [1, 4, 9], ["full", "one_grasp"]
     summary = run_campaign(
-        [1], ["one_grasp"], [OBJECT], 2, 0, tmp_path, workers=2, executor="ray", settings=FAST, progress=False
+        conditions,
+        methods,
+        [OBJECT],
+        1,
+        0,
+        tmp_path,
+        workers=2,
+        executor="ray",
+        settings=FAST,
+        progress=False,
     )
-    assert summary.n_run == 2
-    rows = _rows_by_key(tmp_path / EPISODES_FILE)
-    assert sorted(rows) == sorted(campaign_keys([1], ["one_grasp"], [OBJECT], 2))
-    key = EpisodeKey(1, "one_grasp", OBJECT, 0)
-    assert rows[key]["failure"] != ERROR_FAILURE, rows[key]["detail"]
-    assert _outcome(rows[key]) == _outcome(_rows_by_key(tiny / EPISODES_FILE)[key])
+    assert summary.n_run == 6
+    rows, by_processes = _rows_by_key(tmp_path / EPISODES_FILE), _rows_by_key(tiny / EPISODES_FILE)
+    assert sorted(rows) == sorted(campaign_keys(conditions, methods, [OBJECT], 1))
+    for key, row in rows.items():
+        assert row["failure"] != ERROR_FAILURE, row["detail"]
+        assert row["wall_time_s"] > 0.0 and row["cpu_time_s"] > 0.0
+        same = {k: v for k, v in row.items() if k not in MEASURED_FIELDS}
+        assert same == {k: v for k, v in by_processes[key].items() if k not in MEASURED_FIELDS}
 
 
 # -- (e) the report's logic on synthetic rows -------------------------------------------------------
@@ -392,6 +417,17 @@ def test_report_bolds_the_best_breaks_ties_by_time_and_leaves_empty_cells() -> N
         "no_prediction": {"error": 1},
     }
     assert summary["n_errors"] == 1
+    assert summary["sim_speed_per_worker"] is None  # no row carries its times
+    assert "Throughput" not in table1_markdown(summary)
+    timed = [{**r, "end_time_s": 6.0, "wall_time_s": 2.0} for r in _synthetic()[:2]]
+    timed.append({**_synthetic()[2], "end_time_s": 3.0, "wall_time_s": 0.25})
+    timed.append({**_synthetic()[3], "wall_time_s": None})  # an error row: no times
+    speed = summarize(timed, methods=methods)
+    assert (speed["simulated_time_s"], speed["worker_wall_time_s"]) == (15.0, 4.25)
+    assert speed["sim_speed_per_worker"] == pytest.approx(15.0 / 4.25)
+    assert "Throughput: 3.53 simulated s per wall s per worker (15 s simulated in 4 s" in table1_markdown(
+        speed
+    )
     assert summary["by_object"]["success_rate"]["sugar_box"]["no_prediction"] == 0.0
     markdown = table1_markdown(summary)
     lines = markdown.splitlines()

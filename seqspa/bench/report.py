@@ -16,7 +16,10 @@
   ``success_ci95[condition][method]`` ([low, high] fractions, Wilson 95 %; None without episodes),
   ``grasp_time_s[condition][method]`` (mean s, None without successes), the median and standard
   deviation of the grasp time, ``n_episodes``, ``n_success``, ``failures[condition][method][cause]``,
-  ``best[condition]``, and the same per object under ``by_object``. JSON keys are strings.
+  ``best[condition]``, and the same per object under ``by_object``. JSON keys are strings. And the
+  campaign's throughput: ``sim_speed_per_worker`` = the episodes' simulated time over their workers'
+  wall time (simulated s per wall s of one worker; None without timed rows), with its two sums
+  ``simulated_time_s`` and ``worker_wall_time_s`` (s).
 - ``success_by_condition.png`` (grouped bars) and ``grasp_time_by_condition.png`` (box plots of the
   successful episodes' grasp times per condition and method); matplotlib's Agg canvas, headless.
 
@@ -39,7 +42,7 @@ from seqspa.bench.campaign import EPISODES_FILE, ERROR_FAILURE, CampaignError, r
 from seqspa.bench.intervals import wilson_interval
 from seqspa.sim.conditions import CONDITION_NAMES
 
-__all__ = ["make_report", "summarize", "table1_csv", "table1_markdown"]
+__all__ = ["make_report", "sim_speed", "summarize", "table1_csv", "table1_markdown"]
 
 EMPTY_CELL = "–"
 SUCCESS_PLOT = "success_by_condition.png"
@@ -111,6 +114,20 @@ def _table(groups: dict[tuple[Any, str], list[dict[str, Any]]], rows_of: list[An
     return cells, {r: _best(cells[r]) for r in rows_of}
 
 
+def sim_speed(rows: list[dict[str, Any]]) -> dict[str, float | None]:
+    """Simulated seconds per wall second of one worker over the rows that carry both times: the sum of
+    ``end_time_s`` over the sum of ``wall_time_s`` (each episode's wall time in its worker, s); the
+    two sums too (error rows carry neither and are left out)."""
+    timed = [r for r in rows if r.get("wall_time_s") and r.get("end_time_s") is not None]
+    simulated = sum(float(r["end_time_s"]) for r in timed)
+    wall = sum(float(r["wall_time_s"]) for r in timed)
+    return {
+        "sim_speed_per_worker": simulated / wall if timed else None,
+        "simulated_time_s": simulated,
+        "worker_wall_time_s": wall,
+    }
+
+
 def summarize(
     rows: list[dict[str, Any]],
     conditions: Sequence[int] | None = None,
@@ -153,6 +170,7 @@ def summarize(
         "objects": objects,
         "n_episodes_total": len(rows),
         "n_errors": sum(r["failure"] == ERROR_FAILURE for r in rows),
+        **sim_speed(rows),
         **block(condition_cells, condition_best),
         "by_object": block(object_cells, object_best),
         "_grasp_times": {
@@ -204,6 +222,13 @@ def table1_markdown(summary: dict[str, Any], title: str = "Table 1") -> str:
             "",
             f"**{summary['n_errors']} episodes ended in an error** (failure `error`, counted as failures "
             "above): see `detail` in episodes.jsonl and rerun them before quoting these numbers.",
+        ]
+    if summary.get("sim_speed_per_worker") is not None:
+        lines += [
+            "",
+            f"Throughput: {summary['sim_speed_per_worker']:.2f} simulated s per wall s per worker "
+            f"({summary['simulated_time_s']:.0f} s simulated in {summary['worker_wall_time_s']:.0f} s of "
+            "worker wall time).",
         ]
     by_object = summary["by_object"]
     lines += ["", "## Per object (all conditions)", ""]
