@@ -24,7 +24,10 @@ def real_array(value: ArrayLike, name: str) -> NDArray[np.float64]:
 
 
 def real_vector(value: ArrayLike, name: str, size: int) -> NDArray[np.float64]:
-    """value as a finite float64 vector of shape (size,); TypeError or ValueError otherwise."""
+    """value as a finite float64 vector of shape (size,) (a copy); TypeError or ValueError otherwise."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (size,):
+        if np.isfinite(value).all():  # the common case, checked in a few microseconds
+            return value.copy()
     array = real_array(value, name)
     if array.shape != (size,):
         raise ValueError(f"{name} must have shape ({size},), got {array.shape}")

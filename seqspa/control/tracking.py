@@ -88,12 +88,22 @@ class CartesianTracker:
         self.settings = settings or TrackingSettings()
         self.q_cmd = np.array(q_cmd, dtype=np.float64)
         self.qd_cmd = np.zeros(6)
+        self._damping_eye = self.settings.damping**2 * np.eye(6)  # mu^2 I of the DLS inverse
+        self._fk_memo: tuple[bytes, NDArray[np.float64]] | None = None  # (q's bytes, TCP pose)
         if self.q_cmd.shape != (6,):
             raise ValueError(f"q_cmd must have shape (6,), got {self.q_cmd.shape}")
 
+    def _fk(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The TCP pose (4, 4) at q (6,) rad; the last one is kept (the error check and the step of
+        a control period take it at the same measured joints)."""
+        key = q.tobytes()
+        if self._fk_memo is None or self._fk_memo[0] != key:
+            self._fk_memo = (key, self.robot.fk(q))
+        return self._fk_memo[1]
+
     def pose_error(self, q: ArrayLike, desired: ArrayLike) -> tuple[float, float]:
         """Position error (m) and orientation error (rad) of the TCP at q against ``desired`` (4, 4)."""
-        pose = self.robot.fk(q)
+        pose = self._fk(np.asarray(q, dtype=np.float64))
         T = np.asarray(desired, dtype=np.float64)
         return (
             float(np.linalg.norm(T[:3, 3] - pose[:3, 3])),
@@ -114,7 +124,7 @@ class CartesianTracker:
         s = self.settings
         q = np.asarray(q, dtype=np.float64)
         T = np.asarray(desired, dtype=np.float64)
-        pose = self.robot.fk(q)
+        pose = self._fk(q)
         xi = np.asarray(twist_ff, dtype=np.float64).copy()
         xi[:3] += s.position_gain * (T[:3, 3] - pose[:3, 3])
         xi[3:] += s.orientation_gain * rotation_log(T[:3, :3] @ pose[:3, :3].T)
@@ -122,7 +132,7 @@ class CartesianTracker:
         if speed > s.max_linear_speed:
             xi[:3] *= s.max_linear_speed / speed
         J = self.robot.jacobian(q)
-        qd = J.T @ np.linalg.solve(J @ J.T + s.damping**2 * np.eye(6), xi)
+        qd = J.T @ np.linalg.solve(J @ J.T + self._damping_eye, xi)
         peak = float(np.max(np.abs(qd)))
         if peak > s.max_joint_velocity:
             qd *= s.max_joint_velocity / peak
