@@ -43,6 +43,14 @@ def invert(transform: NDArray[np.float64]) -> NDArray[np.float64]:
     return out
 
 
+def cross3(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """a x b of two (3,) vectors: ``np.cross``'s products and differences, without its general
+    machinery (~1 us instead of ~15)."""
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def rot_z(angle: float) -> NDArray[np.float64]:
     """The rotation (3, 3) of ``angle`` rad about z."""
     c, s = math.cos(angle), math.sin(angle)

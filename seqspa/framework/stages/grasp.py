@@ -22,6 +22,7 @@ from seqspa.framework.grasp_stages import cartesian_goal
 from seqspa.framework.stage import Stage
 from seqspa.framework.stages.cartesian import start_vertical_move, track
 from seqspa.framework.state import LoopState
+from seqspa.se3 import cross3
 
 _LOG = logging.getLogger("seqspa")
 
@@ -41,7 +42,7 @@ def grasp_goal(ctx: LoopContext, st: LoopState, t: float) -> tuple[NDArray[np.fl
         rate = plan.backoff_m * min_jerk_ramp_rate(elapsed / s.approach_time_s) / s.approach_time_s
         twist[:3] += rate * X_d[:3, 2]
     # the grasp point's velocity includes the target's spin about z
-    twist[:3] += np.cross(twist_O[3:], X_d[:3, 3] - X_O[:3, 3])
+    twist[:3] += cross3(twist_O[3:], X_d[:3, 3] - X_O[:3, 3])
     return X_d, twist
 
 

@@ -18,6 +18,7 @@ from seqspa.control.tracking import CartesianTracker
 from seqspa.framework.context import LoopContext, set_stage
 from seqspa.framework.stage import Stage
 from seqspa.framework.state import LoopState
+from seqspa.se3 import cross3
 
 __all__ = ["Pregrasp", "at_pregrasp"]
 
@@ -82,7 +83,7 @@ class Pregrasp:
         assert st.plan is not None
         X_goal = X_O @ st.plan.T_OP
         twist = twist_O.copy()
-        twist[:3] += np.cross(twist_O[3:], X_goal[:3, 3] - X_O[:3, 3])
+        twist[:3] += cross3(twist_O[3:], X_goal[:3, 3] - X_O[:3, 3])
         q_cmd, qd_cmd = ctx.controller.command(t, q_meas, qd_meas, X_goal, twist, ctx.h)
         cmd = st.command
         cmd.q, cmd.qd = np.asarray(q_cmd, dtype=np.float64), np.asarray(qd_cmd, dtype=np.float64)
