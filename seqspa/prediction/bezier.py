@@ -210,8 +210,8 @@ def _unconstrained_minimum(qp: BezierQP) -> tuple[NDArray[np.float64], NDArray[n
     except np.linalg.LinAlgError:  # not positive definite (cannot happen with N >= 3): ProxQP decides
         return np.zeros_like(qp.gradient), np.zeros(3, dtype=bool)
     cx = qp.ineq_matrix @ x
-    inside = ((cx > qp.lower[:, None]) & (cx < qp.upper[:, None])).all(axis=0)
-    return x, inside
+    inside = np.asarray(((cx > qp.lower[:, None]) & (cx < qp.upper[:, None])).all(axis=0), dtype=bool)
+    return np.asarray(x, dtype=np.float64), inside
 
 
 def _refit_control_points(

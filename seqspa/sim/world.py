@@ -147,7 +147,9 @@ class World(PybulletSession):
         c = self._client
         self._urdf_flags = 0 if visual_shapes or gui else p.URDF_IGNORE_VISUAL_SHAPES
         self._step_count = 0
-        self._memo: dict[str, tuple[int, object]] = {}  # per-step reads: name -> (step count, value)
+        # per-step reads, kept for the physics step they were made at: (step count, values)
+        self._arm_memo: tuple[int, NDArray[np.float64], NDArray[np.float64]] | None = None
+        self._target_memo: tuple[int, NDArray[np.float64]] | None = None
         self._quaternions: dict[float, tuple[float, ...]] = {}  # yaw (rad) -> xyzw
         self._cameras: list[Camera] = []
         self.contact_log: list[Contact] = []
@@ -406,20 +408,17 @@ class World(PybulletSession):
             self._p.resetJointState(
                 self._robot, joint, float(value), float(rate), physicsClientId=self._client
             )
-        self._memo.clear()
+        self._arm_memo = None
         self.command_positions(q)
 
     def arm_state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Measured joint positions (6,) rad and velocities (6,) rad/s."""
-        memo = self._memo.get("arm")
+        memo = self._arm_memo
         if memo is None or memo[0] != self._step_count:  # read once per physics step
             states = self._p.getJointStates(self._robot, self._arm, physicsClientId=self._client)
-            memo = self._memo["arm"] = (
-                self._step_count,
-                (np.array([st[0] for st in states]), np.array([st[1] for st in states])),
-            )
-        q, qd = memo[1]  # type: ignore[misc]
-        return q.copy(), qd.copy()
+            q, qd = np.array([st[0] for st in states]), np.array([st[1] for st in states])
+            memo = self._arm_memo = (self._step_count, q, qd)
+        return memo[1].copy(), memo[2].copy()
 
     def command_positions(self, q: ArrayLike, qd: ArrayLike | None = None) -> None:
         """Joint position targets q (6,) rad, with optional velocity feed-forward qd (6,) rad/s."""
@@ -477,19 +476,19 @@ class World(PybulletSession):
     # -- true state (harness only) --------------------------------------------------------------
     def target_pose(self) -> NDArray[np.float64]:
         """True pose (4, 4) of the target's object frame O (centre of its bounds)."""
-        memo = self._memo.get("target")
+        memo = self._target_memo
         if memo is None or memo[0] != self._step_count:  # read once per physics step
             p, c = self._p, self._client
             position, quat = p.getBasePositionAndOrientation(self._target, physicsClientId=c)
             inv_pos, inv_quat = p.invertTransform(*self._target_inertial)
             position, quat = p.multiplyTransforms(position, quat, inv_pos, inv_quat)
-            memo = self._memo["target"] = (self._step_count, _pose(position, quat, p))
-        return memo[1].copy()  # type: ignore[attr-defined]
+            memo = self._target_memo = (self._step_count, _pose(position, quat, p))
+        return memo[1].copy()
 
     def set_target_pose(self, pose: ArrayLike, velocity: ArrayLike | None = None) -> None:
         """Place the target's frame O at pose (4, 4) with linear velocity (3,) m/s (default: the belt's)."""
         p, c = self._p, self._client
-        self._memo.clear()
+        self._target_memo = None
         pose = np.asarray(pose, dtype=np.float64)
         rotation = pose[:3, :3]
         quat = list(quaternion_xyzw(rotation))
