@@ -70,9 +70,10 @@ class _Worker:
         raise RuntimeError(f"a sim_speed worker ended (exit {self.process.wait()})")
 
     def close(self) -> None:
-        assert self.process.stdin is not None
+        assert self.process.stdin is not None and self.process.stdout is not None
         self.process.stdin.close()
         self.process.wait()
+        self.process.stdout.close()
 
 
 def _stats(runs: list[dict[str, Any]]) -> dict[str, Any]:
