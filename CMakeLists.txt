@@ -48,7 +48,10 @@ add_library(seqspa_core STATIC
   cpp/src/grasp_stages.cpp
   cpp/src/pregrasp_boxes.cpp
   cpp/src/planner.cpp
-  cpp/src/planner_checks.cpp)
+  cpp/src/planner_checks.cpp
+  cpp/src/dense_qp.cpp
+  cpp/src/observation_gate.cpp
+  cpp/src/bezier_predictor.cpp)
 target_include_directories(seqspa_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(seqspa_core PUBLIC pinocchio::pinocchio coal::coal Eigen3::Eigen Threads::Threads)
 target_compile_options(seqspa_core PRIVATE -Wall -Wextra)
@@ -74,7 +77,8 @@ if(SEQSPA_BUILD_PYTHON)
     cpp/bindings/module.cpp
     cpp/bindings/bind_robot.cpp
     cpp/bindings/bind_planning.cpp
-    cpp/bindings/bind_grasping.cpp)
+    cpp/bindings/bind_grasping.cpp
+    cpp/bindings/bind_prediction.cpp)
   target_link_libraries(_core PRIVATE seqspa_core)
   # The wheel's extension finds Pinocchio and coal in the cmeel prefix beside it.
   set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
@@ -109,7 +113,9 @@ if(SEQSPA_BUILD_TESTS)
     cpp/tests/test_gradient_field.cpp
     cpp/tests/test_lbfgs.cpp
     cpp/tests/test_planner.cpp
-    cpp/tests/test_grasp_stages.cpp)
+    cpp/tests/test_grasp_stages.cpp
+    cpp/tests/test_dense_qp.cpp
+    cpp/tests/test_bezier_predictor.cpp)
   target_link_libraries(seqspa_tests PRIVATE seqspa_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(seqspa_tests PRIVATE SEQSPA_TEST_URDF="${SEQSPA_TEST_URDF}")
   set_target_properties(seqspa_tests PROPERTIES BUILD_RPATH "${SEQSPA_RPATH}")

@@ -26,10 +26,10 @@ Error bounds on noisy synthetic motions (sigma = 2 mm per axis, 20 Hz, queue spa
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from prediction_helpers import DT, SIGMA, feed, kkt_solve, linear
 
 from seqspa.bench.prediction import QUEUE_FULL_TICK, make_truth, observe
 from seqspa.prediction import (
@@ -42,27 +42,14 @@ from seqspa.prediction import (
     PredictionStatus,
     bernstein_basis,
     bernstein_gram,
-    bezier,
     build_bezier_qp,
     confidence_weights,
     polynomial_to_bezier,
     prediction_error,
 )
 
-SIGMA = 0.002
-DT = 0.05
 CHI3_MEAN = 2.0 * math.sqrt(2.0 / math.pi)  # mean of a chi distribution with 3 degrees of freedom
 CHI3_P90 = math.sqrt(6.251388631170325)  # sqrt of the chi-square(3) 0.9 quantile
-
-
-def _kkt_solve(qp, axis: int) -> tuple[np.ndarray, np.ndarray]:
-    """Equality-constrained minimiser of the QP (inequalities ignored): (control points, C x)."""
-    n_var = qp.hessian.shape[0]
-    n_eq = qp.eq_matrix.shape[0]
-    kkt = np.block([[qp.hessian, qp.eq_matrix.T], [qp.eq_matrix, np.zeros((n_eq, n_eq))]])
-    rhs = np.concatenate([-qp.gradient[:, axis], np.zeros(n_eq)])
-    x = np.linalg.solve(kkt, rhs)[:n_var]
-    return x + qp.origin[axis], qp.ineq_matrix @ x
 
 
 FAST_TRACKER = BezierPredictorSettings(queue_size=30, pass_through_newest=True, confidence_kappa_s=1.2)
@@ -78,27 +65,11 @@ def _noise_gain(horizon: float, settings: BezierPredictorSettings | None = None)
         positions = np.zeros((cfg.queue_size, 3))
         positions[j, 0] = 1.0
         qp = build_bezier_qp(times, positions, cfg)
-        ctrl, _ = _kkt_solve(qp, 0)
+        ctrl, _ = kkt_solve(qp, 0)
         s = (times[-1] + horizon - times[0]) / qp.duration
         gains[j] = bernstein_basis(cfg.degree, [s])[0] @ ctrl
     assert gains.sum() == pytest.approx(1.0, abs=1e-9)  # a constant is reproduced
     return float(np.linalg.norm(gains))
-
-
-def _feed(predictor, times, positions, yaws=None):
-    results = []
-    for k in range(len(times)):
-        results.append(
-            predictor.update(float(times[k]), positions[k], None if yaws is None else float(yaws[k]))
-        )
-    return results
-
-
-def _linear(speed=(0.08, 0.0, 0.0), start=(0.3, 0.4, 0.05), n=40, noise=0.0, seed=0):
-    rng = np.random.default_rng(seed)
-    times = DT * np.arange(n)
-    positions = np.asarray(start) + times[:, None] * np.asarray(speed) + rng.normal(0.0, noise, (n, 3))
-    return times, positions
 
 
 # --------------------------------------------------------------------------------------------------
@@ -259,267 +230,18 @@ def test_prediction_error_is_the_distance_to_the_prediction():
 
 
 # --------------------------------------------------------------------------------------------------
-# Bezier predictor: exactness, QP and constraints
-# --------------------------------------------------------------------------------------------------
-
-
-def test_noise_free_constant_velocity_is_predicted_exactly():
-    speed = np.array([0.08, -0.05, 0.01])
-    times, positions = _linear(speed=speed, n=60)
-    predictor = BezierPredictor()
-    results = _feed(predictor, times, positions)
-    assert [r.status for r in results[:9]] == [PredictionStatus.NOT_READY] * 9
-    assert all(r.status is PredictionStatus.UPDATED for r in results[9:])
-    motion = predictor.motion
-    assert motion is not None and motion.source == "bezier"
-    for h in (0.0, 0.5, 1.5, 3.0):  # METHOD 14: < 1 mm at +1.5 s; exact in fact, the tail too
-        t = times[-1] + h
-        truth = positions[0] + speed * (t - times[0])
-        assert np.linalg.norm(motion.position(t) - truth) < 1e-6
-    np.testing.assert_allclose(motion.velocity(times[-1] + 1.0), speed, atol=1e-6)
-    assert motion.horizon_s == pytest.approx(1.5)
-    assert motion.n_observations == predictor.settings.queue_size  # the queue is full
-    assert motion.residual_m < 1e-6
-    assert all(r.prediction_error_m is not None and r.prediction_error_m < 1e-6 for r in results[10:])
-
-
-def test_qp_equals_the_kkt_solve_when_no_inequality_is_active():
-    times, positions = _linear(speed=(0.07, 0.02, 0.0), n=45, noise=SIGMA, seed=3)
-    predictor = BezierPredictor()
-    _feed(predictor, times, positions)
-    qp = predictor.last_qp
-    assert qp is not None
-    for axis in range(3):
-        ctrl, cx = _kkt_solve(qp, axis)
-        margin = np.minimum(qp.upper - cx, cx - qp.lower)
-        assert np.all(margin > 0.05)  # strictly inside: no active inequality at the KKT point
-        np.testing.assert_allclose(predictor.motion.control_points[:, axis], ctrl, atol=1e-8)
-
-
-def test_a_fit_with_no_active_bound_is_the_closed_form_minimum_and_the_qp_agrees():
-    from proxsuite import proxqp
-
-    times, positions = _linear(speed=(0.07, 0.02, 0.0), n=45, noise=SIGMA, seed=3)
-    predictor = BezierPredictor()
-    results = _feed(predictor, times, positions)
-    assert results[-1].status is PredictionStatus.UPDATED
-    assert results[-1].qp_iterations == 0  # no ProxQP solve: H x = -g, strictly inside the bounds
-    qp = predictor.last_qp
-    x, inside = bezier._unconstrained_minimum(qp)
-    assert inside.all()
-    for axis in range(3):
-        cold = proxqp.dense.QP(6, 0, 9)
-        cold.settings.eps_abs = 1e-12
-        cold.settings.eps_rel = 0.0
-        cold.init(qp.hessian, qp.gradient[:, axis], None, None, qp.ineq_matrix, qp.lower, qp.upper)
-        cold.solve()
-        np.testing.assert_allclose(x[:, axis], cold.results.x, atol=1e-9)
-        np.testing.assert_allclose(
-            predictor.motion.control_points[:, axis], cold.results.x + qp.origin[axis], atol=1e-9
-        )
-    # a fast body drives a bound: that axis is left to ProxQP
-    times, positions = _linear(speed=(0.5, 0.0, 0.0), n=45, noise=SIGMA, seed=3)
-    predictor = BezierPredictor()
-    results = _feed(predictor, times, positions)
-    assert results[-1].qp_iterations > 0
-    assert not bezier._unconstrained_minimum(predictor.last_qp)[1][0]
-
-
-def test_warm_started_solution_equals_a_cold_solve():
-    from proxsuite import proxqp
-
-    times, positions = _linear(speed=(0.5, -0.4, 0.0), n=50, noise=SIGMA, seed=4)  # constraints active
-    predictor = BezierPredictor()
-    results = _feed(predictor, times, positions)
-    assert (
-        np.mean([r.qp_iterations for r in results[20:]])
-        < np.mean([r.qp_iterations for r in results[9:11]]) + 50
-    )
-    qp = predictor.last_qp
-    for axis in range(3):
-        cold = proxqp.dense.QP(6, 1, 9)
-        cold.settings.eps_abs = 1e-10
-        cold.settings.eps_rel = 0.0
-        cold.init(
-            qp.hessian, qp.gradient[:, axis], qp.eq_matrix, np.zeros(1), qp.ineq_matrix, qp.lower, qp.upper
-        )
-        cold.solve()
-        np.testing.assert_allclose(
-            predictor.motion.control_points[:, axis], cold.results.x + qp.origin[axis], atol=1e-6
-        )
-
-
-@pytest.mark.parametrize("pass_through_newest", [True, False], ids=["equality", "weighted"])
-@pytest.mark.parametrize("case", ["fast", "oscillating", "accelerating"])
-def test_constraints_hold_at_the_solution(case, pass_through_newest):
-    rng = np.random.default_rng(5)
-    times = DT * np.arange(60)
-    if case == "fast":  # 0.5 m/s > v_max = 0.3 m/s on x
-        positions = np.column_stack([0.5 * times, 0.1 * times, np.zeros_like(times)])
-    elif case == "oscillating":  # 0.3 m at 0.3 Hz: 0.57 m/s and 1.07 m/s^2 peaks
-        positions = np.column_stack(
-            [0.3 * np.sin(0.6 * np.pi * times), np.zeros(60), 0.02 * np.cos(np.pi * times)]
-        )
-    else:  # 2 m/s^2 > a_max
-        positions = np.column_stack([times**2, -0.5 * times**2, 0.05 * times])
-    positions = positions + rng.normal(0.0, SIGMA, positions.shape)
-    settings = BezierPredictorSettings(
-        gate=ObservationGateSettings(outlier_speed_mps=10.0), pass_through_newest=pass_through_newest
-    )
-    predictor = BezierPredictor(settings)
-    active = 0
-    for k, result in enumerate(_feed(predictor, times, positions)):
-        if result.status is not PredictionStatus.UPDATED:
-            continue
-        motion, qp = result.motion, predictor.last_qp
-        x = motion.control_points - qp.origin
-        cx = qp.ineq_matrix @ x  # (9, 3)
-        tol = 1e-6
-        assert np.all(cx <= qp.upper[:, None] + tol) and np.all(cx >= qp.lower[:, None] - tol)
-        active += int(np.any(np.abs(np.abs(cx) - qp.upper[:, None]) < 1e-5))
-        if pass_through_newest:
-            np.testing.assert_allclose(motion.position(times[k]), positions[k], atol=1e-6)  # equality
-        # convex hull: the curve itself respects the bounds on a dense grid, and so does the tail
-        grid = np.linspace(motion.t_start, motion.t_end + 1.0, 200)
-        assert np.all(np.abs(motion.velocity(grid)) <= settings.max_speed_mps + tol)
-        assert np.all(np.abs(motion.acceleration(grid)) <= settings.max_accel_mps2 + tol)
-        # hence the hard bound |P(t_N + h) - P(t_N)| <= v_max h per axis (P(t_N) = p_N with the equality)
-        for h in (0.5, 1.5, 3.0):
-            step = motion.position(times[k] + h) - motion.position(times[k])
-            assert np.all(np.abs(step) <= settings.max_speed_mps * h + tol)
-    assert active > 0  # these cases do drive the solution onto the bounds
-
-
-def test_soft_newest_point_variant_solves_without_the_equality():
-    times, positions = _linear(n=40, noise=SIGMA, seed=6)
-    predictor = BezierPredictor(BezierPredictorSettings(pass_through_newest=False))
-    results = _feed(predictor, times, positions)
-    assert results[-1].status is PredictionStatus.UPDATED
-    qp = predictor.last_qp
-    assert qp.eq_matrix.shape == (0, 6)
-    for axis in range(3):
-        ctrl, _ = _kkt_solve(qp, axis)
-        np.testing.assert_allclose(predictor.motion.control_points[:, axis], ctrl, atol=1e-8)
-
-
-# --------------------------------------------------------------------------------------------------
-# Bezier predictor: error bounds on the synthetic motion families
-# --------------------------------------------------------------------------------------------------
-
-
-def _family_errors(family, trials, seed, noisy=True, horizons=(0.5, 1.5), settings=None):
-    """Per trial: (truth, (ticks, len(horizons)) errors)."""
-    out = []
-    for trial in range(trials):
-        rng = np.random.default_rng([seed, trial])
-        truth = make_truth(family, rng)
-        times, positions, _ = observe(truth, rng)
-        if not noisy:
-            positions = truth.position(times)
-        predictor = BezierPredictor(settings)
-        errors = []
-        for k, result in enumerate(_feed(predictor, times, positions)):
-            if k < QUEUE_FULL_TICK:
-                continue
-            assert result.status is PredictionStatus.UPDATED
-            ahead = times[k] + np.asarray(horizons)
-            errors.append(np.linalg.norm(result.motion.position(ahead) - truth.position(ahead), axis=1))
-        out.append((truth, np.asarray(errors)))
-    return out
-
-
-def test_noise_gain_of_the_fast_tracker_fit():
-    assert _noise_gain(0.0, FAST_TRACKER) == pytest.approx(1.0, abs=1e-9)  # passes through the newest point
-    assert _noise_gain(0.5, FAST_TRACKER) == pytest.approx(1.54, abs=0.01)
-    assert _noise_gain(1.5, FAST_TRACKER) == pytest.approx(2.64, abs=0.01)
-
-
-def test_default_fit_has_a_smaller_noise_gain_than_fast_tracker():
-    """Why the default drops the newest-point equality: noise reaches the 1.5 s prediction less."""
-    for h in (0.0, 0.5, 1.5):
-        assert _noise_gain(h) < 0.8 * _noise_gain(h, FAST_TRACKER)
-
-
-def test_linear_motion_error_matches_the_noise_bound():
-    errors = np.vstack([e for _, e in _family_errors("linear", trials=10, seed=11)])
-    for column, h in enumerate((0.5, 1.5)):
-        scale = SIGMA * _noise_gain(h)
-        mean, p90 = errors[:, column].mean(), np.percentile(errors[:, column], 90)
-        assert 0.75 * CHI3_MEAN * scale < mean < 1.25 * CHI3_MEAN * scale, (h, mean)
-        assert 0.75 * CHI3_P90 * scale < p90 < 1.25 * CHI3_P90 * scale, (h, p90)
-    assert errors[:, 1].mean() < 0.010  # i.e. below 1 cm mean at 1.5 s ahead
-
-
-def test_varying_speed_error_within_the_step_bound():
-    t_h = (BezierPredictorSettings().queue_size - 1) * DT  # the queue's span T_h
-    for truth, errors in _family_errors("varying", trials=8, seed=12):
-        dv = float(np.max(np.abs(np.diff(truth.velocities[:, 0]))))
-        assert dv <= 0.05 + 1e-12
-        for column, h in enumerate((0.5, 1.5)):
-            bound = dv * (h + t_h) + 5.0 * SIGMA * _noise_gain(h)
-            assert errors[:, column].max() <= bound, (h, errors[:, column].max(), bound)
-
-
-def test_circular_motion_error_within_the_curvature_bound():
-    t_h = (FAST_TRACKER.queue_size - 1) * DT  # the bound is for Fast-Tracker's settings
-    # The bound's argument needs the newest-point equality: Fast-Tracker's settings.
-    noise_free = _family_errors("circular", trials=6, seed=13, noisy=False, settings=FAST_TRACKER)
-    noisy = _family_errors("circular", trials=6, seed=13, noisy=True, settings=FAST_TRACKER)
-    for (truth, clean), (_, errors) in zip(noise_free, noisy, strict=True):
-        radius, rate, _, _ = truth.circle
-        a_c = radius * rate**2
-        for column, h in enumerate((0.5, 1.5)):
-            bias_bound = 0.5 * a_c * h * (h + t_h)
-            assert clean[:, column].max() <= bias_bound
-            assert errors[:, column].mean() <= bias_bound + CHI3_MEAN * SIGMA * _noise_gain(h, FAST_TRACKER)
-
-
-def test_yaw_rate_of_a_turning_body_is_estimated():
-    rng = np.random.default_rng([14, 0])
-    truth = make_truth("circular", rng)
-    times, positions, yaws = observe(truth, rng)  # yaws wrapped to [-pi, pi]
-    predictor = BezierPredictor()
-    rates = []
-    for k, result in enumerate(_feed(predictor, times, positions, yaws)):
-        if k >= QUEUE_FULL_TICK:
-            rates.append(result.motion.yaw_rate)
-            t = times[k] + 1.5
-            error = (result.motion.yaw(t) - truth.yaw(np.array([t]))[0] + math.pi) % (2 * math.pi) - math.pi
-            assert abs(error) < math.radians(6.0)
-    assert np.max(np.abs(np.asarray(rates) - truth.circle[1])) < 0.05  # rad/s
-    hold = BezierPredictor(BezierPredictorSettings(yaw_model="hold"))
-    _feed(hold, times, positions, yaws)
-    assert hold.motion.yaw_rate == 0.0
-    assert hold.motion.yaw(times[-1]) == pytest.approx(yaws[-1])
-
-
-def test_yaw_across_the_pi_wrap_is_continuous():
-    times = DT * np.arange(40)
-    true_yaw = math.pi - 0.5 + 0.3 * times  # crosses +pi at t = 1.67 s
-    wrapped = np.angle(np.exp(1j * true_yaw))
-    times, positions = times, _linear(n=40)[1]
-    predictor = BezierPredictor()
-    _feed(predictor, times, positions, wrapped)
-    assert predictor.motion.yaw_rate == pytest.approx(0.3, abs=1e-9)
-    predicted = predictor.motion.yaw(times[-1] + 1.0)
-    assert (predicted - (true_yaw[-1] + 0.3) + math.pi) % (2 * math.pi) - math.pi == pytest.approx(
-        0.0, abs=1e-9
-    )
-
-
-# --------------------------------------------------------------------------------------------------
 # Bad input: never a crash, never NaN
 # --------------------------------------------------------------------------------------------------
 
 
 def test_not_ready_until_min_observations_with_optional_static_fallback():
-    times, positions = _linear(n=12)
+    times, positions = linear(n=12)
     predictor = BezierPredictor()
-    results = _feed(predictor, times[:9], positions[:9])
+    results = feed(predictor, times[:9], positions[:9])
     assert all(r.status is PredictionStatus.NOT_READY and r.motion is None for r in results)
     assert not predictor.ready and predictor.motion is None
     static = BezierPredictor(BezierPredictorSettings(assume_static_until_ready=True))
-    result = _feed(static, times[:5], positions[:5])[-1]
+    result = feed(static, times[:5], positions[:5])[-1]
     assert result.status is PredictionStatus.NOT_READY
     assert result.motion is not None and result.motion.source == "static"
     np.testing.assert_allclose(result.motion.position(times[4] + 1.5), positions[4])
@@ -527,9 +249,9 @@ def test_not_ready_until_min_observations_with_optional_static_fallback():
 
 
 def test_repeated_and_decreasing_time_stamps_are_rejected():
-    times, positions = _linear(n=20)
+    times, positions = linear(n=20)
     predictor = BezierPredictor()
-    _feed(predictor, times, positions)
+    feed(predictor, times, positions)
     before = predictor.motion
     for t in (times[-1], times[-1] - 0.02, times[-1] + 1e-6):
         result = predictor.update(t, positions[-1] + 0.001)
@@ -550,9 +272,9 @@ def test_repeated_and_decreasing_time_stamps_are_rejected():
     ],
 )
 def test_non_finite_observations_are_rejected(bad):
-    times, positions = _linear(n=20)
+    times, positions = linear(n=20)
     predictor = BezierPredictor()
-    _feed(predictor, times, positions, np.zeros(20))
+    feed(predictor, times, positions, np.zeros(20))
     before = predictor.motion
     t_bad = times[-1] + DT if bad[0] is None else bad[0]
     p_bad = positions[-1] if bad[1] is None else bad[1]
@@ -572,9 +294,9 @@ def test_wrong_shapes_raise_a_clear_error():
 
 
 def test_outliers_are_rejected_and_a_persistent_jump_restarts_the_queue():
-    times, positions = _linear(n=40)
+    times, positions = linear(n=40)
     predictor = BezierPredictor()
-    _feed(predictor, times[:30], positions[:30])
+    feed(predictor, times[:30], positions[:30])
     before = predictor.motion
     result = predictor.update(times[30], positions[30] + [2.0, 0.0, 0.0])  # 40 m/s jump
     assert result.status is PredictionStatus.REJECTED_OUTLIER and result.motion is before
@@ -597,33 +319,33 @@ def test_outliers_are_rejected_and_a_persistent_jump_restarts_the_queue():
 
 
 def test_a_long_gap_clears_the_queue():
-    times, positions = _linear(n=30)
+    times, positions = linear(n=30)
     predictor = BezierPredictor()
-    _feed(predictor, times, positions)
+    feed(predictor, times, positions)
     result = predictor.update(times[-1] + 0.6, positions[-1] + [0.048, 0, 0])
     assert result.queue_cleared and result.status is PredictionStatus.NOT_READY and result.motion is None
     assert predictor.n_observations == 1
     # dropped frames below the gap threshold are fine: the real time stamps are used
     predictor.reset()
     keep = np.r_[0:10, 15:30]  # a 0.3 s hole
-    results = _feed(predictor, times[keep], positions[keep])
+    results = feed(predictor, times[keep], positions[keep])
     assert results[-1].status is PredictionStatus.UPDATED and not any(r.queue_cleared for r in results)
     assert np.linalg.norm(results[-1].motion.position(3.0) - (positions[0] + [0.24, 0, 0])) < 1e-6
 
 
-def test_qp_failure_falls_back_to_holding_the_last_velocity(monkeypatch):
-    times, positions = _linear(n=31)
-    predictor = BezierPredictor()
-    _feed(predictor, times[:30], positions[:30])
-    never = SimpleNamespace(QPSolverOutput=SimpleNamespace(PROXQP_SOLVED=object()))
-    monkeypatch.setattr(predictor, "_proxqp", never)  # every solve now counts as failed
-    # and the closed-form minimum (no bound active) is not taken, so that the QP is solved
-    monkeypatch.setattr(bezier, "_unconstrained_minimum", lambda qp: (None, np.zeros(3, dtype=bool)))
-    result = predictor.update(times[30], positions[30])
+def test_qp_failure_falls_back_to_holding_the_last_velocity():
+    # one working-set change allowed: a free fit (0.08 m/s, no bound active) succeeds, but a newest
+    # sample 0.1 m ahead drives several velocity bounds at once and the solve gives up
+    times, positions = linear(n=31)
+    predictor = BezierPredictor(BezierPredictorSettings(qp_max_iter=1))
+    results = feed(predictor, times[:30], positions[:30])
+    assert results[-1].status is PredictionStatus.UPDATED and results[-1].qp_iterations == 0
+    jumped = positions[30] + [0.1, 0.0, 0.0]
+    result = predictor.update(times[30], jumped)
     assert result.status is PredictionStatus.FALLBACK
     motion = result.motion
     assert motion.source == "bezier_fallback"
-    np.testing.assert_allclose(motion.position(times[30]), positions[30], atol=1e-12)
+    np.testing.assert_allclose(motion.position(times[30]), jumped, atol=1e-12)
     np.testing.assert_allclose(motion.velocity(times[30] + 2.0), [0.08, 0.0, 0.0], atol=1e-6)
 
 
@@ -659,9 +381,9 @@ def test_random_garbage_never_crashes_and_never_yields_nan():
 
 
 def test_prediction_error_signal_uses_the_previous_motion():
-    times, positions = _linear(n=35, noise=SIGMA, seed=16)
+    times, positions = linear(n=35, noise=SIGMA, seed=16)
     predictor = BezierPredictor()
-    _feed(predictor, times[:34], positions[:34])
+    feed(predictor, times[:34], positions[:34])
     previous = predictor.motion
     result = predictor.update(times[34], positions[34] + [0.03, 0.0, 0.0])
     assert result.prediction_error_m == pytest.approx(
@@ -694,9 +416,9 @@ def test_settings_are_validated_by_name():
 
 def test_kalman_cv_converges_on_noise_free_constant_velocity():
     speed = np.array([0.06, -0.03, 0.0])
-    times, positions = _linear(speed=speed, n=200)
+    times, positions = linear(speed=speed, n=200)
     predictor = KalmanPredictor()
-    results = _feed(predictor, times, positions)
+    results = feed(predictor, times, positions)
     assert results[8].status is PredictionStatus.NOT_READY and results[9].status is PredictionStatus.UPDATED
     motion = predictor.motion
     assert motion.source == "kalman_cv" and motion.control_points.shape == (6, 3)
@@ -710,7 +432,7 @@ def test_kalman_ca_motion_is_its_state_extrapolation():
     accel = np.array([0.02, 0.0, -0.01])
     positions = 0.05 * times[:, None] * np.array([1.0, 0.5, 0.0]) + 0.5 * accel * times[:, None] ** 2
     predictor = KalmanPredictor(KalmanPredictorSettings(model="ca"))
-    _feed(predictor, times, positions)
+    feed(predictor, times, positions)
     motion = predictor.motion
     np.testing.assert_allclose(motion.acceleration(times[-1] + 0.7), accel, atol=2e-3)
     np.testing.assert_allclose(motion.acceleration(times[-1] + 1.6), 0.0)  # the tail is a straight line
@@ -723,7 +445,7 @@ def test_kalman_handles_yaw_and_bad_input_like_the_bezier_predictor():
     truth = make_truth("circular", rng)
     times, positions, yaws = observe(truth, rng)
     predictor = KalmanPredictor()
-    _feed(predictor, times, positions, yaws)
+    feed(predictor, times, positions, yaws)
     assert predictor.motion.yaw_rate == pytest.approx(truth.circle[1], abs=0.05)
     before = predictor.motion
     assert predictor.update(times[-1], positions[-1]).status is PredictionStatus.REJECTED_TIME

@@ -8,6 +8,7 @@ namespace py = pybind11;
 void bind_robot(py::module_& m);
 void bind_planning(py::module_& m);
 void bind_grasping(py::module_& m);
+void bind_prediction(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "seqspa C++ core (private; use the seqspa package)";
@@ -15,4 +16,5 @@ PYBIND11_MODULE(_core, m) {
   bind_robot(m);
   bind_planning(m);
   bind_grasping(m);
+  bind_prediction(m);
 }

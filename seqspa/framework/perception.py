@@ -71,7 +71,10 @@ class Perception:
 
     def update(self, observations: Sequence[Any]) -> list:
         """Feed new observations; returns the target's (stamp, position) pairs among them."""
+        from seqspa.prediction import update_bezier_predictors
+
         target_updates = []
+        moving: list[tuple[Any, Any]] = []  # (predictor, observation) of the moving bodies
         for obs in observations:
             if obs.name in self.latest:
                 prev = self.previous[obs.name] = self.latest[obs.name]
@@ -86,9 +89,16 @@ class Perception:
                 predictor = self.predictors.get(obs.name)
                 if predictor is None:
                     predictor = self.predictors[obs.name] = self._make()
-                predictor.update(obs.stamp_s, obs.position, yaw_of(obs.rotation))
+                moving.append((predictor, obs))
             if obs.name == "target":
                 target_updates.append((obs.stamp_s, obs.position))
+        if moving:  # every moving body's predictor in one C++ call
+            update_bezier_predictors(
+                [predictor for predictor, _ in moving],
+                [obs.stamp_s for _, obs in moving],
+                [obs.position for _, obs in moving],
+                [yaw_of(obs.rotation) for _, obs in moving],
+            )
         return target_updates
 
     @property

@@ -16,9 +16,11 @@ Both return the same :class:`Motion` value: a Bezier curve on [t_start, t_start 
 straight-line tail, so the planner evaluates one representation (``Motion.to_arrays()``). A
 polynomial of degree <= 2 (the Kalman extrapolation) is a Bezier curve of degree 5 exactly.
 
-QP solver: ProxQP (``proxsuite.proxqp.dense``), three 6-variable QPs (one per axis), each object
-kept between updates and warm-started from the previous solution re-expressed on the new time
-window.
+The Bezier predictor's update runs in C++ (``seqspa._core.BezierPredictor``: the gate, the queue,
+three 6-variable QPs, one per axis, solved exactly by a primal active-set method from the always
+feasible start "every control point at the newest observation", and the yaw fit);
+:func:`update_bezier_predictors` updates every tracked body in one call. ProxQP (``proxsuite``) is the
+reference the tests compare the solver with.
 
 Yaw (rad, about world z) is optional. When observations carry yaw, the Motion carries a yaw at the
 newest observation and a constant yaw rate from a weighted line fit over the queue (``yaw_model =
@@ -38,7 +40,13 @@ from seqspa.prediction.bernstein import (
     difference_matrix,
     polynomial_to_bezier,
 )
-from seqspa.prediction.bezier import BezierPredictor, BezierPredictorSettings, BezierQP, build_bezier_qp
+from seqspa.prediction.bezier import (
+    BezierPredictor,
+    BezierPredictorSettings,
+    BezierQP,
+    build_bezier_qp,
+    update_bezier_predictors,
+)
 from seqspa.prediction.kalman import KalmanPredictor, KalmanPredictorSettings
 from seqspa.prediction.motion import Motion, prediction_error
 from seqspa.prediction.observations import ObservationGateSettings, PredictionStatus, UpdateResult
@@ -60,4 +68,5 @@ __all__ = [
     "difference_matrix",
     "polynomial_to_bezier",
     "prediction_error",
+    "update_bezier_predictors",
 ]

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
-from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -17,14 +19,18 @@ from seqspa.prediction.observations import (
     PredictionStatus,
     UpdateResult,
     _check_positive,
-    _clip_yaw_rate,
-    _Gate,
     _parse_observation,
 )
 
 _LOG = logging.getLogger("seqspa")
 
-__all__ = ["BezierPredictor", "BezierPredictorSettings", "BezierQP", "build_bezier_qp"]
+__all__ = [
+    "BezierPredictor",
+    "BezierPredictorSettings",
+    "BezierQP",
+    "build_bezier_qp",
+    "update_bezier_predictors",
+]
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -56,8 +62,8 @@ class BezierPredictorSettings:
     pass_through_newest: bool = False  # equality B(tau_N) = p_N (Fast-Tracker: True); False: weighted
     yaw_model: str = "rate"  # "rate": weighted line fit of yaw over the queue; "hold": latest yaw
     max_yaw_rate_radps: float = 2.0  # bound on the fitted yaw rate, rad/s
-    qp_eps_abs: float = 1e-9  # ProxQP absolute tolerance (primal/dual residuals), m-scaled units
-    qp_max_iter: int = 200  # ProxQP iteration cap per axis
+    qp_eps_abs: float = 1e-9  # active-set tolerance: step length (m) and multiplier sign (C++ DenseQp)
+    qp_max_iter: int = 200  # active-set working-set changes per axis before the fallback
 
     def __post_init__(self) -> None:
         _check_positive(
@@ -200,41 +206,45 @@ def build_bezier_qp(
     )
 
 
-def _unconstrained_minimum(qp: BezierQP) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """The minimum x (n + 1, 3) of the QP without its bounds (H x = -g, all three axes in one solve),
-    and per axis whether it lies strictly inside the bounds (3,): then it is the QP's minimum too.
-
-    Usually no bound is active (a body slower than v_max, and smooth), and this replaces ProxQP."""
-    try:
-        x = np.linalg.solve(qp.hessian, -qp.gradient)
-    except np.linalg.LinAlgError:  # not positive definite (cannot happen with N >= 3): ProxQP decides
-        return np.zeros_like(qp.gradient), np.zeros(3, dtype=bool)
-    cx = qp.ineq_matrix @ x
-    inside = np.asarray(((cx > qp.lower[:, None]) & (cx < qp.upper[:, None])).all(axis=0), dtype=bool)
-    return np.asarray(x, dtype=np.float64), inside
-
-
-def _refit_control_points(
-    motion: Motion, t_start: float, duration: float, degree: int
-) -> NDArray[np.float64]:
-    """Control points on [t_start, t_start + duration] of the polynomial behind ``motion``'s curve.
-
-    Used as the QP warm start: the previous curve re-expressed on the new time window (the polynomial,
-    not the linear pieces, is extended where the windows differ).
-    """
-    s_new = np.linspace(0.0, 1.0, degree + 1)
-    s_old = (t_start + s_new * duration - motion.t_start) / motion.duration
-    values = bernstein_basis(motion.degree, s_old) @ motion.control_points
-    return np.asarray(np.linalg.solve(bernstein_basis(degree, s_new), values), dtype=np.float64)
-
-
 # ---------------------------------------------------------------------------------------------------
 # Bezier predictor
 # ---------------------------------------------------------------------------------------------------
 
 
+
+_STATUS_BY_CORE = (
+    PredictionStatus.UPDATED,
+    PredictionStatus.NOT_READY,
+    PredictionStatus.FALLBACK,
+    PredictionStatus.REJECTED_NON_FINITE,
+    PredictionStatus.REJECTED_TIME,
+    PredictionStatus.REJECTED_OUTLIER,
+)  # index: the C++ seqspa::PredictionStatus value
+
+
+def _core_settings(cfg: BezierPredictorSettings) -> tuple[Any, Any]:
+    """The C++ mirrors of ``cfg`` (seqspa._core.BezierPredictorSettings, ObservationGateSettings)."""
+    from seqspa import _core
+
+    core = _core.BezierPredictorSettings()
+    for name in _CORE_FIELDS:
+        setattr(core, name, getattr(cfg, name))
+    gate = _core.ObservationGateSettings()
+    for f in dataclasses.fields(cfg.gate):
+        setattr(gate, f.name, getattr(cfg.gate, f.name))
+    return core, gate
+
+
+_CORE_FIELDS = tuple(
+    f.name for f in dataclasses.fields(BezierPredictorSettings) if f.name not in ("gate", "assume_static_until_ready")
+)
+
+
 class BezierPredictor:
     """Fast-Tracker's Bezier QP predictor for one body (METHOD.md section 6).
+
+    The gate, the queue, the QP (solved exactly by an active-set method) and the yaw fit run in C++
+    (``seqspa._core.BezierPredictor``); this class builds the :class:`Motion` values.
 
     Args:
         settings: see :class:`BezierPredictorSettings`.
@@ -248,32 +258,13 @@ class BezierPredictor:
     """
 
     def __init__(self, settings: BezierPredictorSettings | None = None) -> None:
-        from proxsuite import proxqp
+        from seqspa import _core
 
         self.settings = settings or BezierPredictorSettings()
-        cfg = self.settings
-        self._proxqp = proxqp
-        self._const = _BezierConstants(cfg.degree)
-        self._gate = _Gate(cfg.gate)
-        n_var, n_in = cfg.degree + 1, 2 * cfg.degree - 1
-        self._n_eq = 1 if cfg.pass_through_newest else 0
-        self._qps = []
-        for _ in range(3):
-            qp = proxqp.dense.QP(n_var, self._n_eq, n_in)
-            qp.settings.eps_abs = cfg.qp_eps_abs
-            qp.settings.eps_rel = 0.0
-            qp.settings.max_iter = cfg.qp_max_iter
-            qp.settings.initial_guess = proxqp.InitialGuess.WARM_START
-            qp.settings.verbose = False
-            self._qps.append(qp)
-        self._qp_initialised = [False, False, False]
-        self._times: deque[float] = deque(maxlen=cfg.queue_size)
-        self._positions: deque[NDArray[np.float64]] = deque(maxlen=cfg.queue_size)
-        self._yaws: deque[float] = deque(maxlen=cfg.queue_size)
+        self._const = _BezierConstants(self.settings.degree)
+        self._core = _core.BezierPredictor(*_core_settings(self.settings))
         self._motion: Motion | None = None
-        self._duals: list[tuple[NDArray[np.float64], NDArray[np.float64]]] | None = None
-        self.last_qp: BezierQP | None = None
-        """The QP of the latest successful fit (for inspection and tests)."""
+        self._last_qp: BezierQP | None = None
 
     # -- state -----------------------------------------------------------------------------------
 
@@ -285,24 +276,26 @@ class BezierPredictor:
     @property
     def ready(self) -> bool:
         """Whether at least ``min_observations`` observations are queued."""
-        return len(self._times) >= self.settings.min_observations
+        return bool(self._core.ready)
 
     @property
     def n_observations(self) -> int:
         """Number of queued observations."""
-        return len(self._times)
+        return int(self._core.n_observations)
+
+    @property
+    def last_qp(self) -> BezierQP | None:
+        """The QP of the latest successful fit (for inspection and tests; assembled on demand)."""
+        if self._last_qp is None and self._core.fit_times.size:
+            self._last_qp = build_bezier_qp(
+                self._core.fit_times, self._core.fit_positions, self.settings, self._const
+            )
+        return self._last_qp
 
     def reset(self) -> None:
         """Forget every observation and the current Motion."""
-        self._clear_queue()
-        self._gate.reset()
-
-    def _clear_queue(self) -> None:
-        self._times.clear()
-        self._positions.clear()
-        self._yaws.clear()
+        self._core.reset()
         self._motion = None
-        self._duals = None
 
     # -- update ----------------------------------------------------------------------------------
 
@@ -321,144 +314,85 @@ class BezierPredictor:
             ValueError: if ``position`` does not have shape (3,) (NaN/inf values do not raise).
         """
         t_f, p, yaw_f = _parse_observation(t, position, yaw)
-        rejection, restart = self._gate.check(t_f, p, yaw_f, yaw is not None)
-        if rejection is not None:
-            _LOG.debug("BezierPredictor: observation at t=%s rejected (%s)", t, rejection.value)
-            return UpdateResult(rejection, self._motion)
-        error = None
-        if restart:
-            self._clear_queue()
-        elif self._motion is not None and self._motion.source != "static":
-            error = self._motion.prediction_error(t_f, p)
-        self._times.append(t_f)
-        self._positions.append(p)
-        self._yaws.append(yaw_f)
-        if not self.ready:
-            self._motion = self._static_motion() if self.settings.assume_static_until_ready else None
-            return UpdateResult(PredictionStatus.NOT_READY, self._motion, error, restart)
-        status, iterations = self._fit()
-        return UpdateResult(status, self._motion, error, restart, iterations)
+        return self._apply(self._core.update(t_f, p, yaw_f, yaw is not None), t_f, p)
 
-    def _static_motion(self) -> Motion:
-        yaw_ref, _ = self._fit_yaw(np.asarray(self._times), np.ones(len(self._times)))
+    def _apply(self, out: Any, t: float, p: NDArray[np.float64]) -> UpdateResult:
+        """The UpdateResult (and the new Motion) of the C++ update ``out`` of observation (t, p)."""
+        status = _STATUS_BY_CORE[out.status]
+        if not status.accepted:
+            _LOG.debug("BezierPredictor: observation at t=%s rejected (%s)", t, status.value)
+            return UpdateResult(status, self._motion)
+        if out.outlier_restart:
+            _LOG.warning(
+                "prediction: %d outliers in a row; restarting the observation queue",
+                self.settings.gate.outlier_reset_count,
+            )
+        error = None if math.isnan(out.prediction_error_m) else float(out.prediction_error_m)
+        if status is PredictionStatus.NOT_READY:
+            self._motion = self._static_motion(t, p) if self.settings.assume_static_until_ready else None
+            return UpdateResult(status, self._motion, error, out.queue_cleared)
+        if status is PredictionStatus.FALLBACK:
+            _LOG.warning("BezierPredictor: QP not solved at t=%.3f s; holding the last velocity", t)
+        else:
+            self._last_qp = None  # a new fit: last_qp is assembled again when asked for
+        yaw_ref = None if math.isnan(out.yaw_ref) else out.yaw_ref
+        self._motion = Motion._trusted(
+            out.control_points,
+            out.t_start,
+            out.duration,
+            out.t_observed,
+            yaw_ref,
+            out.yaw_rate,
+            out.residual_m,
+            out.n_observations,
+            "bezier_fallback" if out.fallback else "bezier",
+        )
+        return UpdateResult(status, self._motion, error, out.queue_cleared, out.qp_iterations)
+
+    def _static_motion(self, t: float, p: NDArray[np.float64]) -> Motion:
+        yaw = self._core.static_yaw()
         return Motion.static(
-            self._positions[-1],
-            self._times[-1],
-            yaw=yaw_ref,
+            p,
+            t,
+            yaw=None if math.isnan(yaw) else float(yaw),
             horizon_s=self.settings.horizon_s,
             degree=self.settings.degree,
         )
 
-    def _fit_yaw(
-        self, times: NDArray[np.float64], weights: NDArray[np.float64]
-    ) -> tuple[float | None, float]:
-        yaws = np.asarray(self._yaws)
-        ok = np.isfinite(yaws)
-        if not np.any(ok):
-            return None, 0.0
-        y = np.unwrap(yaws[ok])
-        if self.settings.yaw_model == "hold" or ok.sum() < 3:
-            return float(y[-1]), 0.0
-        tt = times[ok] - times[-1]
-        w = weights[ok]
-        # weighted line fit y = a + b * tt (tt <= 0), evaluated at the newest observation time
-        sw, st, sy = w.sum(), (w * tt).sum(), (w * y).sum()
-        stt, sty = (w * tt * tt).sum(), (w * tt * y).sum()
-        det = sw * stt - st * st
-        if det <= 1e-12 * max(sw * stt, 1e-300):
-            return float(y[-1]), 0.0
-        rate = (sw * sty - st * sy) / det
-        rate = _clip_yaw_rate(rate, self.settings.max_yaw_rate_radps)
-        intercept = (sy - rate * st) / sw
-        # keep the reference on the same branch as the newest observation's raw yaw
-        return float(intercept + (yaws[ok][-1] - y[-1])), float(rate)
 
-    def _fit(self) -> tuple[PredictionStatus, int]:
-        cfg = self.settings
-        times = np.fromiter(self._times, dtype=np.float64, count=len(self._times))
-        positions = np.array(self._positions)
-        qp = build_bezier_qp(times, positions, cfg, self._const)
-        n_var = cfg.degree + 1
-        free = _unconstrained_minimum(qp) if self._n_eq == 0 else None
-        x0 = None
-        zero_b = np.zeros(self._n_eq)
-        ctrl = np.empty((n_var, 3))
-        duals = []
-        iterations = 0
-        ok = True
-        solved = self._proxqp.QPSolverOutput.PROXQP_SOLVED
-        for axis, solver in enumerate(self._qps):
-            if free is not None and free[1][axis]:  # no bound active: the QP's minimum, exactly
-                ctrl[:, axis] = free[0][:, axis]
-                duals.append((np.zeros(self._n_eq), np.zeros(qp.lower.size)))
-                continue
-            if x0 is None:  # warm start: the previous curve on the new window, in the new origin
-                x0 = np.zeros((n_var, 3))
-                if self._motion is not None and self._motion.source == "bezier":
-                    x0 = _refit_control_points(self._motion, qp.t_start, qp.duration, cfg.degree) - qp.origin
-            g = qp.gradient[:, axis].copy()
-            if not self._qp_initialised[axis]:
-                self._qp_initialised[axis] = True
-                solver.init(qp.hessian, g, qp.eq_matrix, zero_b, qp.ineq_matrix, qp.lower, qp.upper)
-            else:
-                solver.update(
-                    H=qp.hessian, g=g, A=qp.eq_matrix, b=zero_b, C=qp.ineq_matrix, l=qp.lower, u=qp.upper
-                )
-            if self._duals is not None:
-                y0, z0 = self._duals[axis]
-            else:
-                y0, z0 = np.zeros(self._n_eq), np.zeros(qp.lower.size)
-            solver.solve(np.ascontiguousarray(x0[:, axis]), y0, z0)
-            res = solver.results
-            iterations += int(res.info.iter)
-            x = np.asarray(res.x, dtype=np.float64)
-            if res.info.status != solved or not np.all(np.isfinite(x)):
-                ok = False
-                break
-            ctrl[:, axis] = x
-            duals.append((np.array(res.y, dtype=np.float64), np.array(res.z, dtype=np.float64)))
-        yaw_ref, yaw_rate = self._fit_yaw(times, qp.weights)
-        if not ok:
-            self._duals = None
-            self._motion = self._fallback_motion(times, positions, yaw_ref, yaw_rate)
-            _LOG.warning("BezierPredictor: QP not solved at t=%.3f s; holding the last velocity", times[-1])
-            return PredictionStatus.FALLBACK, iterations
-        self._duals = duals
-        fit = qp.basis @ ctrl - qp.offsets
-        residual = math.sqrt(float((qp.weights * (fit**2).sum(axis=1)).sum() / qp.weights.sum()))
-        self.last_qp = qp
-        self._motion = Motion(
-            ctrl + qp.origin,
-            t_start=qp.t_start,
-            duration=qp.duration,
-            t_observed=float(times[-1]),
-            yaw_ref=yaw_ref,
-            yaw_rate=yaw_rate,
-            residual_m=residual,
-            n_observations=times.size,
-            source="bezier",
-        )
-        return PredictionStatus.UPDATED, iterations
+def update_bezier_predictors(
+    predictors: Sequence[BezierPredictor],
+    times: ArrayLike,
+    positions: ArrayLike,
+    yaws: Sequence[float | None],
+) -> list[UpdateResult]:
+    """Update every tracked body in one C++ call: predictors[k] gets observation k.
 
-    def _fallback_motion(
-        self,
-        times: NDArray[np.float64],
-        positions: NDArray[np.float64],
-        yaw_ref: float | None,
-        yaw_rate: float,
-    ) -> Motion:
-        """Newest position with the previous Motion's velocity there (zero if none), clipped to v_max."""
-        cfg = self.settings
-        velocity = np.zeros(3)
-        if self._motion is not None:
-            velocity = np.clip(self._motion.velocity(float(times[-1])), -cfg.max_speed_mps, cfg.max_speed_mps)
-        return Motion.from_polynomial(
-            np.vstack([positions[-1], velocity]),
-            t_start=float(times[-1]),
-            duration=cfg.horizon_s,
-            degree=cfg.degree,
-            yaw_ref=yaw_ref,
-            yaw_rate=yaw_rate,
-            n_observations=times.size,
-            source="bezier_fallback",
+    The same results as ``[p.update(t, q, y) for p, t, q, y in zip(...)]`` (in that order; a predictor
+    may appear more than once).
+
+    Args:
+        predictors: the bodies' predictors (k of them).
+        times: (k,) observation time stamps, s.
+        positions: (k, 3) observed positions, m.
+        yaws: (k,) observed yaws, rad, or None where a body's yaw is not tracked.
+
+    Returns:
+        One :class:`UpdateResult` per predictor.
+
+    Raises:
+        ValueError: for mismatched lengths or a ``positions`` that is not (k, 3).
+    """
+    from seqspa import _core
+
+    k = len(predictors)
+    t = np.asarray(times, dtype=np.float64).reshape(-1)
+    p = np.asarray(positions, dtype=np.float64)
+    if t.shape != (k,) or p.shape != (k, 3) or len(yaws) != k:
+        raise ValueError(
+            f"need k = {k} times, (k, 3) positions and k yaws, got {t.shape}, {p.shape} and {len(yaws)}"
         )
+    has_yaw = [y is not None for y in yaws]
+    yaw_values = np.array([math.nan if y is None else float(y) for y in yaws], dtype=np.float64)
+    outs = _core.update_bezier_predictors([pred._core for pred in predictors], t, p, yaw_values, has_yaw)
+    return [pred._apply(out, float(t[i]), p[i]) for i, (pred, out) in enumerate(zip(predictors, outs, strict=True))]

@@ -135,6 +135,36 @@ class Motion:
         )
 
     @classmethod
+    def _trusted(
+        cls,
+        control_points: NDArray[np.float64],
+        t_start: float,
+        duration: float,
+        t_observed: float,
+        yaw_ref: float | None,
+        yaw_rate: float,
+        residual_m: float,
+        n_observations: int,
+        source: str,
+    ) -> Motion:
+        """A Motion from values the C++ predictor already checked (finite floats, (n + 1, 3) control
+        points with n >= 2, duration > 0): the fields as :meth:`__post_init__` would set them, unchecked.
+        ``control_points`` is copied."""
+        motion = object.__new__(cls)
+        ctrl = np.array(control_points, dtype=np.float64)
+        n = ctrl.shape[0] - 1
+        d1 = (n / duration) * np.diff(ctrl, axis=0)
+        d2 = (n - 1) / duration * np.diff(d1, axis=0)
+        for arr in (ctrl, d1, d2):
+            arr.setflags(write=False)
+        values = (ctrl, t_start, duration, t_observed, yaw_ref, yaw_rate, residual_m, n_observations, source)
+        for name, value in zip(_MOTION_FIELDS, values, strict=True):
+            object.__setattr__(motion, name, value)
+        object.__setattr__(motion, "_deriv1", d1)
+        object.__setattr__(motion, "_deriv2", d2)
+        return motion
+
+    @classmethod
     def from_polynomial(
         cls,
         coefficients: ArrayLike,
@@ -299,6 +329,19 @@ class Motion:
         if p.shape != (3,):
             raise ValueError(f"position must have shape (3,), got {p.shape}")
         return float(np.linalg.norm(p - self.position(float(t))))
+
+
+_MOTION_FIELDS = (
+    "control_points",
+    "t_start",
+    "duration",
+    "t_observed",
+    "yaw_ref",
+    "yaw_rate",
+    "residual_m",
+    "n_observations",
+    "source",
+)
 
 
 def prediction_error(motion: Motion, t: float, position: ArrayLike) -> float:

@@ -145,7 +145,3 @@ class _Gate:
         self.outlier_run = 0
         self.last_t, self.last_p = t, p
         return None, restart
-
-
-def _clip_yaw_rate(rate: float, limit: float) -> float:
-    return float(min(max(rate, -limit), limit))
