@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyMotion', 'Candidate', 'GraspStages', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'PregraspBoxes', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost']
+__all__: list[str] = ['BezierPredictor', 'BezierPredictorSettings', 'BezierUpdate', 'BodyMotion', 'Candidate', 'GraspStages', 'ObservationGateSettings', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'PregraspBoxes', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost', 'solve_dense_qp', 'update_bezier_predictors']
 class SeqspaError(ValueError):
     pass
 class SphereLayout:
@@ -795,7 +795,284 @@ class PregraspBoxes:
     @property
     def pregrasps(self) -> int:
         ...
+class ObservationGateSettings:
+    """
+    Mirror of seqspa.prediction.ObservationGateSettings.
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def max_gap_s(self) -> float:
+        """
+        a larger time gap restarts, s
+        """
+    @max_gap_s.setter
+    def max_gap_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_time_step_s(self) -> float:
+        """
+        closer stamps repeat, s
+        """
+    @min_time_step_s.setter
+    def min_time_step_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outlier_margin_m(self) -> float:
+        """
+        noise margin, m
+        """
+    @outlier_margin_m.setter
+    def outlier_margin_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outlier_reset_count(self) -> int:
+        """
+        outliers in a row that restart
+        """
+    @outlier_reset_count.setter
+    def outlier_reset_count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outlier_speed_mps(self) -> float:
+        """
+        outlier speed, m/s
+        """
+    @outlier_speed_mps.setter
+    def outlier_speed_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class BezierPredictorSettings:
+    """
+    Mirror of seqspa.prediction.BezierPredictorSettings (no gate).
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def confidence_kappa_s(self) -> float:
+        """
+        kappa, s
+        """
+    @confidence_kappa_s.setter
+    def confidence_kappa_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def degree(self) -> int:
+        """
+        Bezier degree n
+        """
+    @degree.setter
+    def degree(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def horizon_s(self) -> float:
+        """
+        prediction horizon, s
+        """
+    @horizon_s.setter
+    def horizon_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_accel_mps2(self) -> float:
+        """
+        acceleration control point bound, m/s^2
+        """
+    @max_accel_mps2.setter
+    def max_accel_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_speed_mps(self) -> float:
+        """
+        velocity control point bound, m/s
+        """
+    @max_speed_mps.setter
+    def max_speed_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_rate_radps(self) -> float:
+        """
+        yaw rate bound, rad/s
+        """
+    @max_yaw_rate_radps.setter
+    def max_yaw_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_observations(self) -> int:
+        """
+        observations before predicting
+        """
+    @min_observations.setter
+    def min_observations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pass_through_newest(self) -> bool:
+        """
+        equality B(tau_N) = p_N
+        """
+    @pass_through_newest.setter
+    def pass_through_newest(self, arg0: bool) -> None:
+        ...
+    @property
+    def qp_eps_abs(self) -> float:
+        """
+        active-set tolerance
+        """
+    @qp_eps_abs.setter
+    def qp_eps_abs(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def qp_max_iter(self) -> int:
+        """
+        active-set working-set changes per axis
+        """
+    @qp_max_iter.setter
+    def qp_max_iter(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def queue_size(self) -> int:
+        """
+        observations kept, N
+        """
+    @queue_size.setter
+    def queue_size(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def smoothness_weight(self) -> float:
+        """
+        lambda, dimensionless
+        """
+    @smoothness_weight.setter
+    def smoothness_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw_model(self) -> str:
+        """
+        'rate' or 'hold'
+        """
+    @yaw_model.setter
+    def yaw_model(self, arg0: str) -> None:
+        ...
+class BezierUpdate:
+    """
+    What one BezierPredictor.update did, and the Motion held after it.
+    """
+    @property
+    def control_points(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n + 1, 3) m
+        """
+    @property
+    def deriv1(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n, 3) velocity control points, m/s
+        """
+    @property
+    def deriv2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n - 1, 3) acceleration control points, m/s^2
+        """
+    @property
+    def duration(self) -> float:
+        """
+        s
+        """
+    @property
+    def fallback(self) -> bool:
+        ...
+    @property
+    def has_motion(self) -> bool:
+        ...
+    @property
+    def n_observations(self) -> int:
+        ...
+    @property
+    def outlier_restart(self) -> bool:
+        ...
+    @property
+    def prediction_error_m(self) -> float:
+        """
+        m; NaN when none
+        """
+    @property
+    def qp_iterations(self) -> int:
+        """
+        active-set changes over the three axes
+        """
+    @property
+    def queue_cleared(self) -> bool:
+        ...
+    @property
+    def residual_m(self) -> float:
+        """
+        m
+        """
+    @property
+    def status(self) -> int:
+        """
+        index into PREDICTION_STATUS_ORDER: 0 updated, 1 not ready, 2 fallback, 3-5 rejected
+        """
+    @property
+    def t_observed(self) -> float:
+        """
+        s
+        """
+    @property
+    def t_start(self) -> float:
+        """
+        s
+        """
+    @property
+    def yaw_rate(self) -> float:
+        """
+        rad/s
+        """
+    @property
+    def yaw_ref(self) -> float:
+        """
+        rad; NaN when none
+        """
+class BezierPredictor:
+    """
+    The Bezier QP predictor's core for one body (METHOD 6).
+    """
+    def __init__(self, settings: BezierPredictorSettings, gate: ObservationGateSettings) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        forget the observations, the Motion and the gate's state
+        """
+    def static_yaw(self) -> float:
+        """
+        yaw of the not-ready static Motion, rad (NaN if none)
+        """
+    def update(self, t: typing.SupportsFloat | typing.SupportsIndex, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], yaw: typing.SupportsFloat | typing.SupportsIndex, has_yaw: bool) -> BezierUpdate:
+        """
+        add (t s, position (3,) m, yaw rad, has_yaw) and refit
+        """
+    @property
+    def fit_positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (N, 3) m, queue of the latest fit
+        """
+    @property
+    def fit_times(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (N,) s, queue of the latest fit
+        """
+    @property
+    def n_observations(self) -> int:
+        ...
+    @property
+    def ready(self) -> bool:
+        ...
 def collision_cost(robot: RobotModel, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, obstacles: collections.abc.Sequence[Obstacle]) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]]:
     """
     (J_c(q), dJ_c/dq) of one configuration with the obstacles at time t
+    """
+def solve_dense_qp(H: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], g: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], C: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], l: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200) -> tuple[bool, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], int]:
+    """
+    min 1/2 x'Hx + g'x s.t. Ax = b, l <= Cx <= u from a feasible x0 (active set): (solved, x, y, z, iterations), H x + g + A'y + C'z = 0
+    """
+def update_bezier_predictors(predictors: collections.abc.Sequence[BezierPredictor], times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], yaws: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], has_yaw: collections.abc.Sequence[bool]) -> list[BezierUpdate]:
+    """
+    update predictors[k] with observation k (times (k,) s, positions (k, 3) m, yaws (k,) rad); one BezierUpdate each
     """

@@ -230,6 +230,111 @@ def test_prediction_error_is_the_distance_to_the_prediction():
 
 
 # --------------------------------------------------------------------------------------------------
+# Bezier predictor: error bounds on the synthetic motion families
+# --------------------------------------------------------------------------------------------------
+
+
+def _family_errors(family, trials, seed, noisy=True, horizons=(0.5, 1.5), settings=None):
+    """Per trial: (truth, (ticks, len(horizons)) errors)."""
+    out = []
+    for trial in range(trials):
+        rng = np.random.default_rng([seed, trial])
+        truth = make_truth(family, rng)
+        times, positions, _ = observe(truth, rng)
+        if not noisy:
+            positions = truth.position(times)
+        predictor = BezierPredictor(settings)
+        errors = []
+        for k, result in enumerate(feed(predictor, times, positions)):
+            if k < QUEUE_FULL_TICK:
+                continue
+            assert result.status is PredictionStatus.UPDATED
+            ahead = times[k] + np.asarray(horizons)
+            errors.append(np.linalg.norm(result.motion.position(ahead) - truth.position(ahead), axis=1))
+        out.append((truth, np.asarray(errors)))
+    return out
+
+
+def test_noise_gain_of_the_fast_tracker_fit():
+    assert _noise_gain(0.0, FAST_TRACKER) == pytest.approx(1.0, abs=1e-9)  # passes through the newest point
+    assert _noise_gain(0.5, FAST_TRACKER) == pytest.approx(1.54, abs=0.01)
+    assert _noise_gain(1.5, FAST_TRACKER) == pytest.approx(2.64, abs=0.01)
+
+
+def test_default_fit_has_a_smaller_noise_gain_than_fast_tracker():
+    """Why the default drops the newest-point equality: noise reaches the 1.5 s prediction less."""
+    for h in (0.0, 0.5, 1.5):
+        assert _noise_gain(h) < 0.8 * _noise_gain(h, FAST_TRACKER)
+
+
+def test_linear_motion_error_matches_the_noise_bound():
+    errors = np.vstack([e for _, e in _family_errors("linear", trials=10, seed=11)])
+    for column, h in enumerate((0.5, 1.5)):
+        scale = SIGMA * _noise_gain(h)
+        mean, p90 = errors[:, column].mean(), np.percentile(errors[:, column], 90)
+        assert 0.75 * CHI3_MEAN * scale < mean < 1.25 * CHI3_MEAN * scale, (h, mean)
+        assert 0.75 * CHI3_P90 * scale < p90 < 1.25 * CHI3_P90 * scale, (h, p90)
+    assert errors[:, 1].mean() < 0.010  # i.e. below 1 cm mean at 1.5 s ahead
+
+
+def test_varying_speed_error_within_the_step_bound():
+    t_h = (BezierPredictorSettings().queue_size - 1) * DT  # the queue's span T_h
+    for truth, errors in _family_errors("varying", trials=8, seed=12):
+        dv = float(np.max(np.abs(np.diff(truth.velocities[:, 0]))))
+        assert dv <= 0.05 + 1e-12
+        for column, h in enumerate((0.5, 1.5)):
+            bound = dv * (h + t_h) + 5.0 * SIGMA * _noise_gain(h)
+            assert errors[:, column].max() <= bound, (h, errors[:, column].max(), bound)
+
+
+def test_circular_motion_error_within_the_curvature_bound():
+    t_h = (FAST_TRACKER.queue_size - 1) * DT  # the bound is for Fast-Tracker's settings
+    # The bound's argument needs the newest-point equality: Fast-Tracker's settings.
+    noise_free = _family_errors("circular", trials=6, seed=13, noisy=False, settings=FAST_TRACKER)
+    noisy = _family_errors("circular", trials=6, seed=13, noisy=True, settings=FAST_TRACKER)
+    for (truth, clean), (_, errors) in zip(noise_free, noisy, strict=True):
+        radius, rate, _, _ = truth.circle
+        a_c = radius * rate**2
+        for column, h in enumerate((0.5, 1.5)):
+            bias_bound = 0.5 * a_c * h * (h + t_h)
+            assert clean[:, column].max() <= bias_bound
+            assert errors[:, column].mean() <= bias_bound + CHI3_MEAN * SIGMA * _noise_gain(h, FAST_TRACKER)
+
+
+def test_yaw_rate_of_a_turning_body_is_estimated():
+    rng = np.random.default_rng([14, 0])
+    truth = make_truth("circular", rng)
+    times, positions, yaws = observe(truth, rng)  # yaws wrapped to [-pi, pi]
+    predictor = BezierPredictor()
+    rates = []
+    for k, result in enumerate(feed(predictor, times, positions, yaws)):
+        if k >= QUEUE_FULL_TICK:
+            rates.append(result.motion.yaw_rate)
+            t = times[k] + 1.5
+            error = (result.motion.yaw(t) - truth.yaw(np.array([t]))[0] + math.pi) % (2 * math.pi) - math.pi
+            assert abs(error) < math.radians(6.0)
+    assert np.max(np.abs(np.asarray(rates) - truth.circle[1])) < 0.05  # rad/s
+    hold = BezierPredictor(BezierPredictorSettings(yaw_model="hold"))
+    feed(hold, times, positions, yaws)
+    assert hold.motion.yaw_rate == 0.0
+    assert hold.motion.yaw(times[-1]) == pytest.approx(yaws[-1])
+
+
+def test_yaw_across_the_pi_wrap_is_continuous():
+    times = DT * np.arange(40)
+    true_yaw = math.pi - 0.5 + 0.3 * times  # crosses +pi at t = 1.67 s
+    wrapped = np.angle(np.exp(1j * true_yaw))
+    times, positions = times, linear(n=40)[1]
+    predictor = BezierPredictor()
+    feed(predictor, times, positions, wrapped)
+    assert predictor.motion.yaw_rate == pytest.approx(0.3, abs=1e-9)
+    predicted = predictor.motion.yaw(times[-1] + 1.0)
+    assert (predicted - (true_yaw[-1] + 0.3) + math.pi) % (2 * math.pi) - math.pi == pytest.approx(
+        0.0, abs=1e-9
+    )
+
+
+# --------------------------------------------------------------------------------------------------
 # Bad input: never a crash, never NaN
 # --------------------------------------------------------------------------------------------------
 
@@ -335,12 +440,13 @@ def test_a_long_gap_clears_the_queue():
 
 def test_qp_failure_falls_back_to_holding_the_last_velocity():
     # one working-set change allowed: a free fit (0.08 m/s, no bound active) succeeds, but a newest
-    # sample 0.1 m ahead drives several velocity bounds at once and the solve gives up
+    # sample 1 m ahead (the gate told to let it in) drives several bounds at once and the solve gives up
     times, positions = linear(n=31)
-    predictor = BezierPredictor(BezierPredictorSettings(qp_max_iter=1))
+    gate = ObservationGateSettings(outlier_speed_mps=50.0)
+    predictor = BezierPredictor(BezierPredictorSettings(qp_max_iter=1, gate=gate))
     results = feed(predictor, times[:30], positions[:30])
     assert results[-1].status is PredictionStatus.UPDATED and results[-1].qp_iterations == 0
-    jumped = positions[30] + [0.1, 0.0, 0.0]
+    jumped = positions[30] + [1.0, 0.0, 0.0]
     result = predictor.update(times[30], jumped)
     assert result.status is PredictionStatus.FALLBACK
     motion = result.motion

@@ -65,6 +65,8 @@ void bind_prediction(py::module_& m) {
       .def_readonly("has_motion", &BezierUpdate::has_motion)
       .def_readonly("fallback", &BezierUpdate::fallback)
       .def_readonly("control_points", &BezierUpdate::control_points, "(n + 1, 3) m")
+      .def_readonly("deriv1", &BezierUpdate::deriv1, "(n, 3) velocity control points, m/s")
+      .def_readonly("deriv2", &BezierUpdate::deriv2, "(n - 1, 3) acceleration control points, m/s^2")
       .def_readonly("t_start", &BezierUpdate::t_start, "s")
       .def_readonly("duration", &BezierUpdate::duration, "s")
       .def_readonly("t_observed", &BezierUpdate::t_observed, "s")

@@ -20,13 +20,18 @@ double binomial(int n, int k) {
   return std::round(c);
 }
 
-/// Bernstein basis (k, n + 1) at parameters s (as seqspa.prediction.bernstein_basis).
+/// Bernstein basis (k, n + 1) at parameters s (as seqspa.prediction.bernstein_basis, by products).
 Eigen::MatrixXd bernstein_basis(int n, const Eigen::VectorXd& s) {
   Eigen::MatrixXd b(s.size(), n + 1);
+  std::vector<double> up(static_cast<std::size_t>(n + 1)), down(static_cast<std::size_t>(n + 1));
   for (Eigen::Index j = 0; j < s.size(); ++j) {
+    up[0] = down[0] = 1.0;
+    for (int i = 1; i <= n; ++i) {
+      up[static_cast<std::size_t>(i)] = up[static_cast<std::size_t>(i - 1)] * s[j];
+      down[static_cast<std::size_t>(i)] = down[static_cast<std::size_t>(i - 1)] * (1.0 - s[j]);
+    }
     for (int i = 0; i <= n; ++i) {
-      b(j, i) = binomial(n, i) * std::pow(s[j], static_cast<double>(i)) *
-                std::pow(1.0 - s[j], static_cast<double>(n - i));
+      b(j, i) = binomial(n, i) * up[static_cast<std::size_t>(i)] * down[static_cast<std::size_t>(n - i)];
     }
   }
   return b;
@@ -273,6 +278,10 @@ void BezierPredictor::fit(BezierUpdate& out) {
     fit_times_ = times;
     fit_positions_ = positions;
   }
+  // derivative control points, as Motion computes them: (n / T) diff(c), ((n - 1) / T) diff(d1)
+  const double T = out.duration;
+  out.deriv1 = (n / T) * (out.control_points.bottomRows(n) - out.control_points.topRows(n));
+  out.deriv2 = ((n - 1) / T) * (out.deriv1.bottomRows(n - 1) - out.deriv1.topRows(n - 1));
   motion_ = out;
 }
 
@@ -323,27 +332,16 @@ Vec3 BezierPredictor::motion_position(double t) const {
   const int n = static_cast<int>(c.rows()) - 1;
   const double T = motion_.duration, tau = t - motion_.t_start;
   const double s = std::min(std::max(tau / T, 0.0), 1.0);
-  Vec3 p = Vec3::Zero();
-  for (int i = 0; i <= n; ++i) {
-    p += binomial(n, i) * std::pow(s, static_cast<double>(i)) * std::pow(1.0 - s, static_cast<double>(n - i)) *
-         c.row(i).transpose();
-  }
-  if (tau < 0.0) p += tau * (n / T) * (c.row(1) - c.row(0)).transpose();
-  if (tau > T) p += (tau - T) * (n / T) * (c.row(n) - c.row(n - 1)).transpose();
+  Vec3 p = (bernstein_basis(n, Eigen::VectorXd::Constant(1, s)) * c).transpose();
+  if (tau < 0.0) p += tau * motion_.deriv1.row(0).transpose();
+  if (tau > T) p += (tau - T) * motion_.deriv1.row(n - 1).transpose();
   return p;
 }
 
 Vec3 BezierPredictor::motion_velocity(double t) const {
-  const auto& c = motion_.control_points;
-  const int n = static_cast<int>(c.rows()) - 1;
-  const double T = motion_.duration;
-  const double s = std::min(std::max((t - motion_.t_start) / T, 0.0), 1.0);
-  Vec3 v = Vec3::Zero();
-  for (int i = 0; i < n; ++i) {
-    v += binomial(n - 1, i) * std::pow(s, static_cast<double>(i)) *
-         std::pow(1.0 - s, static_cast<double>(n - 1 - i)) * ((n / T) * (c.row(i + 1) - c.row(i))).transpose();
-  }
-  return v;
+  const int n = static_cast<int>(motion_.control_points.rows()) - 1;
+  const double s = std::min(std::max((t - motion_.t_start) / motion_.duration, 0.0), 1.0);
+  return (bernstein_basis(n - 1, Eigen::VectorXd::Constant(1, s)) * motion_.deriv1).transpose();
 }
 
 std::vector<BezierUpdate> update_all(const std::vector<BezierPredictor*>& predictors, const Eigen::VectorXd& times,

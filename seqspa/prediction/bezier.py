@@ -211,7 +211,6 @@ def build_bezier_qp(
 # ---------------------------------------------------------------------------------------------------
 
 
-
 _STATUS_BY_CORE = (
     PredictionStatus.UPDATED,
     PredictionStatus.NOT_READY,
@@ -236,7 +235,9 @@ def _core_settings(cfg: BezierPredictorSettings) -> tuple[Any, Any]:
 
 
 _CORE_FIELDS = tuple(
-    f.name for f in dataclasses.fields(BezierPredictorSettings) if f.name not in ("gate", "assume_static_until_ready")
+    f.name
+    for f in dataclasses.fields(BezierPredictorSettings)
+    if f.name not in ("gate", "assume_static_until_ready")
 )
 
 
@@ -336,8 +337,10 @@ class BezierPredictor:
         else:
             self._last_qp = None  # a new fit: last_qp is assembled again when asked for
         yaw_ref = None if math.isnan(out.yaw_ref) else out.yaw_ref
-        self._motion = Motion._trusted(
+        self._motion = Motion._trusted(  # read-only arrays owned by ``out``
             out.control_points,
+            out.deriv1,
+            out.deriv2,
             out.t_start,
             out.duration,
             out.t_observed,
@@ -395,4 +398,7 @@ def update_bezier_predictors(
     has_yaw = [y is not None for y in yaws]
     yaw_values = np.array([math.nan if y is None else float(y) for y in yaws], dtype=np.float64)
     outs = _core.update_bezier_predictors([pred._core for pred in predictors], t, p, yaw_values, has_yaw)
-    return [pred._apply(out, float(t[i]), p[i]) for i, (pred, out) in enumerate(zip(predictors, outs, strict=True))]
+    return [
+        pred._apply(out, float(t[i]), p[i])
+        for i, (pred, out) in enumerate(zip(predictors, outs, strict=True))
+    ]

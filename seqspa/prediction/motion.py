@@ -138,6 +138,8 @@ class Motion:
     def _trusted(
         cls,
         control_points: NDArray[np.float64],
+        deriv1: NDArray[np.float64],
+        deriv2: NDArray[np.float64],
         t_start: float,
         duration: float,
         t_observed: float,
@@ -147,21 +149,22 @@ class Motion:
         n_observations: int,
         source: str,
     ) -> Motion:
-        """A Motion from values the C++ predictor already checked (finite floats, (n + 1, 3) control
-        points with n >= 2, duration > 0): the fields as :meth:`__post_init__` would set them, unchecked.
-        ``control_points`` is copied."""
+        """A Motion from values the C++ predictor already checked and computed, set unchecked and
+        uncopied: finite floats, duration > 0 s, read-only (n + 1, 3) control points (n >= 2) and
+        their (n, 3) and (n - 1, 3) derivative control points as :meth:`__post_init__` makes them."""
         motion = object.__new__(cls)
-        ctrl = np.array(control_points, dtype=np.float64)
-        n = ctrl.shape[0] - 1
-        d1 = (n / duration) * np.diff(ctrl, axis=0)
-        d2 = (n - 1) / duration * np.diff(d1, axis=0)
-        for arr in (ctrl, d1, d2):
-            arr.setflags(write=False)
-        values = (ctrl, t_start, duration, t_observed, yaw_ref, yaw_rate, residual_m, n_observations, source)
-        for name, value in zip(_MOTION_FIELDS, values, strict=True):
+        values = (
+            control_points,
+            t_start,
+            duration,
+            t_observed,
+            yaw_ref,
+            yaw_rate,
+            residual_m,
+            n_observations,
+        )
+        for name, value in zip(_MOTION_FIELDS, values + (source, deriv1, deriv2), strict=True):
             object.__setattr__(motion, name, value)
-        object.__setattr__(motion, "_deriv1", d1)
-        object.__setattr__(motion, "_deriv2", d2)
         return motion
 
     @classmethod
@@ -341,6 +344,8 @@ _MOTION_FIELDS = (
     "residual_m",
     "n_observations",
     "source",
+    "_deriv1",
+    "_deriv2",
 )
 
 

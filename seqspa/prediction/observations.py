@@ -50,7 +50,7 @@ class UpdateResult:
         prediction_error_m: ||p_obs - P_prev(t_obs)||, m, with P_prev the Motion held *before* this
             observation (METHOD 10.1); None if there was none or the observation was rejected.
         queue_cleared: True if a time gap > max_gap_s (or a run of outliers) restarted the queue.
-        qp_iterations: total ProxQP iterations over the three axes (0 when no QP ran).
+        qp_iterations: active-set working-set changes over the three axes (0: no bound was active).
     """
 
     status: PredictionStatus

@@ -42,6 +42,8 @@ struct BezierUpdate {
   bool has_motion = false;          ///< a Motion is held (the fields below describe it)
   bool fallback = false;            ///< that Motion is the fallback (source "bezier_fallback")
   Eigen::Matrix<double, Eigen::Dynamic, 3> control_points;  ///< (n + 1, 3), world frame, m
+  Eigen::Matrix<double, Eigen::Dynamic, 3> deriv1;  ///< (n, 3) velocity control points, m/s
+  Eigen::Matrix<double, Eigen::Dynamic, 3> deriv2;  ///< (n - 1, 3) acceleration control points, m/s^2
   double t_start = 0.0;             ///< s
   double duration = 1.0;            ///< s
   double t_observed = 0.0;          ///< s
