@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BezierPredictor', 'BezierPredictorSettings', 'BezierUpdate', 'BodyMotion', 'Candidate', 'GraspStages', 'ObservationGateSettings', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'PregraspBoxes', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost', 'solve_dense_qp', 'update_bezier_predictors']
+__all__: list[str] = ['BezierPredictor', 'BezierPredictorSettings', 'BodyMotion', 'Candidate', 'GraspStages', 'ObservationGateSettings', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'PregraspBoxes', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost', 'solve_dense_qp', 'update_bezier_predictors']
 class SeqspaError(ValueError):
     pass
 class SphereLayout:
@@ -951,85 +951,6 @@ class BezierPredictorSettings:
     @yaw_model.setter
     def yaw_model(self, arg0: str) -> None:
         ...
-class BezierUpdate:
-    """
-    What one BezierPredictor.update did, and the Motion held after it.
-    """
-    @property
-    def control_points(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
-        """
-        (n + 1, 3) m
-        """
-    @property
-    def deriv1(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
-        """
-        (n, 3) velocity control points, m/s
-        """
-    @property
-    def deriv2(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
-        """
-        (n - 1, 3) acceleration control points, m/s^2
-        """
-    @property
-    def duration(self) -> float:
-        """
-        s
-        """
-    @property
-    def fallback(self) -> bool:
-        ...
-    @property
-    def has_motion(self) -> bool:
-        ...
-    @property
-    def n_observations(self) -> int:
-        ...
-    @property
-    def outlier_restart(self) -> bool:
-        ...
-    @property
-    def prediction_error_m(self) -> float:
-        """
-        m; NaN when none
-        """
-    @property
-    def qp_iterations(self) -> int:
-        """
-        active-set changes over the three axes
-        """
-    @property
-    def queue_cleared(self) -> bool:
-        ...
-    @property
-    def residual_m(self) -> float:
-        """
-        m
-        """
-    @property
-    def status(self) -> int:
-        """
-        index into PREDICTION_STATUS_ORDER: 0 updated, 1 not ready, 2 fallback, 3-5 rejected
-        """
-    @property
-    def t_observed(self) -> float:
-        """
-        s
-        """
-    @property
-    def t_start(self) -> float:
-        """
-        s
-        """
-    @property
-    def yaw_rate(self) -> float:
-        """
-        rad/s
-        """
-    @property
-    def yaw_ref(self) -> float:
-        """
-        rad; NaN when none
-        """
 class BezierPredictor:
     """
     The Bezier QP predictor's core for one body (METHOD 6).
@@ -1044,9 +965,9 @@ class BezierPredictor:
         """
         yaw of the not-ready static Motion, rad (NaN if none)
         """
-    def update(self, t: typing.SupportsFloat | typing.SupportsIndex, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], yaw: typing.SupportsFloat | typing.SupportsIndex, has_yaw: bool) -> BezierUpdate:
+    def update(self, t: typing.SupportsFloat | typing.SupportsIndex, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], yaw: typing.SupportsFloat | typing.SupportsIndex, has_yaw: bool) -> tuple:
         """
-        add (t s, position (3,) m, yaw rad, has_yaw) and refit
+        add (t s, position (3,) m, yaw rad, has_yaw) and refit: (status, prediction_error_m, queue_cleared, outlier_restart, qp_iterations, fallback, t_start, duration, t_observed, yaw_ref, yaw_rate, residual_m, n_observations, points (3n, 3) [control points; velocity; acceleration] or None)
         """
     @property
     def fit_positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
@@ -1072,7 +993,7 @@ def solve_dense_qp(H: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[
     """
     min 1/2 x'Hx + g'x s.t. Ax = b, l <= Cx <= u from a feasible x0 (active set): (solved, x, y, z, iterations), H x + g + A'y + C'z = 0
     """
-def update_bezier_predictors(predictors: collections.abc.Sequence[BezierPredictor], times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], yaws: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], has_yaw: collections.abc.Sequence[bool]) -> list[BezierUpdate]:
+def update_bezier_predictors(predictors: collections.abc.Sequence[BezierPredictor], times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], yaws: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], has_yaw: collections.abc.Sequence[bool]) -> list:
     """
-    update predictors[k] with observation k (times (k,) s, positions (k, 3) m, yaws (k,) rad); one BezierUpdate each
+    update predictors[k] with observation k (times (k,) s, positions (k, 3) m, yaws (k,) rad); one BezierPredictor.update tuple each
     """

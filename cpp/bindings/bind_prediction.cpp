@@ -25,6 +25,28 @@ Vec3 to_vec3(const RealVector& v, const char* what) {
   return v.value;
 }
 
+// One update as a plain tuple (attribute access on a bound struct costs more than the fit's Python
+// side): (status, prediction_error_m, queue_cleared, outlier_restart, qp_iterations, fallback,
+// t_start, duration, t_observed, yaw_ref, yaw_rate, residual_m, n_observations, points), points the
+// (3n, 3) rows [control points; velocity; acceleration control points], or None with no new Motion.
+py::tuple to_tuple(const BezierUpdate& u) {
+  py::object points = py::none();
+  if (u.status == PredictionStatus::kUpdated || u.status == PredictionStatus::kFallback) {
+    const Eigen::Index n1 = u.control_points.rows(), n2 = u.deriv1.rows(), n3 = u.deriv2.rows();
+    py::array_t<double> array({static_cast<py::ssize_t>(n1 + n2 + n3), static_cast<py::ssize_t>(3)});
+    auto view = array.mutable_unchecked<2>();
+    for (int c = 0; c < 3; ++c) {
+      for (Eigen::Index r = 0; r < n1; ++r) view(r, c) = u.control_points(r, c);
+      for (Eigen::Index r = 0; r < n2; ++r) view(n1 + r, c) = u.deriv1(r, c);
+      for (Eigen::Index r = 0; r < n3; ++r) view(n1 + n2 + r, c) = u.deriv2(r, c);
+    }
+    points = std::move(array);
+  }
+  return py::make_tuple(static_cast<int>(u.status), u.prediction_error_m, u.queue_cleared, u.outlier_restart,
+                        u.qp_iterations, u.fallback, u.t_start, u.duration, u.t_observed, u.yaw_ref, u.yaw_rate,
+                        u.residual_m, u.n_observations, points);
+}
+
 }  // namespace
 
 void bind_prediction(py::module_& m) {
@@ -55,36 +77,18 @@ void bind_prediction(py::module_& m) {
       .def_readwrite("qp_eps_abs", &S::qp_eps_abs, "active-set tolerance")
       .def_readwrite("qp_max_iter", &S::qp_max_iter, "active-set working-set changes per axis");
 
-  py::class_<BezierUpdate>(m, "BezierUpdate", "What one BezierPredictor.update did, and the Motion held after it.")
-      .def_property_readonly("status", [](const BezierUpdate& u) { return static_cast<int>(u.status); },
-                             "index into PREDICTION_STATUS_ORDER: 0 updated, 1 not ready, 2 fallback, 3-5 rejected")
-      .def_readonly("prediction_error_m", &BezierUpdate::prediction_error_m, "m; NaN when none")
-      .def_readonly("queue_cleared", &BezierUpdate::queue_cleared)
-      .def_readonly("outlier_restart", &BezierUpdate::outlier_restart)
-      .def_readonly("qp_iterations", &BezierUpdate::qp_iterations, "active-set changes over the three axes")
-      .def_readonly("has_motion", &BezierUpdate::has_motion)
-      .def_readonly("fallback", &BezierUpdate::fallback)
-      .def_readonly("control_points", &BezierUpdate::control_points, "(n + 1, 3) m")
-      .def_readonly("deriv1", &BezierUpdate::deriv1, "(n, 3) velocity control points, m/s")
-      .def_readonly("deriv2", &BezierUpdate::deriv2, "(n - 1, 3) acceleration control points, m/s^2")
-      .def_readonly("t_start", &BezierUpdate::t_start, "s")
-      .def_readonly("duration", &BezierUpdate::duration, "s")
-      .def_readonly("t_observed", &BezierUpdate::t_observed, "s")
-      .def_readonly("yaw_ref", &BezierUpdate::yaw_ref, "rad; NaN when none")
-      .def_readonly("yaw_rate", &BezierUpdate::yaw_rate, "rad/s")
-      .def_readonly("residual_m", &BezierUpdate::residual_m, "m")
-      .def_readonly("n_observations", &BezierUpdate::n_observations);
-
   py::class_<BezierPredictor>(m, "BezierPredictor", "The Bezier QP predictor's core for one body (METHOD 6).")
       .def(py::init<const BezierPredictorSettings&, const ObservationGateSettings&>(), py::arg("settings"),
            py::arg("gate"))
       .def(
           "update",
           [](BezierPredictor& p, double t, const RealVector& position, double yaw, bool has_yaw) {
-            return p.update(t, to_vec3(position, "position"), yaw, has_yaw);
+            return to_tuple(p.update(t, to_vec3(position, "position"), yaw, has_yaw));
           },
           py::arg("t"), py::arg("position"), py::arg("yaw"), py::arg("has_yaw"),
-          "add (t s, position (3,) m, yaw rad, has_yaw) and refit")
+          "add (t s, position (3,) m, yaw rad, has_yaw) and refit: (status, prediction_error_m, queue_cleared, "
+          "outlier_restart, qp_iterations, fallback, t_start, duration, t_observed, yaw_ref, yaw_rate, "
+          "residual_m, n_observations, points (3n, 3) [control points; velocity; acceleration] or None)")
       .def("reset", &BezierPredictor::reset, "forget the observations, the Motion and the gate's state")
       .def_property_readonly("ready", &BezierPredictor::ready)
       .def_property_readonly("n_observations", &BezierPredictor::n_observations)
@@ -96,11 +100,13 @@ void bind_prediction(py::module_& m) {
       "update_bezier_predictors",
       [](const std::vector<BezierPredictor*>& predictors, const Eigen::VectorXd& times, const Points& positions,
          const Eigen::VectorXd& yaws, const std::vector<bool>& has_yaw) {
-        return update_all(predictors, times, positions, yaws, has_yaw);
+        py::list out;
+        for (const BezierUpdate& u : update_all(predictors, times, positions, yaws, has_yaw)) out.append(to_tuple(u));
+        return out;
       },
       py::arg("predictors"), py::arg("times"), py::arg("positions"), py::arg("yaws"), py::arg("has_yaw"),
       "update predictors[k] with observation k (times (k,) s, positions (k, 3) m, yaws (k,) rad); one "
-      "BezierUpdate each");
+      "BezierPredictor.update tuple each");
 
   m.def(
       "solve_dense_qp",

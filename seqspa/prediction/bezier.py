@@ -318,39 +318,44 @@ class BezierPredictor:
         return self._apply(self._core.update(t_f, p, yaw_f, yaw is not None), t_f, p)
 
     def _apply(self, out: Any, t: float, p: NDArray[np.float64]) -> UpdateResult:
-        """The UpdateResult (and the new Motion) of the C++ update ``out`` of observation (t, p)."""
-        status = _STATUS_BY_CORE[out.status]
+        """The UpdateResult (and the new Motion) of the C++ update tuple ``out`` of observation (t, p)."""
+        (code, error_m, cleared, outlier_restart, iterations, fallback, t_start, duration, t_observed) = out[
+            :9
+        ]
+        status = _STATUS_BY_CORE[code]
         if not status.accepted:
             _LOG.debug("BezierPredictor: observation at t=%s rejected (%s)", t, status.value)
             return UpdateResult(status, self._motion)
-        if out.outlier_restart:
+        if outlier_restart:
             _LOG.warning(
                 "prediction: %d outliers in a row; restarting the observation queue",
                 self.settings.gate.outlier_reset_count,
             )
-        error = None if math.isnan(out.prediction_error_m) else float(out.prediction_error_m)
+        error = None if math.isnan(error_m) else error_m
         if status is PredictionStatus.NOT_READY:
             self._motion = self._static_motion(t, p) if self.settings.assume_static_until_ready else None
-            return UpdateResult(status, self._motion, error, out.queue_cleared)
+            return UpdateResult(status, self._motion, error, cleared)
         if status is PredictionStatus.FALLBACK:
             _LOG.warning("BezierPredictor: QP not solved at t=%.3f s; holding the last velocity", t)
         else:
             self._last_qp = None  # a new fit: last_qp is assembled again when asked for
-        yaw_ref = None if math.isnan(out.yaw_ref) else out.yaw_ref
-        self._motion = Motion._trusted(  # read-only arrays owned by ``out``
-            out.control_points,
-            out.deriv1,
-            out.deriv2,
-            out.t_start,
-            out.duration,
-            out.t_observed,
-            yaw_ref,
-            out.yaw_rate,
-            out.residual_m,
-            out.n_observations,
-            "bezier_fallback" if out.fallback else "bezier",
+        yaw_ref, yaw_rate, residual_m, n_observations, points = out[9:]
+        points.setflags(write=False)
+        n = self.settings.degree
+        self._motion = Motion._trusted(
+            points[: n + 1],
+            points[n + 1 : 2 * n + 1],
+            points[2 * n + 1 :],
+            t_start,
+            duration,
+            t_observed,
+            None if math.isnan(yaw_ref) else yaw_ref,
+            yaw_rate,
+            residual_m,
+            n_observations,
+            "bezier_fallback" if fallback else "bezier",
         )
-        return UpdateResult(status, self._motion, error, out.queue_cleared, out.qp_iterations)
+        return UpdateResult(status, self._motion, error, cleared, iterations)
 
     def _static_motion(self, t: float, p: NDArray[np.float64]) -> Motion:
         yaw = self._core.static_yaw()
