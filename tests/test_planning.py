@@ -324,3 +324,35 @@ def test_a_motion_crosses_into_cpp_once_and_stays_the_same_curve():
     many = [Motion(points + k, 0.0, 2.0, 0.0) for k in range(200)]  # more than are kept
     for m in many:
         np.testing.assert_allclose(body_motion(m).position(1.0), m.position(1.0), atol=1e-12)
+
+
+def test_candidates_carry_exactly_the_dataclass_fields(planner):
+    """The C++ result's conversion sets the fields at once: every Candidate field, nothing else."""
+    result = plan_scene(planner, make_scene(2))
+    names = {f.name for f in dataclasses.fields(result.candidates[0])}
+    for candidate in result.candidates:
+        assert set(vars(candidate)) == names
+        assert candidate.status in STATUSES
+        assert isinstance(candidate.cost, dict) and candidate.cost["total"] >= 0.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.candidates[0].status = "ok"
+
+
+def test_an_obstacle_is_a_value_converted_once():
+    """Its arrays are read-only copies (the caller's later changes do not reach it), its C++ form is
+    made once, and a pickled copy makes its own."""
+    import pickle
+
+    half = np.array([0.1, 0.2, 0.3])
+    obstacle = Obstacle(half, np.eye(3), Motion.static(np.array([0.5, 0.0, 0.2]), 0.0))
+    half[0] = 9.0
+    assert obstacle.half_extents[0] == 0.1
+    with pytest.raises(ValueError):
+        obstacle.rotation[0, 0] = 2.0
+    core = obstacle.to_core()
+    assert obstacle.to_core() is core
+    copy = pickle.loads(pickle.dumps(obstacle))
+    np.testing.assert_array_equal(copy.half_extents, obstacle.half_extents)
+    assert copy.to_core() is not core
+    with pytest.raises(ValueError, match="half_extents"):
+        Obstacle(np.array([0.1, np.nan, 0.1]), np.eye(3), obstacle.motion).to_core()

@@ -1,6 +1,7 @@
 #include "seqspa/min_jerk.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace seqspa {
@@ -88,14 +89,35 @@ bool MinJerkAxis::velocity_within(double cap) const {
   // v(T u) = d0 + d1 u + d2 u^2 + d3 u^3 + d4 u^4; Bernstein coefficients of degree 4.
   const double d0 = v0, d1 = a0 * T, d2 = gamma / 2.0 * T * T, d3 = beta / 6.0 * T * T * T,
                d4 = alpha / 24.0 * T * T * T * T;
-  const double b[5] = {d0, d0 + d1 / 4.0, d0 + d1 / 2.0 + d2 / 6.0, d0 + 0.75 * d1 + d2 / 2.0 + d3 / 4.0,
-                       d0 + d1 + d2 + d3 + d4};
+  using Coefficients = std::array<double, 5>;
+  const Coefficients b = {d0, d0 + d1 / 4.0, d0 + d1 / 2.0 + d2 / 6.0, d0 + 0.75 * d1 + d2 / 2.0 + d3 / 4.0,
+                          d0 + d1 + d2 + d3 + d4};
   if (std::abs(b[0]) > cap || std::abs(velocity(T)) > cap) return false;  // an end beyond the cap
   // (a margin for the rounding of the coefficients: the hull test may only say "within" when it is)
   const double slack = 1e-12 * (std::abs(d0) + std::abs(d1) + std::abs(d2) + std::abs(d3) + std::abs(d4));
-  bool hull_within = true;
-  for (double bi : b) hull_within = hull_within && std::abs(bi) + slack <= cap;
-  return hull_within || max_abs_velocity() <= cap;
+  // Halving by de Casteljau: a piece whose coefficients are all within the cap is (convex hull); the
+  // end of a piece is a value of the velocity, beyond the cap a "no". Undecided after 6 halvings:
+  // the velocity's extrema.
+  std::array<Coefficients, 8> pieces;
+  int count = 0, halvings = 0;
+  pieces[count++] = b;
+  while (count > 0) {
+    const Coefficients c = pieces[--count];
+    bool hull_within = true;
+    for (double ci : c) hull_within = hull_within && std::abs(ci) + slack <= cap;
+    if (hull_within) continue;
+    if (halvings++ == 6 || count + 2 > static_cast<int>(pieces.size())) return max_abs_velocity() <= cap;
+    Coefficients left, right, work = c;
+    for (int level = 0; level < 5; ++level) {
+      left[level] = work[0];
+      right[4 - level] = work[4 - level];
+      for (int i = 0; i + level < 4; ++i) work[i] = 0.5 * (work[i] + work[i + 1]);
+    }
+    if (std::abs(left[4]) > cap + slack) return false;  // the velocity at the halving point
+    pieces[count++] = right;
+    pieces[count++] = left;
+  }
+  return true;
 }
 
 MinJerkAxis min_jerk_free_end(double q0, double v0, double a0, double qf, double vf, double T) {

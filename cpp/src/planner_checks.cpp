@@ -11,6 +11,19 @@
 
 namespace seqspa {
 
+namespace {
+
+// The world OBB of an arm body whose joint frame is M.
+Obb link_box(const BodyObb& body, const pinocchio::SE3& M) {
+  Obb box;
+  box.center = M.rotation() * body.box.center + M.translation();
+  box.rotation = M.rotation() * body.box.rotation;
+  box.half_extents = body.box.half_extents;
+  return box;
+}
+
+}  // namespace
+
 bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                            double inflation_m, RobotWorkspace& ws) const {
   pinocchio::forwardKinematics(robot_.model(), ws.data, q);
@@ -19,8 +32,7 @@ bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>&
     const Obb box = obstacle.at(t);
     for (const auto& body : bodies) {
       if (body.gripper && obstacle.ignore_gripper) continue;
-      const Obb link = body.box.transformed(Pose(ws.data.oMi[body.joint].toHomogeneousMatrix()));
-      if (boxes_overlap(link, box, inflation_m)) return true;
+      if (boxes_overlap(link_box(body, ws.data.oMi[body.joint]), box, inflation_m)) return true;
     }
   }
   return false;
@@ -68,7 +80,7 @@ GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector
       if (body.gripper && obstacle.ignore_gripper) continue;
       const auto& M = ws.data.oMi[body.joint];
       if (excess(box, M.rotation() * body.box.center + M.translation()) > body.box.half_extents.norm()) continue;
-      if (!boxes_overlap(body.box.transformed(Pose(M.toHomogeneousMatrix())), box, 0.0)) continue;
+      if (!boxes_overlap(link_box(body, M), box, 0.0)) continue;
       if (tool_fixed(body.joint)) return GoalClearance::ToolBlocked;
       blocked = true;
     }

@@ -73,3 +73,36 @@ TEST(UrIk, NearestSolutionRespectsLimitsAndSeedWrapping) {
     EXPECT_LE((*nearest)[j], robot().limits().upper[j]);
   }
 }
+
+TEST(UrIk, WristSingularPosesGiveDistinctVerifiedBranches) {
+  // At sin q5 = 0 q6 is free (the hint) and q5 = +pi and -pi are one configuration: every branch
+  // still reproduces the pose, and no two solutions are the same configuration up to turns. (With q6
+  // set to the hint, an exactly singular pose may get no branch: a few percent do; the planner keeps
+  // |sin q5| >= min_abs_sin_wrist anyway.)
+  int unsolved = 0, poses = 0;
+  RobotWorkspace ws = robot().make_workspace();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-M_PI, M_PI);
+  for (double q5 : {0.0, M_PI, -M_PI, 1e-9, -1e-7}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      Vec6 q;
+      for (int j = 0; j < 6; ++j) q[j] = u(rng);
+      q[4] = q5;
+      const Pose T = robot().tool_pose(q, ws);
+      UrIk::Solutions sols;
+      const int n = robot().ik().solve_all(T, sols, 0.3);
+      ++poses;
+      unsolved += n == 0 ? 1 : 0;
+      for (int k = 0; k < n; ++k) {
+        const Pose Tk = robot().tool_pose(sols[k], ws);
+        EXPECT_LT((Tk.translation() - T.translation()).norm(), 1e-7);
+        EXPECT_LT(angle_between(Tk.linear(), T.linear()), 1e-7);
+        for (int m = 0; m < k; ++m) {
+          const Vec6 turns = (sols[k] - sols[m]).unaryExpr([](double d) { return std::remainder(d, 2 * M_PI); });
+          EXPECT_GT(turns.cwiseAbs().maxCoeff(), 1e-9) << "q5 " << q5 << " solutions " << m << ", " << k;
+        }
+      }
+    }
+  }
+  EXPECT_LT(unsolved, poses / 20);
+}

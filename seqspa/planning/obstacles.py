@@ -46,6 +46,9 @@ class Obstacle:
         gripper_clearance_m: the same for the gripper's spheres, m.
         ignore_gripper: True for the grasp target: the gripper may come close (the approach is the
             Cartesian controller's business); the arm links still keep away.
+
+    An obstacle is a value: its arrays are read-only float64 copies, so its C++ form is made once
+    (the loop hands the same obstacles to the filter, the planner and every check of a tick).
     """
 
     half_extents: NDArray[np.float64]
@@ -54,6 +57,19 @@ class Obstacle:
     clearance_m: float = 0.05
     gripper_clearance_m: float = 0.01
     ignore_gripper: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("half_extents", "rotation"):
+            try:
+                array = np.array(getattr(self, name), dtype=np.float64)  # a copy the caller cannot change
+            except (TypeError, ValueError):
+                continue  # to_core() refuses it by name
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+
+    def __getstate__(self) -> dict:
+        """Pickled without its C++ form (made again on use)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_core"}
 
     @classmethod
     def box(
@@ -81,12 +97,16 @@ class Obstacle:
         return self.motion.position(t)
 
     def to_core(self) -> _core.Obstacle:
-        """The C++ obstacle (validates shapes, finiteness, rotation and clearances)."""
-        return _core.Obstacle(
-            real_array(self.half_extents, "half_extents"),
-            real_array(self.rotation, "rotation"),
-            body_motion(self.motion),
-            float(self.clearance_m),
-            float(self.gripper_clearance_m),
-            bool(self.ignore_gripper),
-        )
+        """The C++ obstacle (validates shapes, finiteness, rotation and clearances), made once."""
+        core: _core.Obstacle | None = self.__dict__.get("_core")
+        if core is None:
+            core = _core.Obstacle(
+                real_array(self.half_extents, "half_extents"),
+                real_array(self.rotation, "rotation"),
+                body_motion(self.motion),
+                float(self.clearance_m),
+                float(self.gripper_clearance_m),
+                bool(self.ignore_gripper),
+            )
+            object.__setattr__(self, "_core", core)
+        return core

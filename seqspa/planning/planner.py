@@ -113,26 +113,28 @@ def _candidates(core: _core.PlanResult, t_now: float) -> tuple[Candidate, ...]:
     out = []
     for k, status in enumerate(statuses):
         spent = times_[k]
-        out.append(
-            Candidate(
-                status,
-                index_[k],
-                None if points[k] is None else Trajectory.from_planner(points[k], dt_[k], t_now),
-                arrival_[k],
-                q_goal[k],
-                qd_goal[k],
-                poses[k],
-                velocity[k],
-                dict(zip(COST_TERMS, cost_[k], strict=True)),
-                counts_[k][0],
-                counts_[k][1],
-                spent[0],
-                spent[1],
-                spent[2],
-                spent[3],
-                spent[4],
-            )
+        # (the frozen dataclass's __init__ sets its 16 fields one object.__setattr__ at a time; the
+        # fields are set at once instead, a third of the conversion of a result)
+        candidate = object.__new__(Candidate)
+        candidate.__dict__.update(
+            status=status,
+            pregrasp_index=index_[k],
+            trajectory=None if points[k] is None else Trajectory.from_planner(points[k], dt_[k], t_now),
+            arrival_time=arrival_[k],
+            q_goal=q_goal[k],
+            qd_goal=qd_goal[k],
+            pregrasp_pose=poses[k],
+            pregrasp_velocity=velocity[k],
+            cost=dict(zip(COST_TERMS, cost_[k], strict=True)),
+            iterations=counts_[k][0],
+            evaluations=counts_[k][1],
+            solve_time_s=spent[0],
+            intersection_time_s=spent[1],
+            optimization_time_s=spent[2],
+            validation_time_s=spent[3],
+            stage_check_time_s=spent[4],
         )
+        out.append(candidate)
     return tuple(out)
 
 
