@@ -12,7 +12,9 @@ Vec6 dls_joint_velocity(const RobotModel& robot, RobotWorkspace& ws, const Vec6&
                         double damping) {
   const Mat6 J = robot.frame_jacobian(q, robot.tool_frame(), ws);
   const Mat6 JtJ = J.transpose() * J + damping * damping * Mat6::Identity();
-  return JtJ.ldlt().solve(J.transpose() * twist);
+  // (symmetric positive definite for damping > 0: Cholesky; without damping a singular J needs LDLT)
+  const Eigen::LLT<Mat6> llt(JtJ);
+  return llt.info() == Eigen::Success ? Vec6(llt.solve(J.transpose() * twist)) : Vec6(JtJ.ldlt().solve(J.transpose() * twist));
 }
 
 namespace {
@@ -215,16 +217,23 @@ void refine_intersection(const RobotModel& robot, RobotWorkspace& ws, const Join
   const Vec6 coarse_goal = best.q_goal;
   int samples = best.samples;
   Intersection candidate;
-  for (int k = -fine_steps(s); k <= fine_steps(s); ++k) {
-    const double T = center + k * s.intersection_step_s;
-    if (k == 0 || T < s.intersection_t_min_s - 1e-9 || T > s.intersection_t_max_s + 1e-9) continue;
-    ++samples;
-    Vec6 fine_seed = coarse_goal;
-    int fine_branch = coarse_branch;
-    if (try_meeting_time(robot, ws, start, t_now, target, object_T_tool, s, T, fine_seed, fine_branch,
-                         best.score, goal_ok, candidate) &&
-        candidate.found && candidate.score < best.score) {
-      best = candidate;
+  // Halving steps around the best offset so far: +-2 then +-1 of a 3-step window (4 samples, not 6).
+  int best_k = 0;
+  for (int step = (fine_steps(s) + 1) / 2; step >= 1; step /= 2) {
+    const int around = best_k;
+    for (const int k : {around - step, around + step}) {
+      const double T = center + k * s.intersection_step_s;
+      if (std::abs(k) > fine_steps(s) || T < s.intersection_t_min_s - 1e-9 || T > s.intersection_t_max_s + 1e-9)
+        continue;
+      ++samples;
+      Vec6 fine_seed = coarse_goal;
+      int fine_branch = coarse_branch;
+      if (try_meeting_time(robot, ws, start, t_now, target, object_T_tool, s, T, fine_seed, fine_branch,
+                           best.score, goal_ok, candidate) &&
+          candidate.found && candidate.score < best.score) {
+        best = candidate;
+        best_k = k;
+      }
     }
   }
   best.refined = true;
