@@ -212,7 +212,7 @@ bool Planner::stages_blocked(const PlanRequest& request, Candidate& c, PlannerWo
   grasp_stage_goals(request.stages, c.pregrasp_index, request.pregrasps[c.pregrasp_index], request.target.motion,
                     request.target.rotation, request.t_now, c.arrival_time, ws.stage_times, ws.stage_goals);
   const bool hit = first_hit_along(ws.stage_goals, ws.stage_times, c.intersection.q_goal, c.arrival_time,
-                                   request.stages.boxes, request.stages.margin_m, ws.robot) < INFINITY;
+                                   request.stages.boxes, request.stages.margin_m, ws.robot, true) < INFINITY;
   c.stage_check_time_s += seconds_since(start_time);
   c.solve_time_s = c.intersection_time_s + c.stage_check_time_s;
   if (hit) c.status = PlanStatus::StageCollision;

@@ -47,19 +47,33 @@ double Planner::first_hit(const std::vector<Vec6>& qs, const std::vector<double>
 
 double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times,
                                 const Vec6& seed, double t_from, const std::vector<Obstacle>& obstacles,
-                                double inflation_m, RobotWorkspace& ws) const {
+                                double inflation_m, RobotWorkspace& ws, bool any_hit) const {
   // The previous pose's branch answers a small step (no other branch comes that near, except where
   // branches meet at a singularity, and there they agree); a larger one takes the nearest of all.
   constexpr double kSmallStepRad = 0.2;
   Vec6 q = seed;
   int branch = -1;
+  // (for any_hit, the configurations first: a hit lasts a while, so every 8th sample is checked
+  // first, then every 4th, 2nd and the rest)
+  std::vector<std::pair<std::size_t, Vec6>> path;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     std::optional<Vec6> solution = branch >= 0 ? robot_.ik().solve_in_branch(poses[k], branch, q) : std::nullopt;
     if (!solution || (*solution - q).cwiseAbs().maxCoeff() > kSmallStepRad)
       solution = robot_.ik().solve_nearest(poses[k], q, Vec6::Ones(), &branch);
     if (!solution) continue;
     q = *solution;
-    if (times[k] >= t_from - 1e-9 && in_collision(q, times[k], obstacles, inflation_m, ws)) return times[k];
+    if (times[k] < t_from - 1e-9) continue;
+    if (any_hit) {
+      path.emplace_back(k, q);
+    } else if (in_collision(q, times[k], obstacles, inflation_m, ws)) {
+      return times[k];
+    }
+  }
+  for (std::size_t stride = 8; stride >= 1; stride /= 2) {
+    for (std::size_t i = 0; i < path.size(); i += stride) {
+      if (stride < 8 && i % (2 * stride) == 0) continue;  // checked at the coarser stride
+      if (in_collision(path[i].second, times[path[i].first], obstacles, inflation_m, ws)) return times[path[i].first];
+    }
   }
   return INFINITY;
 }

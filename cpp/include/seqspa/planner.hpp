@@ -177,10 +177,11 @@ class Planner {
 
   /// Follows tool poses (at `times`, s) through IK, each the branch nearest the previous solution
   /// (from `seed`; unreachable poses are skipped), and returns the first time >= t_from (s) at which
-  /// the link OBBs grown by inflation_m overlap an obstacle; inf if none does.
+  /// the link OBBs grown by inflation_m overlap an obstacle; inf if none does. With any_hit, some
+  /// time of a hit (not always the first; sooner found when one exists); inf all the same.
   double first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times, const Vec6& seed,
                          double t_from, const std::vector<Obstacle>& obstacles, double inflation_m,
-                         RobotWorkspace& ws) const;
+                         RobotWorkspace& ws, bool any_hit = false) const;
 
   /// The first times[k] at which the arm at qs[k] overlaps an obstacle (placed then) by OBBs grown by
   /// inflation_m; inf if none does.
