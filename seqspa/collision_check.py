@@ -45,6 +45,8 @@ class ExactCollisionChecker:
 
         self._pin = pin
         self._coal = coal
+        self.urdf_path = robot.urdf_path
+        self.finger_opening_m = float(robot.spec.finger_opening_m)
         self.model, self.geometry = reduced_pinocchio_model(robot)
         self._data = self.model.createData()
         self._geometry_data = pin.GeometryData(self.geometry)
@@ -53,6 +55,10 @@ class ExactCollisionChecker:
         )
         self._request = coal.DistanceRequest()
         self._request.enable_signed_distance = True
+        self._collision_requests: dict[float, object] = {}  # coal requests by security margin, m
+        self._hull_request = coal.DistanceRequest()
+        self._hulls: list | None = None  # each geometry's convex hull (a box is its own), made on use
+        self.finger_play_m = _finger_play(robot, self.bodies)
         self._boxes: dict[tuple[float, ...], object] = {}  # coal boxes by full size, m
 
     def update(self, q: ArrayLike) -> None:
@@ -132,6 +138,49 @@ class ExactCollisionChecker:
             coal.distance(obj.geometry, body_pose, box, box_pose, self._request, coal.DistanceResult())
         )
 
+    def _poses(self, i: int, j: int):
+        coal, placements = self._coal, self._geometry_data.oMg
+        a, b = placements[i], placements[j]
+        return coal.Transform3s(a.rotation, a.translation), coal.Transform3s(b.rotation, b.translation)
+
+    def pair_distance(self, i: int, j: int) -> float:
+        """Distance (m) between geometries i and j (placed by :meth:`update`): 0 when two meshes
+        intersect (coal has no penetration depth for them), negative = penetration otherwise."""
+        objects = self.geometry.geometryObjects
+        pose_i, pose_j = self._poses(i, j)
+        return float(
+            self._coal.distance(
+                objects[i].geometry, pose_i, objects[j].geometry, pose_j, self._request, self._coal.DistanceResult()
+            )
+        )
+
+    def hull_distance(self, i: int, j: int) -> float:
+        """Distance (m) between the convex hulls of geometries i and j (placed by :meth:`update`): a
+        lower bound of :meth:`pair_distance` wherever it is positive, about 100x cheaper on the UR5's
+        meshes (GJK on hulls of 70-220 points against a BVH traversal)."""
+        if self._hulls is None:
+            self._hulls = [_convex(obj.geometry) for obj in self.geometry.geometryObjects]
+        pose_i, pose_j = self._poses(i, j)
+        return float(
+            self._coal.distance(
+                self._hulls[i], pose_i, self._hulls[j], pose_j, self._hull_request, self._coal.DistanceResult()
+            )
+        )
+
+    def pair_collides(self, i: int, j: int, margin_m: float = 0.0) -> tuple[bool, float]:
+        """Whether geometries i and j (placed by :meth:`update`) are closer than ``margin_m`` (m), and
+        coal's lower bound of their distance, m (valid when they are not; about 10x cheaper than
+        :meth:`pair_distance` on the UR5's meshes)."""
+        coal, objects = self._coal, self.geometry.geometryObjects
+        request = self._collision_requests.get(margin_m)
+        if request is None:
+            request = self._collision_requests[margin_m] = coal.CollisionRequest()
+            request.security_margin = float(margin_m)
+        pose_i, pose_j = self._poses(i, j)
+        result = coal.CollisionResult()
+        hit = coal.collide(objects[i].geometry, pose_i, objects[j].geometry, pose_j, request, result)
+        return bool(hit), float(result.distance_lower_bound)
+
     def distances(self, q: ArrayLike, boxes: OrientedBoxes) -> NDArray[np.float64]:
         """Distances (n_geometry, n_boxes), m, from each collision geometry to each box at q (6,).
 
@@ -151,3 +200,31 @@ class ExactCollisionChecker:
         if len(boxes.centers) == 0:
             return float("inf")
         return float(self.distances(q, boxes).min())
+
+
+def _finger_play(robot: Robot, bodies: tuple[str, ...]) -> NDArray[np.float64]:
+    """How far (m) each geometry can move from its locked place: a finger's travel from the locked
+    opening to its farther joint limit, 0 for every other body."""
+    import pinocchio as pin
+
+    full = pin.buildModelFromUrdf(str(robot.urdf_path))
+    play = np.zeros(len(bodies))
+    for name in robot.spec.finger_joints:
+        joint = full.getJointId(name)
+        q_locked = 0.5 * robot.spec.finger_opening_m
+        lower = full.lowerPositionLimit[full.joints[joint].idx_q]
+        upper = full.upperPositionLimit[full.joints[joint].idx_q]
+        carried = {frame.name for frame in full.frames if frame.parentJoint == joint}
+        for g, body in enumerate(bodies):
+            if body in carried:
+                play[g] = max(upper - q_locked, q_locked - lower)
+    return play
+
+
+def _convex(geometry):
+    """A coal geometry's convex hull (meshes: built once with qhull; primitives are their own)."""
+    if not hasattr(geometry, "buildConvexHull"):
+        return geometry
+    if geometry.convex is None:
+        geometry.buildConvexHull(False, "Qt")
+    return geometry.convex

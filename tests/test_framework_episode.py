@@ -125,3 +125,48 @@ def test_an_episode_of_each_harder_condition_runs_to_an_end_state(condition: int
     _check_valid(result)
     assert result.condition == condition and result.n_requests >= 1
     assert result.failure != "collision" or "touched" in result.detail
+
+
+class _FoldingArm:
+    """A pybullet arm whose driver sends every joint command to a folded configuration instead (a
+    fault that drives the arm into itself)."""
+
+    def __init__(self, arm, folded) -> None:
+        self._arm, self._folded = arm, folded
+        self.control_period_s = arm.control_period_s
+
+    def read(self):
+        return self._arm.read()
+
+    def command(self, q, qd=None) -> None:
+        self._arm.command(self._folded)
+
+    def gripper_open(self) -> None:
+        self._arm.gripper_open()
+
+    def gripper_close(self) -> None:
+        self._arm.gripper_close()
+
+    def wait_for_next_cycle(self) -> None:
+        self._arm.wait_for_next_cycle()
+
+
+def test_an_episode_whose_arm_folds_into_itself_ends_in_self_collision() -> None:
+    import numpy as np
+
+    from seqspa.framework import run_loop
+    from seqspa.framework.context import robot_model
+    from seqspa.sim.arm import PybulletArm
+    from seqspa.sim.observations import Camera
+    from seqspa.sim.world import World
+
+    spec = make_episode(1, "mustard_bottle", 0)
+    folded = np.array([0.0, -math.pi / 2, 2.9, 0.0, 0.0, 0.0])
+    with World(spec, robot=robot_model()) as world:
+        camera = Camera(seed=0)
+        world.attach_camera(camera)
+        arm = _FoldingArm(PybulletArm(world), folded)
+        result = run_loop(spec, "full", arm, camera, world, 0, FIXED)
+    assert result.failure == "self_collision", (result.failure, result.detail)
+    assert not result.success and "touched" in result.detail and result.end_time_s < 5.0
+    assert "self_collision" in FAILURE_CAUSES

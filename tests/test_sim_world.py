@@ -214,3 +214,22 @@ def test_world_camera_sees_the_moving_target_late_and_noisy(robot: Robot) -> Non
         assert len(errors) > 30
         assert np.abs(errors).max() < 0.01
         assert 0.0005 < np.std(errors) < 0.004
+
+
+def test_the_arm_collides_with_itself_on_the_checked_pairs_only(robot: Robot) -> None:
+    """Loaded with self-collision: a folded arm's self-contacts are all checked pairs; at HOME, and
+    with the fingers closed on nothing (they touch each other), there is none."""
+    from seqspa.self_collision import checked_link_pairs
+
+    checked = {frozenset(pair) for pair in checked_link_pairs(robot)}
+    spec = make_episode(1, "sugar_box", 0)
+    with World(spec, robot=robot) as world:
+        world.gripper_close()
+        world.step(0.5)
+        assert world.gripper_opening() < 0.002 and world.contact_log == []
+    folded = np.array([0.0, -math.pi / 2, 2.9, 0.0, 0.0, 0.0])
+    with World(spec, robot=robot, q_start=folded) as world:
+        world.step(1.0 / 240.0)
+        contacts = [c for c in world.contact_log if c.kind == "self"]
+        assert contacts and all(frozenset((c.robot_link, c.obstacle)) in checked for c in contacts)
+        assert {"upper_arm_link", "wrist_2_link"} in [{c.robot_link, c.obstacle} for c in contacts]

@@ -5,7 +5,9 @@
 Each seeded scene (:func:`seqspa.bench.scenes.make_scene`) is planned to all its pregrasps, as in the
 planner benchmark, and EVERY candidate with status "ok" (not only the chosen one) is checked by
 :class:`seqspa.planning.verify.TrajectoryVerifier`: the robot's exact coal meshes every 1 ms against the
-obstacles moved along their motions, the hardware joint limits, and the end state. A candidate the
+obstacles moved along their motions, the robot against itself (its non-adjacent geometry pairs,
+:mod:`seqspa.self_collision`, at the same samples), the hardware joint limits, and the end state. A
+candidate the
 planner calls feasible and the verifier rejects is a *false feasible*: its scene seed and pregrasp index
 are listed (``python -m seqspa.bench.verify --scenes 1 --seed SEED`` reproduces it).
 
@@ -37,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from seqspa.planning.self_clearance import SELF_CLEARANCE_CAP_M
 from seqspa.planning.verify import (
     ANGLE_TOLERANCE_RAD,
     CLEARANCE_CAP_M,
@@ -64,6 +67,7 @@ def _reasons(report) -> list[str]:
     """Which of the verifier's conditions a report fails."""
     checks = {
         "collision": report.min_clearance_m > 0.0,
+        "self_collision": report.min_self_clearance_m > 0.0,
         "velocity_limit": report.max_velocity_ratio <= 1.0,
         "acceleration_limit": report.max_acceleration_ratio <= 1.0,
         "position_limit": report.within_position_limits,
@@ -110,6 +114,7 @@ def check_scene(seed: int, max_pregrasps: int | None = None) -> dict[str, Any]:
                 "ok": bool(report.ok),
                 "reasons": _reasons(report),
                 "min_clearance_m": report.min_clearance_m,
+                "min_self_clearance_m": report.min_self_clearance_m,
                 "position_error_m": report.terminal_position_error_m,
                 "angle_error_deg": math.degrees(report.terminal_angle_rad),
                 "velocity_error_mps": report.terminal_velocity_error_mps,
@@ -127,6 +132,7 @@ def check_scene(seed: int, max_pregrasps: int | None = None) -> dict[str, Any]:
         "plan_s": plan_s,
         "check_s": time.perf_counter() - start - plan_s,
         "cpu_s": time.process_time() - cpu_start,  # plan + check, this process
+        "self_collision_pairs": len(verifier.self_pairs),
         "checked": checked,
     }
 
@@ -195,7 +201,7 @@ def summarize(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
                 )
 
     def extreme(key: str, pick=min) -> float | None:
-        values = [entry[key] for entry in checked]
+        values = [entry[key] for entry in checked if key in entry]
         return float(pick(values)) if values else None
 
     def seed_of(key: str, pick=min) -> int | None:
@@ -209,6 +215,11 @@ def summarize(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
         "false_feasible": len(false_cases),
         "false_feasible_cases": false_cases,
         "false_feasible_seeds": sorted({case["seed"] for case in false_cases}),
+        "self_collision_checked": True,
+        "self_collision_pairs": max((r["self_collision_pairs"] for r in records if "self_collision_pairs" in r), default=None),
+        "self_collision_rejected": sum("self_collision" in entry["reasons"] for entry in checked),
+        "self_clearance_cap_m": SELF_CLEARANCE_CAP_M,
+        "min_self_clearance_m": extreme("min_self_clearance_m"),
         "scenes_with_a_plan": sum(r["best"] is not None for r in records),
         "candidate_statuses": statuses,
         "clearance_cap_m": CLEARANCE_CAP_M,
@@ -260,6 +271,7 @@ def run(
         "step_s": step_s,
         "max_pregrasps": max_pregrasps,
         "plan_all": plan_all,
+        "self_collision": True,  # records of runs without the self-collision check are not reused
     }
     done = _read_progress(progress, set(seeds), config) if progress is not None else {}
     todo = [s for s in seeds if s not in done]
@@ -311,6 +323,8 @@ def format_table(r: dict[str, Any]) -> str:
         f"{'exact check over all feasible trajectories':<48} {'value':>12}",
         f"{'  min clearance, m (capped at ' + format(r['clearance_cap_m'], 'g') + ')':<48} "
         f"{_fmt(r['min_clearance_m'], '>12.5f')}   seed {r['min_clearance_seed']}",
+        f"{'  min self clearance, m (capped at ' + format(r['self_clearance_cap_m'], 'g') + ')':<48} "
+        f"{_fmt(r['min_self_clearance_m'], '>12.5f')}   rejected by it {r['self_collision_rejected']}",
         f"{'  max terminal position error, m':<48} {_fmt(r['max_position_error_m'], '>12.2e')}",
         f"{'  max terminal angle error, deg':<48} {_fmt(r['max_angle_error_deg'], '>12.2e')}",
         f"{'  max terminal velocity error, m/s':<48} {_fmt(r['max_velocity_error_mps'], '>12.2e')}",

@@ -7,6 +7,8 @@ clear). The verdicts, checked at the start of every control period:
 - **collision**: any contact of a robot link with an obstacle (static, belt box, external box), or of
   an *arm* link (base to wrist 3) with the belt surface or the floor. Contacts of the gripper (palm,
   fingers) with the belt surface are *not* collisions: the fingers of a low grasp brush the belt.
+- **self_collision**: any contact between two robot links (the simulator collides only the pairs of
+  :func:`seqspa.self_collision.checked_link_pairs`).
 - **success**: the target's lowest point >= ``success_height_m`` above the belt for ``success_hold_s``.
 - **dropped**: it reached that height but fell below it within the hold; **missed**: HOLD lasted
   ``success_hold_s`` without it reaching the height, or more than ``max_aborts`` aborts.
@@ -70,9 +72,10 @@ class OutcomeJudge:
     def verdict(self, ctx: LoopContext, st: LoopState, t: float) -> EpisodeResult | None:
         """The episode's result if it ends at t (s), else None."""
         s, truth = ctx.settings, self.truth
-        detail = self._collision()
-        if detail is not None:
-            return episode_result(ctx, st, "collision", t, detail)
+        collision = self._collision()
+        if collision is not None:
+            cause, detail = collision
+            return episode_result(ctx, st, cause, t, detail)
         if st.stage in HOLDING:
             height = truth.target_height_above_belt()
             if height >= s.success_height_m:
@@ -115,13 +118,17 @@ class OutcomeJudge:
         """Fold the robot's current distance to the obstacle boxes into ``min_clearance``."""
         st.tally.min_clearance = min(st.tally.min_clearance, self.truth.min_clearance())
 
-    def _collision(self) -> str | None:
+    def _collision(self) -> tuple[str, str] | None:
+        """(cause, detail) of the first new contact that ends the episode, or None."""
         log = self.truth.contact_log
         for contact in log[self._contacts_seen :]:
+            at = f"at t={contact.time_s:.3f}"
+            if contact.kind == "self":
+                return "self_collision", f"{contact.robot_link} touched {contact.obstacle} {at}"
             if contact.kind in OBSTACLE_KINDS:
-                return f"{contact.robot_link} touched {contact.obstacle} at t={contact.time_s:.3f}"
+                return "collision", f"{contact.robot_link} touched {contact.obstacle} {at}"
             if contact.robot_link not in GRIPPER_LINKS:
-                return f"{contact.robot_link} touched the {contact.obstacle} at t={contact.time_s:.3f}"
+                return "collision", f"{contact.robot_link} touched the {contact.obstacle} {at}"
         self._contacts_seen = len(log)
         return None
 

@@ -2,7 +2,9 @@
 
 Every trajectory the planner labels feasible can be checked here without the planner's own code:
 robot meshes from Pinocchio/coal's Python API (:class:`seqspa.collision_check.ExactCollisionChecker`),
-obstacles moved along their Python :class:`Motion`, the spline sampled by :class:`Trajectory`.
+obstacles moved along their Python :class:`Motion`, the spline sampled by :class:`Trajectory`; and the
+robot against itself, its non-adjacent geometry pairs (:mod:`seqspa.self_collision`) at the same
+samples (:mod:`seqspa.planning.self_clearance`).
 """
 
 from __future__ import annotations
@@ -16,8 +18,10 @@ from numpy.typing import ArrayLike
 
 from seqspa.collision_check import ExactCollisionChecker
 from seqspa.planning.obstacles import Obstacle
+from seqspa.planning.self_clearance import min_self_clearance
 from seqspa.planning.trajectory import Trajectory
 from seqspa.robot import Robot
+from seqspa.self_collision import self_collision_pairs
 
 CLEARANCE_CAP_M = 0.05  # clearances above this are reported as this value (saves exact queries)
 POSITION_TOLERANCE_M = 0.005
@@ -30,6 +34,7 @@ class VerificationReport:
     """What the independent check found for one trajectory (distances m, ratios to the robot's limits)."""
 
     min_clearance_m: float  # exact, capped at CLEARANCE_CAP_M
+    min_self_clearance_m: float  # robot to itself, exact below SELF_CLEARANCE_CAP_M (capped there)
     max_velocity_ratio: float
     max_acceleration_ratio: float
     within_position_limits: bool
@@ -40,9 +45,11 @@ class VerificationReport:
 
     @property
     def ok(self) -> bool:
-        """Collision-free, within every joint limit, and at the pregrasp with the target's velocity."""
+        """Collision-free (obstacles and itself), within every joint limit, and at the pregrasp with
+        the target's velocity."""
         return (
             self.min_clearance_m > 0.0
+            and self.min_self_clearance_m > 0.0
             and self.max_velocity_ratio <= 1.0
             and self.max_acceleration_ratio <= 1.0
             and self.within_position_limits
@@ -64,6 +71,7 @@ class TrajectoryVerifier:
         self.robot = robot
         self.step_s = float(step_s)
         self.checker = ExactCollisionChecker(robot)
+        self.self_pairs = self_collision_pairs(self.checker)
         gripper = dict(zip(robot.obbs().bodies, robot.obb_gripper, strict=True))
         self._gripper = np.array([gripper[body] for body in self.checker.bodies])
         # Bounding radius of each geometry about its frame origin, for a cheap far-away test.
@@ -82,9 +90,10 @@ class TrajectoryVerifier:
         placement = self.checker.geometry.geometryObjects[i].placement.translation
         return float(np.linalg.norm(np.asarray(obb_center) - placement) + np.linalg.norm(obb_half))
 
-    def _min_clearance(self, q, centers, obstacles: Sequence[Obstacle]) -> float:
+    def _min_clearance(self, q, centers, obstacles: Sequence[Obstacle], placed=None) -> float:
         """The exact smallest distance (capped at CLEARANCE_CAP_M) between the robot at the samples
-        q (K, 6) and the obstacles at their sampled centres (K, 3) each.
+        q (K, 6) and the obstacles at their sampled centres (K, 3) each (``placed``: the geometry
+        frames' positions and rotations at q, when already computed).
 
         A lower bound of the distance from geometry i to obstacle j is carried from its last exact
         query minus every possible motion since (frame translation + rotation angle x reach, plus the
@@ -95,7 +104,7 @@ class TrajectoryVerifier:
         n_samples, n_geometry = len(q), len(self._reach)
         if not obstacles:
             return CLEARANCE_CAP_M
-        positions, rotations = self.checker.placements_along(q)
+        positions, rotations = self.checker.placements_along(q) if placed is None else placed
         motion = np.zeros((n_samples, n_geometry))
         cosine = (np.einsum("knij,knij->kn", rotations[:-1], rotations[1:]) - 1.0) / 2.0
         motion[1:] = np.linalg.norm(np.diff(positions, axis=0), axis=2)
@@ -149,13 +158,17 @@ class TrajectoryVerifier:
         times = np.arange(trajectory.t_start, trajectory.t_end, self.step_s)
         times = np.append(times, trajectory.t_end)
         q, qd, qdd = trajectory.sample(times)
-        min_clearance = self._min_clearance(q, [obstacle.center(times) for obstacle in obstacles], obstacles)
+        placed = self.checker.placements_along(q)
+        centers = [obstacle.center(times) for obstacle in obstacles]
+        min_clearance = self._min_clearance(q, centers, obstacles, placed)
+        self_clearance, _ = min_self_clearance(self.checker, self.self_pairs, q, placed[0])
         end_pose = robot.fk(q[-1])
         end_velocity = (robot.jacobian(q[-1]) @ qd[-1])[:3]
         rotation_error = end_pose[:3, :3].T @ np.asarray(pregrasp_pose)[:3, :3]
         angle = math.acos(float(np.clip((np.trace(rotation_error) - 1) / 2, -1.0, 1.0)))
         return VerificationReport(
             min_clearance_m=float(min_clearance),
+            min_self_clearance_m=float(self_clearance),
             max_velocity_ratio=float(np.max(np.abs(qd) / limits.velocity)),
             max_acceleration_ratio=float(np.max(np.abs(qdd) / limits.acceleration)),
             within_position_limits=bool(np.all(q >= limits.lower) and np.all(q <= limits.upper)),

@@ -19,7 +19,9 @@ Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). Worl
   grasp holds by finger friction alone.
 - Physics at 240 Hz (``WorldSettings.time_step_s``). :meth:`World.step` advances whole physics steps.
 
-Robot-obstacle contacts are recorded at every physics step (:attr:`World.contact_log`), so brief
+The robot collides with itself on the pairs of :func:`seqspa.self_collision.checked_link_pairs` only
+(the links of one joint, the gripper's own parts and pairs that never touch are filtered out).
+Robot-obstacle and robot-self contacts are recorded at every physics step (:attr:`World.contact_log`), so brief
 touches inside a long :meth:`World.step` are not missed. True poses are for the harness's success checks
 only; the planner must use :mod:`seqspa.sim.observations`.
 """
@@ -40,9 +42,11 @@ from seqspa.robot import HOME_Q, Robot
 from seqspa.se3 import quaternion_xyzw, rot_z
 from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
 from seqspa.sim.observations import BodyState, Camera
+from seqspa.self_collision import checked_link_pairs
 from seqspa.sim.pybullet_utils import (
     PybulletSession,
     connect_direct,
+    filter_self_collision,
     import_pybullet,
     joint_indices,
     silenced_output,
@@ -79,13 +83,14 @@ class WorldSettings:
 
 @dataclass(frozen=True)
 class Contact:
-    """A robot-obstacle contact seen at one physics step.
+    """A robot-obstacle (or robot-self) contact seen at one physics step.
 
     Attributes:
         time_s: simulated time, s.
         robot_link: the robot link's name.
-        obstacle: the obstacle's name (``"belt_surface"`` for the conveyor, ``"floor"``).
-        kind: ``"static"``, ``"belt"``, ``"external"``, ``"belt_surface"`` or ``"floor"``.
+        obstacle: the obstacle's name (``"belt_surface"`` for the conveyor, ``"floor"``; the other
+            robot link for a self-contact).
+        kind: ``"static"``, ``"belt"``, ``"external"``, ``"belt_surface"``, ``"floor"`` or ``"self"``.
         distance_m: the contact distance (negative = penetration), m.
     """
 
@@ -156,8 +161,13 @@ class World(PybulletSession):
     # -- construction ---------------------------------------------------------------------------
     def _build_robot(self, q_start: ArrayLike | None) -> None:
         p, c, s = self._p, self._client, self.settings
-        with silenced_output():
-            self._robot = p.loadURDF(str(self.robot.urdf_path), useFixedBase=True, physicsClientId=c)
+        with silenced_output():  # self-collision on; pybullet leaves parent-child pairs out
+            self._robot = p.loadURDF(
+                str(self.robot.urdf_path),
+                useFixedBase=True,
+                flags=p.URDF_USE_SELF_COLLISION,
+                physicsClientId=c,
+            )
         assert c is not None
         joints = joint_indices(self._robot, c)
         self._arm = [joints[name] for name in self.robot.joint_names]
@@ -165,6 +175,7 @@ class World(PybulletSession):
         self._link_names = {-1: p.getBodyInfo(self._robot, physicsClientId=c)[0].decode()}
         for j in range(p.getNumJoints(self._robot, physicsClientId=c)):
             self._link_names[j] = p.getJointInfo(self._robot, j, physicsClientId=c)[12].decode()
+        filter_self_collision(p, self._robot, self._link_names, checked_link_pairs(self.robot), c)
         self._tcp_link = next(j for j, n in self._link_names.items() if n == self.robot.spec.tool_frame)
         for j in self._link_names:
             p.changeDynamics(self._robot, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
@@ -493,16 +504,22 @@ class World(PybulletSession):
 
     # -- contacts -------------------------------------------------------------------------------
     def robot_obstacle_contacts(self) -> list[Contact]:
-        """Current contacts between any robot link and any obstacle, the belt surface or the floor.
+        """Current contacts between any robot link and any obstacle, the belt surface or the floor,
+        and between two robot links (kind ``"self"``, the other link's name as ``obstacle``; only the
+        pairs :func:`seqspa.self_collision.checked_link_pairs` checks collide).
 
         Contacts with the target are not listed (grasping touches it)."""
         p, c = self._p, self._client
         out = []
         for point in p.getContactPoints(bodyA=self._robot, physicsClientId=c):
             other = point[2]
-            if other == self._target or other == self._robot or other not in self._names:
-                continue
             if point[8] > self.settings.contact_tolerance_m:
+                continue
+            if other == self._robot:
+                link, other_link = self._link_names[point[3]], self._link_names[point[4]]
+                out.append(Contact(self.time, link, other_link, "self", float(point[8])))
+                continue
+            if other == self._target or other not in self._names:
                 continue
             name, kind = self._names[other]
             out.append(Contact(self.time, self._link_names[point[3]], name, kind, float(point[8])))

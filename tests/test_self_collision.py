@@ -1,0 +1,102 @@
+"""The self-collision pair set: adjacent and attached links left out, the hazards kept, and the
+"never touching" certificates and Lipschitz constants checked on seeded random configurations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from seqspa.collision_check import ExactCollisionChecker
+from seqspa.self_collision import SelfCollisionPairs, _cache_file, _read, self_collision_pairs
+
+
+@pytest.fixture(scope="module")
+def checker(robot) -> ExactCollisionChecker:
+    return ExactCollisionChecker(robot)
+
+
+@pytest.fixture(scope="module")
+def pairs(checker) -> SelfCollisionPairs:
+    return self_collision_pairs(checker)
+
+
+def _joint_path(checker: ExactCollisionChecker, i: int, j: int) -> set[int]:
+    model, objects = checker.model, checker.geometry.geometryObjects
+
+    def ancestors(joint: int) -> set[int]:
+        out = set()
+        while joint:
+            out.add(joint)
+            joint = model.parents[joint]
+        return out
+
+    return ancestors(objects[i].parentJoint) ^ ancestors(objects[j].parentJoint)
+
+
+def test_every_pair_is_checked_or_excluded_and_no_checked_pair_is_adjacent(checker, pairs):
+    n = len(checker.bodies)
+    assert len(pairs) + len(pairs.excluded) == n * (n - 1) // 2
+    for i, j in pairs.pairs:
+        assert len(_joint_path(checker, i, j)) >= 2, (checker.bodies[i], checker.bodies[j])
+    # links on either side of one joint (also across tool0, which has no geometry), and the gripper
+    assert pairs.excluded[("base_link", "shoulder_link")] == "adjacent"
+    assert pairs.excluded[("forearm_link", "wrist_1_link")] == "adjacent"
+    assert pairs.excluded[("wrist_2_link", "gripper_palm")] == "adjacent"
+    assert pairs.excluded[("wrist_3_link", "gripper_palm")] == "attached"
+    assert pairs.excluded[("gripper_palm", "gripper_left_finger")] == "attached"
+    assert pairs.excluded[("gripper_left_finger", "gripper_right_finger")] == "attached"
+
+
+def test_the_real_hazards_are_checked(pairs):
+    for hazard in [
+        ("base_link", "forearm_link"),
+        ("base_link", "gripper_palm"),
+        ("shoulder_link", "gripper_palm"),
+        ("upper_arm_link", "gripper_palm"),
+        ("upper_arm_link", "gripper_left_finger"),
+        ("shoulder_link", "wrist_2_link"),
+        ("forearm_link", "wrist_2_link"),
+    ]:
+        assert hazard in pairs.bodies, hazard
+
+
+def test_never_touching_pairs_keep_their_certified_distance(checker, pairs):
+    """The certificate's bound holds on 500 seeded random configurations over the joint limits."""
+    certified = {
+        names: float(why.split(">= ")[1].split(" m")[0])
+        for names, why in pairs.excluded.items()
+        if why.startswith("never_touching")
+    }
+    assert certified  # the wrist 1 / gripper pairs at least
+    index = {name: g for g, name in enumerate(checker.bodies)}
+    model = checker.model
+    rng = np.random.default_rng(11)
+    for q in rng.uniform(model.lowerPositionLimit, model.upperPositionLimit, size=(500, 6)):
+        checker.update(q)
+        for (a, b), bound in certified.items():
+            assert checker.pair_distance(index[a], index[b]) >= bound - 1e-9, (a, b, q)
+
+
+def test_a_pairs_distance_changes_no_faster_than_its_lipschitz_constants(checker, pairs):
+    model = checker.model
+    rng = np.random.default_rng(12)
+    worst = 0.0
+    for q in rng.uniform(-np.pi, np.pi, size=(40, 6)):
+        dq = rng.normal(scale=0.05, size=6)
+        before, after = [], []
+        for q_k, out in ((q, before), (q + dq, after)):
+            checker.update(np.clip(q_k, model.lowerPositionLimit, model.upperPositionLimit))
+            out.extend(checker.pair_distance(i, j) for i, j in pairs.pairs)
+        for p, (d0, d1) in enumerate(zip(before, after, strict=True)):
+            if d0 > 0.0 and d1 > 0.0:  # (a touching mesh pair reads 0: no depth)
+                allowed = float(np.abs(dq) @ pairs.lipschitz[p])
+                assert abs(d1 - d0) <= allowed + 1e-9, pairs.bodies[p]
+                worst = max(worst, abs(d1 - d0) / allowed)
+    assert worst > 0.05  # the constants are bounds, but not vacuous ones
+
+
+def test_the_cached_pair_set_reads_back_equal(checker, pairs):
+    again = _read(_cache_file(checker), checker.bodies)
+    assert again is not None
+    assert again.pairs == pairs.pairs and again.bodies == pairs.bodies and again.excluded == pairs.excluded
+    assert np.array_equal(again.lipschitz, pairs.lipschitz) and np.array_equal(again.reach_m, pairs.reach_m)
