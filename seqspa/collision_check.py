@@ -150,7 +150,12 @@ class ExactCollisionChecker:
         pose_i, pose_j = self._poses(i, j)
         return float(
             self._coal.distance(
-                objects[i].geometry, pose_i, objects[j].geometry, pose_j, self._request, self._coal.DistanceResult()
+                objects[i].geometry,
+                pose_i,
+                objects[j].geometry,
+                pose_j,
+                self._request,
+                self._coal.DistanceResult(),
             )
         )
 
@@ -163,7 +168,12 @@ class ExactCollisionChecker:
         pose_i, pose_j = self._poses(i, j)
         return float(
             self._coal.distance(
-                self._hulls[i], pose_i, self._hulls[j], pose_j, self._hull_request, self._coal.DistanceResult()
+                self._hulls[i],
+                pose_i,
+                self._hulls[j],
+                pose_j,
+                self._hull_request,
+                self._coal.DistanceResult(),
             )
         )
 

@@ -13,12 +13,16 @@ of their ancestor joints). A pair is **not** checked when
   :data:`CERTIFY_MARGIN_M` (plus the travel of a finger, which the simulator moves and the model
   locks). The distance of a pair is Lipschitz in the joints of its path: a change of joint k by
   ``dq`` moves any point of the far geometry by at most ``R_k |dq|`` (``R_k``: the chain length from
-  joint k to that geometry's joint plus the geometry's reach about its joint origin). Seeded random
-  configurations of the path's joints look for a touch first (:data:`SAMPLES`, coal's collision test
-  with the margin); a pair with none goes to a branch and bound over the path's joint box (each
-  revolute range capped at one turn): a cell of centre ``c`` and half widths ``w`` is cleared when
-  coal's exact distance at ``c`` minus ``sum_k R_k w_k`` exceeds the margin, else it is halved along its largest ``R_k w_k``. A pair that
-  is neither cleared within :data:`MAX_CELLS` cells nor seen touching is checked (conservative).
+  joint k to that geometry's joint plus the geometry's reach about its joint origin; about the axis
+  for the geometry's own joint). Seeded random configurations of the path's joints look for a touch
+  first (:data:`SAMPLES`, coal's collision test with the margin); a pair with none goes to a branch
+  and bound over the path's joint box (each revolute range capped at one turn): a cell of centre
+  ``c`` and half widths ``w`` is cleared when coal's exact distance at ``c`` minus ``sum_k R_k w_k``
+  exceeds the margin, else it is halved along its largest ``R_k w_k``. A pair that is neither
+  cleared within :data:`MAX_CELLS` cells nor seen touching is checked (conservative).
+
+For the UR5 + gripper (10 geometries, 45 pairs): 6 attached, 9 adjacent, 4 never touching (wrist 1
+against wrist 3, the palm and both fingers, certified >= 5 mm), 26 checked.
 
 Every other pair is checked, with its Lipschitz constants (:attr:`SelfCollisionPairs.lipschitz`),
 which bound how fast its distance can change along a trajectory (the verifier's carried bound).
@@ -41,7 +45,6 @@ __all__ = [
     "MAX_CELLS",
     "SAMPLES",
     "SelfCollisionPairs",
-    "checked_link_pairs",
     "self_collision_pairs",
 ]
 
@@ -135,16 +138,6 @@ def _write(path: Path, pairs: SelfCollisionPairs, bodies: tuple[str, ...]) -> No
         pass
 
 
-def checked_link_pairs(robot) -> tuple[tuple[str, str], ...]:
-    """The checked pairs of a :class:`seqspa.Robot` as link names (what the simulator collides)."""
-    key = (str(robot.urdf_path), float(robot.spec.finger_opening_m))
-    if key not in _CACHE:
-        from seqspa.collision_check import ExactCollisionChecker
-
-        return self_collision_pairs(ExactCollisionChecker(robot)).bodies
-    return _CACHE[key].bodies
-
-
 def _geometry_points(obj) -> NDArray[np.float64]:
     """Points (n, 3) whose convex hull holds a coal geometry, in the geometry's frame, m."""
     geometry = obj.geometry
@@ -183,14 +176,20 @@ def _compute(checker) -> SelfCollisionPairs:
     reach = np.array([float(np.max(np.linalg.norm(pts, axis=1))) for pts in points])
     # reach about the geometry's joint origin (points placed in the joint frame)
     in_joint = [
-        pts @ obj.placement.rotation.T + obj.placement.translation for pts, obj in zip(points, objects, strict=True)
+        pts @ obj.placement.rotation.T + obj.placement.translation
+        for pts, obj in zip(points, objects, strict=True)
     ]
     joint_reach = np.array([float(np.max(np.linalg.norm(pts, axis=1))) for pts in in_joint])
     # about the geometry's own joint axis (that joint turns it in place)
     axis_reach = np.array(
-        [_axis_reach(model, obj.parentJoint, pts, reach_) for obj, pts, reach_ in zip(objects, in_joint, joint_reach, strict=True)]
+        [
+            _axis_reach(model, obj.parentJoint, pts, reach_)
+            for obj, pts, reach_ in zip(objects, in_joint, joint_reach, strict=True)
+        ]
     )
-    link_length = np.array([np.linalg.norm(model.jointPlacements[k].translation) for k in range(model.njoints)])
+    link_length = np.array(
+        [np.linalg.norm(model.jointPlacements[k].translation) for k in range(model.njoints)]
+    )
     play = checker.finger_play_m
     pairs, bodies, lipschitz = [], [], []
     excluded: dict[tuple[str, str], str] = {}

@@ -216,12 +216,13 @@ def test_world_camera_sees_the_moving_target_late_and_noisy(robot: Robot) -> Non
         assert 0.0005 < np.std(errors) < 0.004
 
 
-def test_the_arm_collides_with_itself_on_the_checked_pairs_only(robot: Robot) -> None:
-    """Loaded with self-collision: a folded arm's self-contacts are all checked pairs; at HOME, and
-    with the fingers closed on nothing (they touch each other), there is none."""
-    from seqspa.self_collision import checked_link_pairs
+def test_the_arm_touches_itself_on_the_checked_pairs_only(robot: Robot) -> None:
+    """A folded arm's self-contacts are all checked pairs (on their exact meshes); at HOME, and with
+    the fingers closed on nothing (they touch each other), there is none."""
+    from seqspa.collision_check import ExactCollisionChecker
+    from seqspa.self_collision import self_collision_pairs
 
-    checked = {frozenset(pair) for pair in checked_link_pairs(robot)}
+    checked = {frozenset(pair) for pair in self_collision_pairs(ExactCollisionChecker(robot)).bodies}
     spec = make_episode(1, "sugar_box", 0)
     with World(spec, robot=robot) as world:
         world.gripper_close()

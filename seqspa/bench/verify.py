@@ -216,7 +216,9 @@ def summarize(records: Iterable[dict[str, Any]]) -> dict[str, Any]:
         "false_feasible_cases": false_cases,
         "false_feasible_seeds": sorted({case["seed"] for case in false_cases}),
         "self_collision_checked": True,
-        "self_collision_pairs": max((r["self_collision_pairs"] for r in records if "self_collision_pairs" in r), default=None),
+        "self_collision_pairs": max(
+            (r["self_collision_pairs"] for r in records if "self_collision_pairs" in r), default=None
+        ),
         "self_collision_rejected": sum("self_collision" in entry["reasons"] for entry in checked),
         "self_clearance_cap_m": SELF_CLEARANCE_CAP_M,
         "min_self_clearance_m": extreme("min_self_clearance_m"),

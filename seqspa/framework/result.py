@@ -8,7 +8,16 @@ from typing import Any
 
 __all__ = ["FAILURE_CAUSES", "EpisodeResult"]
 
-FAILURE_CAUSES = ("collision", "self_collision", "missed", "dropped", "knocked_over", "timeout", "no_ik", "no_plan")
+FAILURE_CAUSES = (
+    "collision",
+    "self_collision",
+    "missed",
+    "dropped",
+    "knocked_over",
+    "timeout",
+    "no_ik",
+    "no_plan",
+)
 """The failure causes an :class:`EpisodeResult` can carry."""
 
 

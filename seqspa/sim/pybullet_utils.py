@@ -1,11 +1,11 @@
-"""Small pybullet helpers: a quiet DIRECT connection, joint lookup by name, self-collision filtering."""
+"""Small pybullet helpers: a quiet DIRECT connection and joint lookup by name."""
 
 from __future__ import annotations
 
 import contextlib
 import os
 import sys
-from collections.abc import Collection, Iterator, Mapping
+from collections.abc import Iterator
 from typing import Any, Self
 
 
@@ -50,26 +50,6 @@ def joint_indices(body: int, client: int) -> dict[str, int]:
     pybullet = import_pybullet()
     count = pybullet.getNumJoints(body, physicsClientId=client)
     return {pybullet.getJointInfo(body, j, physicsClientId=client)[1].decode(): j for j in range(count)}
-
-
-def filter_self_collision(
-    pybullet, body: int, link_names: Mapping[int, str], checked: Collection[tuple[str, str]], client: int
-) -> int:
-    """Switch off the collision of every pair of a body's links (index -> name, -1 the base) that is
-    not in ``checked`` (pairs of link names, either order); returns how many pairs stay on.
-
-    For a body loaded with ``URDF_USE_SELF_COLLISION``: pybullet then collides every pair of links but
-    parent and child; this leaves only the checked ones."""
-    wanted = {frozenset(pair) for pair in checked}
-    links = sorted(link_names)
-    kept = 0
-    for n, a in enumerate(links):
-        for b in links[n + 1 :]:
-            if frozenset((link_names[a], link_names[b])) in wanted:
-                kept += 1
-            else:
-                pybullet.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
-    return kept
 
 
 class PybulletSession:

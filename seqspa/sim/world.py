@@ -19,9 +19,10 @@ Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). Worl
   grasp holds by finger friction alone.
 - Physics at 240 Hz (``WorldSettings.time_step_s``). :meth:`World.step` advances whole physics steps.
 
-The robot collides with itself on the pairs of :func:`seqspa.self_collision.checked_link_pairs` only
-(the links of one joint, the gripper's own parts and pairs that never touch are filtered out).
-Robot-obstacle and robot-self contacts are recorded at every physics step (:attr:`World.contact_log`), so brief
+Self-contacts of the arm are found on the exact meshes of the checked pairs
+(:mod:`seqspa.sim.self_contact`; pybullet's own self-collision works on convex hulls that reach
+past the UR5's concave links). Robot-obstacle and robot-self contacts are recorded at every physics
+step (:attr:`World.contact_log`), so brief
 touches inside a long :meth:`World.step` are not missed. True poses are for the harness's success checks
 only; the planner must use :mod:`seqspa.sim.observations`.
 """
@@ -42,15 +43,14 @@ from seqspa.robot import HOME_Q, Robot
 from seqspa.se3 import quaternion_xyzw, rot_z
 from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
 from seqspa.sim.observations import BodyState, Camera
-from seqspa.self_collision import checked_link_pairs
 from seqspa.sim.pybullet_utils import (
     PybulletSession,
     connect_direct,
-    filter_self_collision,
     import_pybullet,
     joint_indices,
     silenced_output,
 )
+from seqspa.sim.self_contact import SelfContactMonitor
 
 log = logging.getLogger("seqspa")
 
@@ -99,6 +99,19 @@ class Contact:
     obstacle: str
     kind: str
     distance_m: float
+
+
+_CHECKERS: dict[tuple[str, object], object] = {}  # one exact checker per robot model (loads meshes)
+
+
+def _self_contact_monitor(robot: Robot, tolerance_m: float) -> SelfContactMonitor:
+    """A fresh monitor of the robot's self-contacts, on this process's checker of its model."""
+    key = (str(robot.urdf_path), robot.spec)
+    if key not in _CHECKERS:
+        from seqspa.collision_check import ExactCollisionChecker
+
+        _CHECKERS[key] = ExactCollisionChecker(robot)
+    return SelfContactMonitor(_CHECKERS[key], tolerance_m)
 
 
 def _pose(position: ArrayLike, quat_xyzw: Sequence[float], pybullet) -> NDArray[np.float64]:
@@ -161,13 +174,8 @@ class World(PybulletSession):
     # -- construction ---------------------------------------------------------------------------
     def _build_robot(self, q_start: ArrayLike | None) -> None:
         p, c, s = self._p, self._client, self.settings
-        with silenced_output():  # self-collision on; pybullet leaves parent-child pairs out
-            self._robot = p.loadURDF(
-                str(self.robot.urdf_path),
-                useFixedBase=True,
-                flags=p.URDF_USE_SELF_COLLISION,
-                physicsClientId=c,
-            )
+        with silenced_output():
+            self._robot = p.loadURDF(str(self.robot.urdf_path), useFixedBase=True, physicsClientId=c)
         assert c is not None
         joints = joint_indices(self._robot, c)
         self._arm = [joints[name] for name in self.robot.joint_names]
@@ -175,7 +183,8 @@ class World(PybulletSession):
         self._link_names = {-1: p.getBodyInfo(self._robot, physicsClientId=c)[0].decode()}
         for j in range(p.getNumJoints(self._robot, physicsClientId=c)):
             self._link_names[j] = p.getJointInfo(self._robot, j, physicsClientId=c)[12].decode()
-        filter_self_collision(p, self._robot, self._link_names, checked_link_pairs(self.robot), c)
+        self._self_contacts = _self_contact_monitor(self.robot, s.contact_tolerance_m)
+        self._link_index = {name: j for j, name in self._link_names.items()}
         self._tcp_link = next(j for j, n in self._link_names.items() if n == self.robot.spec.tool_frame)
         for j in self._link_names:
             p.changeDynamics(self._robot, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
@@ -376,6 +385,7 @@ class World(PybulletSession):
             p.stepSimulation(physicsClientId=c)
             self._step_count += 1
             self.contact_log.extend(self.robot_obstacle_contacts())
+            self.contact_log.extend(self.robot_self_contacts())
             for camera in self._cameras:
                 self._capture(camera)
 
@@ -503,10 +513,23 @@ class World(PybulletSession):
         return states
 
     # -- contacts -------------------------------------------------------------------------------
+    def robot_self_contacts(self) -> list[Contact]:
+        """Current contacts between two robot links (kind ``"self"``, the other link's name as
+        ``obstacle``), on the checked pairs' exact meshes (:mod:`seqspa.sim.self_contact`)."""
+        p, c, tolerance = self._p, self._client, self.settings.contact_tolerance_m
+        out = []
+        for link, other, distance in self._self_contacts.touching(self.arm_state()[0]):
+            if distance is None:  # a finger pair: pybullet holds the finger's box exactly
+                a, b = self._link_index[link], self._link_index[other]
+                points = p.getClosestPoints(self._robot, self._robot, tolerance, a, b, physicsClientId=c)
+                if not points:
+                    continue
+                distance = min(float(point[8]) for point in points)
+            out.append(Contact(self.time, link, other, "self", float(distance)))
+        return out
+
     def robot_obstacle_contacts(self) -> list[Contact]:
-        """Current contacts between any robot link and any obstacle, the belt surface or the floor,
-        and between two robot links (kind ``"self"``, the other link's name as ``obstacle``; only the
-        pairs :func:`seqspa.self_collision.checked_link_pairs` checks collide).
+        """Current contacts between any robot link and any obstacle, the belt surface or the floor.
 
         Contacts with the target are not listed (grasping touches it)."""
         p, c = self._p, self._client
@@ -515,11 +538,7 @@ class World(PybulletSession):
             other = point[2]
             if point[8] > self.settings.contact_tolerance_m:
                 continue
-            if other == self._robot:
-                link, other_link = self._link_names[point[3]], self._link_names[point[4]]
-                out.append(Contact(self.time, link, other_link, "self", float(point[8])))
-                continue
-            if other == self._target or other not in self._names:
+            if other == self._target or other == self._robot or other not in self._names:
                 continue
             name, kind = self._names[other]
             out.append(Contact(self.time, self._link_names[point[3]], name, kind, float(point[8])))
