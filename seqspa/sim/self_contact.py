@@ -23,7 +23,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["SelfContactMonitor"]
+__all__ = ["REFRESH_M", "SelfContactMonitor"]
+
+REFRESH_M = 0.01  # a pair's bound is refreshed (one hull query) when within this of touching, m
 
 
 class SelfContactMonitor:
@@ -47,15 +49,24 @@ class SelfContactMonitor:
         self._rates = pairs.lipschitz
         self._anchor = np.full((len(pairs.pairs), self.checker.model.nq), np.nan)
         self._bound = np.zeros(len(pairs.pairs))
+        self._rate_sum = np.maximum(np.sum(self._rates, axis=1), 1e-12)
+        # every pair stays clear while no joint moves more than _free_rad (rad) from _reference
+        self._reference = np.zeros(self.checker.model.nq)
+        self._free_rad = 0.0
         self.queries = 0  # coal queries made
 
     def touching(self, q: ArrayLike) -> list[tuple[str, str, float | None]]:
         """The checked pairs touching at the arm's joints q (6,) rad: (link, link, exact distance m),
         the distance None for a finger pair near enough that the caller must decide it."""
         q = np.asarray(q, dtype=np.float64)
+        if float(np.max(np.abs(q - self._reference))) < self._free_rad:
+            return []  # no pair can have come near since the reference (the common case)
         carried = self._bound - np.sum(np.abs(q - self._anchor) * self._rates, axis=1)
-        due = np.flatnonzero(~(carried >= self.tolerance_m + self._play))  # NaN anchors are due
+        # a pair is queried again once its bound is within REFRESH_M of touching (NaN anchors: now)
+        due = np.flatnonzero(~(carried >= self.tolerance_m + self._play + REFRESH_M))
+        self._reference = q
         if len(due) == 0:
+            self._free_rad = float(np.min((carried - self.tolerance_m - self._play) / self._rate_sum))
             return []
         checker = self.checker
         out: list[tuple[str, str, float | None]] = []
@@ -65,6 +76,7 @@ class SelfContactMonitor:
             hull = checker.hull_distance(i, j)
             self.queries += 1
             self._anchor[p], self._bound[p] = q, max(hull, 0.0)
+            carried[p] = self._bound[p]
             if hull >= self.tolerance_m + self._play[p]:
                 continue
             if self._play[p] > 0.0:
@@ -74,4 +86,5 @@ class SelfContactMonitor:
             self.queries += 1
             if hit:
                 out.append((*self.names[p], checker.pair_distance(i, j)))
+        self._free_rad = max(0.0, float(np.min((carried - self.tolerance_m - self._play) / self._rate_sum)))
         return out
