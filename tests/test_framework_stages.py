@@ -142,9 +142,14 @@ def test_the_controller_schedule_asks_at_its_rate_and_only_with_the_target_seen(
     ctx.perception.prediction = "none"
     assert not needs_plan(ctx, st, 0.0)  # no observation of the target yet
     ctx.perception.update([Observation("target", "target", 0, 0.0, 0.05, np.zeros(3), np.eye(3), np.ones(3))])
-    asked = [k * H for k in range(240) if needs_plan(ctx, st, k * H)]
+    fresh = dataclasses.replace(ctx, settings=dataclasses.replace(ctx.settings, stale_observation_s=10.0))
+    asked = [k * H for k in range(240) if needs_plan(fresh, st, k * H)]
     assert len(asked) == 50  # 50 Hz over 1 s
     assert np.max(np.diff(asked)) <= 0.02 + H + 1e-9
+    # with the default staleness, no request once the only observation is older than 0.25 s
+    st.replanning.next_due_s = 0.0
+    asked = [k * H for k in range(240) if needs_plan(ctx, st, k * H)]
+    assert asked and max(asked) <= ctx.settings.stale_observation_s
 
 
 def _contact(link: str, kind: str) -> Contact:

@@ -120,6 +120,11 @@ def make_context(
     deterministic = settings.charge_planning_time == "fixed"
     planner = _planner(planner_settings(0.0 if deterministic else settings.planner_time_budget_s))
     trajectory_planner = planner if config.planner == "seqspa" else _baseline_planner(config.planner)
+    if settings.faults.active:  # injected faults sit in the seam: a faulty camera, a faulty planner
+        from seqspa.framework.faults import FaultyObservations, FaultyPlanner
+
+        observations = FaultyObservations(observations, settings.faults, seed)
+        trajectory_planner = FaultyPlanner(trajectory_planner, settings.faults, seed)
     return LoopContext(
         spec=spec,
         config=config,

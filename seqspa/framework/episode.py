@@ -66,6 +66,7 @@ from seqspa.framework.result import FAILURE_CAUSES, EpisodeResult
 from seqspa.framework.settings import EpisodeSettings
 from seqspa.framework.stage import STAGES, TRACKING, Stage
 from seqspa.framework.stages import UNITS, abort
+from seqspa.framework.staleness import guard_stale
 from seqspa.framework.state import Command, LoopState
 from seqspa.framework.trace import EpisodeTrace
 from seqspa.framework.triggers import needs_plan, update_replan_triggers
@@ -197,6 +198,7 @@ class _Loop:
                 request_plan(ctx, st, t)
                 if due(st, t):
                     deliver(ctx, st, t)
+            guard_stale(ctx, st, t)  # information missing: no trajectory is followed on it
             UNITS[st.stage].command(ctx, st, t)
             UNITS[st.stage].advance(ctx, st, t)
             st.tally.stage_times[st.stage.value] += ctx.h

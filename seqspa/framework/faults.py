@@ -21,7 +21,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DROP_BODIES", "PLANNER_FAULTS", "FaultSettings", "FaultyObservations", "FaultyPlanner", "PlannerFault"]
+__all__ = [
+    "DROP_BODIES",
+    "PLANNER_FAULTS",
+    "FaultSettings",
+    "FaultyObservations",
+    "FaultyPlanner",
+    "PlannerFault",
+]
 
 DROP_BODIES = ("target", "obstacles", "all")
 PLANNER_FAULTS = ("raise", "empty")
@@ -45,7 +52,9 @@ class FaultSettings:
         if not 0.0 < low <= high:
             raise ValueError(f"FaultSettings.drop_burst_s must be 0 < low <= high, got {self.drop_burst_s}")
         if self.drop_bodies not in DROP_BODIES:
-            raise ValueError(f"FaultSettings.drop_bodies must be one of {DROP_BODIES}, got {self.drop_bodies!r}")
+            raise ValueError(
+                f"FaultSettings.drop_bodies must be one of {DROP_BODIES}, got {self.drop_bodies!r}"
+            )
         if not 0.0 <= self.planner_fault_probability <= 1.0:
             raise ValueError("FaultSettings.planner_fault_probability must be in [0, 1]")
         if self.planner_fault not in PLANNER_FAULTS:
@@ -66,7 +75,8 @@ def drop_bursts(settings: FaultSettings, seed: int, until_s: float) -> list[tupl
     if settings.drop_rate_hz <= 0.0:
         return []
     rng = np.random.default_rng([_SALT, int(seed), 1])
-    bursts, t = [], 0.0
+    bursts: list[tuple[float, float]] = []
+    t = 0.0
     while True:
         t += float(rng.exponential(1.0 / settings.drop_rate_hz))
         if t >= until_s:

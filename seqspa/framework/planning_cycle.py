@@ -11,6 +11,7 @@ rounded up to whole control periods; until then the arm keeps executing its prev
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 import time
 
@@ -35,6 +36,8 @@ __all__ = [
     "planning_obstacles",
     "request_plan",
 ]
+
+_LOG = logging.getLogger("seqspa")
 
 # the turntable ring is modelled near the target's predicted place this far ahead, s
 RING_LOOKAHEAD_S = (0.0, 1.5, 3.0)
@@ -147,19 +150,24 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
     for group in groups:
         remaining = list(group)
         while remaining:
-            result = ctx.trajectory_planner.plan(
-                q0,
-                t_start,
-                motion,
-                rotation,
-                np.array([poses[i] for i in remaining]),
-                obstacles,
-                qd0,
-                qdd0,
-                latest_arrival=latest,
-                grasp_stages=stages.subset(remaining),
-                target_velocity=meeting_velocity,
-            )
+            try:
+                result = ctx.trajectory_planner.plan(
+                    q0,
+                    t_start,
+                    motion,
+                    rotation,
+                    np.array([poses[i] for i in remaining]),
+                    obstacles,
+                    qd0,
+                    qdd0,
+                    latest_arrival=latest,
+                    grasp_stages=stages.subset(remaining),
+                    target_velocity=meeting_velocity,
+                )
+            except Exception as error:  # a call that raised found nothing: the loop goes on without it
+                _LOG.warning("planner call at t=%.3f raised %s: %s", t, type(error).__name__, error)
+                tally.planner_errors += 1
+                break
             plan = _select(ctx, st, result, [ranked.ranked[i] for i in remaining], motion, t_start)
             if plan is not None:
                 break

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from seqspa.control.tracking import TrackingSettings
+from seqspa.framework.faults import FaultSettings
 
 __all__ = ["EpisodeSettings"]
 
@@ -39,6 +40,12 @@ class EpisodeSettings:
     rest_horizon_s: float = 1.0  # RETREAT / WAIT at rest: how far ahead a resting pose must stay clear, s
     time_limit_s: float | None = None  # None: the spec's (30 s)
     tracking: TrackingSettings = field(default_factory=TrackingSettings)
+    # the newest observation of the target or a moving obstacle older than this is stale: the loop
+    # neither plans nor follows a trajectory on it (it brakes and waits), s (normal: <= 0.1 s)
+    stale_observation_s: float = 0.25
+    faults: FaultSettings = field(
+        default_factory=FaultSettings
+    )  # injected faults (off), seqspa.framework.faults
 
     def __post_init__(self) -> None:
         if self.charge_planning_time not in ("measured", "fixed"):
@@ -50,3 +57,5 @@ class EpisodeSettings:
             raise ValueError("EpisodeSettings.fixed_planning_time_s must be >= 0")
         if not 1e-3 <= self.post_check_step_s <= 1.0:
             raise ValueError("EpisodeSettings.post_check_step_s must be in [0.001, 1] s")
+        if not self.stale_observation_s > 0.0:
+            raise ValueError("EpisodeSettings.stale_observation_s must be > 0")

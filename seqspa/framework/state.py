@@ -126,6 +126,8 @@ class Tally:
     emergency_stops: int = 0
     rejected_after_trajectory: int = 0
     evasions: int = 0
+    planner_errors: int = 0  # planner calls that raised (taken as no plan)
+    stale_stops: int = 0  # emergency stops because an observation went stale (also in emergency_stops)
     min_clearance: float = 0.3  # m
     first_target_contact: tuple[str, float] | None = None
     stage_times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(STAGES, 0.0))

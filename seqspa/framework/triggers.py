@@ -13,6 +13,7 @@ from __future__ import annotations
 from seqspa.framework.checks import plan_in_collision, rest_of_trajectory, trajectory_hits_target
 from seqspa.framework.context import LoopContext
 from seqspa.framework.stage import PLANNING, Stage
+from seqspa.framework.staleness import stale_bodies
 from seqspa.framework.state import LoopState
 
 __all__ = ["needs_plan", "update_replan_triggers"]
@@ -49,8 +50,8 @@ def needs_plan(ctx: LoopContext, st: LoopState, t: float) -> bool:
     config, r = ctx.config, st.replanning
     if r.pending is not None or st.stage not in PLANNING:
         return False
-    if not ctx.perception.target_ready():
-        return False
+    if not ctx.perception.target_ready() or stale_bodies(ctx, t):
+        return False  # nothing to plan on yet, or information missing (seqspa.framework.staleness)
     if config.control_rate_hz is not None:
         # a fixed schedule, so the mean rate holds although requests fall on whole control periods
         if t < r.next_due_s - 1e-9:

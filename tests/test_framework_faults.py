@@ -1,0 +1,110 @@
+"""Injected faults: seeded frame-drop bursts and failing planner calls, and the loop that survives
+them (it never plans or follows a trajectory on stale observations; a raising planner is no plan)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from seqspa.framework import EpisodeSettings, run_episode
+from seqspa.framework.faults import (
+    FaultSettings,
+    FaultyObservations,
+    FaultyPlanner,
+    PlannerFault,
+    drop_bursts,
+)
+from seqspa.sim.conditions import make_episode
+from seqspa.sim.observations import BodyState, Camera
+
+FIXED = EpisodeSettings(charge_planning_time="fixed")
+
+
+def test_faults_are_off_by_default_and_checked():
+    assert not EpisodeSettings().faults.active
+    with pytest.raises(ValueError, match="drop_bodies"):
+        FaultSettings(drop_bodies="camera")
+    with pytest.raises(ValueError, match="planner_fault_probability"):
+        FaultSettings(planner_fault_probability=1.5)
+    with pytest.raises(ValueError, match="drop_burst_s"):
+        FaultSettings(drop_rate_hz=1.0, drop_burst_s=(0.5, 0.2))
+
+
+def test_drop_bursts_are_seeded_and_last_their_range():
+    settings = FaultSettings(drop_rate_hz=0.5)
+    bursts = drop_bursts(settings, 7, 200.0)
+    assert bursts == drop_bursts(settings, 7, 200.0) and bursts != drop_bursts(settings, 8, 200.0)
+    lengths = np.array([end - start for start, end in bursts])
+    assert len(bursts) > 40 and np.all(lengths >= 0.2) and np.all(lengths <= 1.0)
+    assert all(a[1] <= b[0] for a, b in zip(bursts, bursts[1:], strict=False))  # apart, in order
+
+
+@pytest.mark.parametrize("bodies", ["target", "obstacles", "all"])
+def test_a_burst_drops_the_chosen_bodies_observations_only(bodies):
+    camera = Camera(seed=1)
+    faulty = FaultyObservations(camera, FaultSettings(drop_rate_hz=2.0, drop_bodies=bodies), 3, 10.0)
+    states = {
+        "target": BodyState("target", np.zeros(3), np.eye(3), np.full(3, 0.05)),
+        "belt_0": BodyState("belt", np.ones(3), np.eye(3), np.full(3, 0.05)),
+    }
+    kept = []
+    for k in range(200):  # 10 s at 20 Hz
+        camera.capture(k / 20.0, states)
+        kept += faulty.poll(k / 20.0 + 0.06)
+    inside = {o.frame for o in kept if any(a <= o.stamp_s < b for a, b in faulty.bursts)}
+    dropped_names = {"target": {"target"}, "obstacles": {"belt_0"}, "all": {"target", "belt_0"}}[bodies]
+    for observation in kept:
+        if any(a <= observation.stamp_s < b for a, b in faulty.bursts):
+            assert observation.name not in dropped_names
+    assert faulty.dropped > 0 and len(kept) + faulty.dropped == 400
+    assert (len(inside) > 0) == (bodies != "all")
+
+
+def test_a_faulty_planner_raises_or_finds_nothing(robot):
+    from seqspa.framework.context import _planner
+    from seqspa.framework.methods import planner_settings
+
+    planner = _planner(planner_settings(0.0))
+    raising = FaultyPlanner(planner, FaultSettings(planner_fault_probability=1.0), 0)
+    with pytest.raises(PlannerFault):
+        raising.plan()
+    assert raising.failed == 1 and raising.robot is planner.robot  # the rest is the planner's
+    never = FaultyPlanner(planner, FaultSettings(planner_fault_probability=0.0), 0)
+    assert never.settings.planner_fault_probability == 0.0
+
+
+@pytest.mark.parametrize("fault", ["raise", "empty"])
+def test_an_episode_whose_planner_always_fails_ends_without_a_plan_not_an_error(fault):
+    faults = FaultSettings(planner_fault_probability=1.0, planner_fault=fault)
+    settings = dataclasses.replace(FIXED, faults=faults)
+    result = run_episode(make_episode(1, "mustard_bottle", 0), "full", settings=settings)
+    assert result.failure == "no_plan" and result.n_feasible_plans == 0 and result.n_requests > 1
+
+
+def test_an_episode_with_failing_planner_calls_still_grasps_or_fails_safely():
+    faults = FaultSettings(planner_fault_probability=0.5, planner_fault="raise")
+    clean = run_episode(make_episode(1, "mustard_bottle", 0), "full", settings=FIXED)
+    faulty = run_episode(
+        make_episode(1, "mustard_bottle", 0), "full", settings=dataclasses.replace(FIXED, faults=faults)
+    )
+    assert clean.success and faulty.failure not in ("collision", "self_collision")
+    assert faulty.n_requests > clean.n_requests  # the failed calls were asked again
+
+
+def test_with_all_frames_dropped_in_bursts_the_loop_brakes_and_goes_on_when_they_return():
+    """Bursts of lost frames (all bodies) on an obstacle condition: each one that falls in PREGRASP
+    brakes the arm (an emergency stop), no plan is asked for on stale observations, and nothing is
+    hit."""
+    spec = make_episode(4, "sugar_box", 0)
+    faults = FaultSettings(drop_rate_hz=1.0, drop_bodies="all")
+    settings = dataclasses.replace(FIXED, faults=faults)
+    result = run_episode(spec, "full", settings=settings)
+    assert result.failure not in ("collision", "self_collision"), result.detail
+    bursts = drop_bursts(faults, spec.seed, 120.0)
+    stale = settings.stale_observation_s
+    latency, frame = 0.05, 0.05
+    for t in result.request_times_s:  # never while the newest observation is stale
+        assert not any(a + latency + frame + stale < t < b + latency for a, b in bursts), t
+    assert result.emergency_stops >= 2 and result.success  # braked, went on, and grasped
