@@ -108,3 +108,57 @@ def test_with_all_frames_dropped_in_bursts_the_loop_brakes_and_goes_on_when_they
     for t in result.request_times_s:  # never while the newest observation is stale
         assert not any(a + latency + frame + stale < t < b + latency for a, b in bursts), t
     assert result.emergency_stops >= 2 and result.success  # braked, went on, and grasped
+
+
+def _states() -> dict[str, BodyState]:
+    return {
+        "target": BodyState("target", np.zeros(3), np.eye(3), np.full(3, 0.05)),
+        "belt_0": BodyState("belt", np.ones(3), np.eye(3), np.full(3, 0.05)),
+    }
+
+
+def test_a_latency_spike_holds_observations_back_and_keeps_their_order():
+    camera = Camera(seed=2)
+    faulty = FaultyObservations(camera, FaultSettings(spike_rate_hz=0.3), 5, 30.0)
+    released = []
+    for k in range(600):  # 30 s at 20 Hz, polled every 10 ms
+        camera.capture(k / 20.0, _states())
+        for m in range(5):
+            t = k / 20.0 + m * 0.01
+            released += [(t, o) for o in faulty.poll(t)]
+    released += [(31.0, o) for o in faulty.poll(31.0)]  # the last frames' latency
+    assert faulty.spikes and len(released) == 1200
+    stamps = [o.stamp_s for _, o in released]
+    assert stamps == sorted(stamps)
+    late = 0
+    for t, o in released:
+        assert t >= o.available_s - 1e-9 >= o.stamp_s + 0.05 - 1e-9
+        if any(a <= o.stamp_s < b for a, b in faulty.spikes):
+            assert o.available_s >= o.stamp_s + 0.25 - 1e-9
+            late += 1
+    assert late > 0
+
+
+def test_outliers_move_obstacle_observations_only_and_by_the_offset():
+    clean, camera = Camera(seed=4), Camera(seed=4)
+    faulty = FaultyObservations(camera, FaultSettings(outlier_probability=0.2), 6, 10.0)
+    moved = 0
+    for k in range(100):
+        clean.capture(k / 20.0, _states())
+        camera.capture(k / 20.0, _states())
+        for a, b in zip(clean.poll(k / 20.0 + 0.05), faulty.poll(k / 20.0 + 0.05), strict=True):
+            shift = np.linalg.norm(b.position - a.position)
+            if a.name == "target":
+                assert shift == 0.0
+            elif shift > 0.0:
+                assert shift == pytest.approx(0.5) and b.position[2] == a.position[2]
+                moved += 1
+    assert moved == faulty.outliers and 10 < moved < 35
+
+
+def test_latency_spikes_and_outliers_on_an_obstacle_condition_hit_nothing():
+    faults = FaultSettings(spike_rate_hz=0.5, outlier_probability=0.05)
+    result = run_episode(
+        make_episode(4, "sugar_box", 0), "full", settings=dataclasses.replace(FIXED, faults=faults)
+    )
+    assert result.failure not in ("collision", "self_collision"), result.detail

@@ -19,8 +19,9 @@ checked); ``--lazy`` skips the candidates that cannot beat a valid one, as in pr
 Scenes are spread over worker processes (``--workers``, default ``os.cpu_count()``). One line per scene
 is appended to the progress file (default: the JSON path + ``.jsonl``); a rerun with the same file
 skips the scenes already there, so an interrupted campaign resumes without losing or repeating scenes.
-The exact check dominates the cost (about 2 s per trajectory on one core here): wall times are a table,
-never a test gate.
+The exact check dominates the cost (about 0.1 s of CPU per trajectory here, a quarter of it the
+self-collision check of 26 geometry pairs; ``self_collision_rejected`` counts the trajectories it
+rejected): wall times are a table, never a test gate.
 """
 
 from __future__ import annotations

@@ -3,6 +3,12 @@
 - **Dropped camera frames**: bursts of ``drop_burst_s`` = (0.2, 1.0) s, uniform, starting as a
   Poisson process of ``drop_rate_hz`` bursts per second, in which every observation of the chosen
   bodies (``drop_bodies``: ``"target"``, ``"obstacles"`` or ``"all"``) is lost.
+- **Latency spikes**: stretches of ``spike_s`` = (0.5, 2.0) s, starting as a Poisson process of
+  ``spike_rate_hz``, in which every observation arrives ``spike_latency_s`` (0.2 s) later than the
+  camera's latency (50 -> 250 ms); observations are released in capture order, so the ones after a
+  spike arrive in a bunch behind it.
+- **Outliers**: each obstacle observation is, with probability ``outlier_probability``, placed
+  ``outlier_offset_m`` (0.5 m) off in a random horizontal direction.
 - **Planner faults**: each planner call raises (``planner_fault="raise"``) or returns no candidate
   (``"empty"``) with probability ``planner_fault_probability``.
 
@@ -15,6 +21,8 @@ call in :mod:`seqspa.framework.planning_cycle`.
 
 from __future__ import annotations
 
+import dataclasses
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -42,6 +50,11 @@ class FaultSettings:
     drop_rate_hz: float = 0.0  # bursts of dropped frames per second of simulated time (0: none), 1/s
     drop_burst_s: tuple[float, float] = (0.2, 1.0)  # a burst's duration, uniform in this range, s
     drop_bodies: str = "all"  # whose observations a burst drops: "target", "obstacles" or "all"
+    spike_rate_hz: float = 0.0  # latency spikes per second of simulated time (0: none), 1/s
+    spike_s: tuple[float, float] = (0.5, 2.0)  # a spike's duration, uniform in this range, s
+    spike_latency_s: float = 0.2  # latency added during a spike, s
+    outlier_probability: float = 0.0  # chance that an obstacle observation is an outlier (0: never)
+    outlier_offset_m: float = 0.5  # how far off an outlier is, horizontally, m
     planner_fault_probability: float = 0.0  # chance that a planner call fails (0: never)
     planner_fault: str = "raise"  # how it fails: "raise" (an exception) or "empty" (no candidate)
 
@@ -55,6 +68,12 @@ class FaultSettings:
             raise ValueError(
                 f"FaultSettings.drop_bodies must be one of {DROP_BODIES}, got {self.drop_bodies!r}"
             )
+        if not (self.spike_rate_hz >= 0.0 and 0.0 < self.spike_s[0] <= self.spike_s[1]):
+            raise ValueError("FaultSettings.spike_rate_hz must be >= 0 and spike_s 0 < low <= high")
+        if not self.spike_latency_s >= 0.0:
+            raise ValueError("FaultSettings.spike_latency_s must be >= 0")
+        if not 0.0 <= self.outlier_probability <= 1.0:
+            raise ValueError("FaultSettings.outlier_probability must be in [0, 1]")
         if not 0.0 <= self.planner_fault_probability <= 1.0:
             raise ValueError("FaultSettings.planner_fault_probability must be in [0, 1]")
         if self.planner_fault not in PLANNER_FAULTS:
@@ -63,27 +82,45 @@ class FaultSettings:
     @property
     def active(self) -> bool:
         """Whether any fault is switched on."""
-        return self.drop_rate_hz > 0.0 or self.planner_fault_probability > 0.0
+        return (
+            self.drop_rate_hz > 0.0
+            or self.spike_rate_hz > 0.0
+            or self.outlier_probability > 0.0
+            or self.planner_fault_probability > 0.0
+        )
 
 
 class PlannerFault(RuntimeError):
     """The injected failure of a planner call."""
 
 
+def _stretches(
+    rate_hz: float, length_s: tuple[float, float], rng, until_s: float
+) -> list[tuple[float, float]]:
+    """Seeded (start, end) times (s) of stretches starting at rate_hz (Poisson), up to until_s."""
+    stretches: list[tuple[float, float]] = []
+    t = 0.0
+    if rate_hz <= 0.0:
+        return stretches
+    while True:
+        t += float(rng.exponential(1.0 / rate_hz))
+        if t >= until_s:
+            return stretches
+        length = float(rng.uniform(*length_s))
+        stretches.append((t, t + length))
+        t += length
+
+
 def drop_bursts(settings: FaultSettings, seed: int, until_s: float) -> list[tuple[float, float]]:
     """The (start, end) times (s) of the dropped-frame bursts up to ``until_s``, sorted."""
-    if settings.drop_rate_hz <= 0.0:
-        return []
     rng = np.random.default_rng([_SALT, int(seed), 1])
-    bursts: list[tuple[float, float]] = []
-    t = 0.0
-    while True:
-        t += float(rng.exponential(1.0 / settings.drop_rate_hz))
-        if t >= until_s:
-            return bursts
-        length = float(rng.uniform(*settings.drop_burst_s))
-        bursts.append((t, t + length))
-        t += length
+    return _stretches(settings.drop_rate_hz, settings.drop_burst_s, rng, until_s)
+
+
+def latency_spikes(settings: FaultSettings, seed: int, until_s: float) -> list[tuple[float, float]]:
+    """The (start, end) times (s) of the latency spikes up to ``until_s``, sorted."""
+    rng = np.random.default_rng([_SALT, int(seed), 3])
+    return _stretches(settings.spike_rate_hz, settings.spike_s, rng, until_s)
 
 
 class FaultyObservations:
@@ -98,7 +135,11 @@ class FaultyObservations:
         self.source = source
         self.settings = settings
         self.bursts = drop_bursts(settings, seed, until_s)
+        self.spikes = latency_spikes(settings, seed, until_s)
+        self._outliers = np.random.default_rng([_SALT, int(seed), 4])
+        self._held: deque[tuple[float, Any]] = deque()  # (release time s, observation), capture order
         self.dropped = 0  # observations lost so far
+        self.outliers = 0  # observations moved off so far
 
     def _lost(self, observation: Any) -> bool:
         which = self.settings.drop_bodies
@@ -108,14 +149,34 @@ class FaultyObservations:
             return False
         return any(start <= observation.stamp_s < end for start, end in self.bursts)
 
+    def _moved_off(self, observation: Any) -> Any:
+        s = self.settings
+        if observation.name == "target" or s.outlier_probability <= 0.0:
+            return observation
+        draw, angle = self._outliers.random(2)
+        if draw >= s.outlier_probability:
+            return observation
+        self.outliers += 1
+        shift = s.outlier_offset_m * np.array([np.cos(2 * np.pi * angle), np.sin(2 * np.pi * angle), 0.0])
+        return dataclasses.replace(observation, position=observation.position + shift)
+
     def poll(self, t_now: float) -> Sequence[Any]:
-        """The source's new observations at t_now (s) but the lost ones."""
-        out = []
+        """The source's new observations at t_now (s) but the lost ones, outliers moved off, those of
+        a latency spike held back (all released in capture order)."""
         for observation in self.source.poll(t_now):
             if self._lost(observation):
                 self.dropped += 1
-            else:
-                out.append(observation)
+                continue
+            observation = self._moved_off(observation)
+            release = observation.available_s
+            if any(start <= observation.stamp_s < end for start, end in self.spikes):
+                release += self.settings.spike_latency_s
+            if self._held:
+                release = max(release, self._held[-1][0])
+            self._held.append((release, dataclasses.replace(observation, available_s=release)))
+        out = []
+        while self._held and self._held[0][0] <= t_now + 1e-9:
+            out.append(self._held.popleft()[1])
         return out
 
 
@@ -149,6 +210,4 @@ class FaultyPlanner:
 
 def _without_candidates(result: Any) -> Any:
     """The planner's result with no candidate (a call that found nothing)."""
-    import dataclasses
-
     return dataclasses.replace(result, candidates=[], best=None)
