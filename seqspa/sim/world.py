@@ -536,9 +536,9 @@ class World(PybulletSession):
         out = []
         for point in p.getContactPoints(bodyA=self._robot, physicsClientId=c):
             other = point[2]
-            if point[8] > self.settings.contact_tolerance_m:
-                continue
             if other == self._target or other == self._robot or other not in self._names:
+                continue
+            if point[8] > self.settings.contact_tolerance_m:
                 continue
             name, kind = self._names[other]
             out.append(Contact(self.time, self._link_names[point[3]], name, kind, float(point[8])))
