@@ -14,11 +14,15 @@ checked pairs (:func:`seqspa.self_collision.self_collision_pairs`) at every phys
 - where it falls below the contact tolerance, the convex hulls' distance (coal, ~10 us), then coal's
   collision test of the meshes, then their exact distance decide;
 - a finger moves in the simulator but not in the checker (locked open): its pairs are bounded with
-  the finger's travel, and a near one is decided by pybullet's closest points (a finger is a box,
-  which pybullet holds exactly; the other link is its hull, so the verdict errs on the safe side).
+  the finger's travel; a near one is decided on the meshes while the fingers stand at the locked
+  opening (open: PREGRASP and APPROACH), else by pybullet's closest points (a finger is a box, which
+  pybullet holds exactly; the other link is its hull, so the verdict errs on the safe side: in a
+  seeded condition-6 episode the upper arm's hull was 0.3 mm from an open finger, its mesh 2.0 mm).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -55,9 +59,13 @@ class SelfContactMonitor:
         self._free_rad = 0.0
         self.queries = 0  # coal queries made
 
-    def touching(self, q: ArrayLike) -> list[tuple[str, str, float | None]]:
+    def touching(
+        self, q: ArrayLike, fingers_locked: Callable[[], bool] | None = None
+    ) -> list[tuple[str, str, float | None]]:
         """The checked pairs touching at the arm's joints q (6,) rad: (link, link, exact distance m),
-        the distance None for a finger pair near enough that the caller must decide it."""
+        the distance None for a finger pair near enough that the caller must decide it (unless
+        ``fingers_locked()``, asked then: the fingers stand at the checker's locked opening, so its
+        meshes hold)."""
         q = np.asarray(q, dtype=np.float64)
         if float(np.max(np.abs(q - self._reference))) < self._free_rad:
             return []  # no pair can have come near since the reference (the common case)
@@ -79,7 +87,7 @@ class SelfContactMonitor:
             carried[p] = self._bound[p]
             if hull >= self.tolerance_m + self._play[p]:
                 continue
-            if self._play[p] > 0.0:
+            if self._play[p] > 0.0 and not (fingers_locked is not None and fingers_locked()):
                 out.append((*self.names[p], None))
                 continue
             hit, _ = checker.pair_collides(i, j, self.tolerance_m)

@@ -56,6 +56,7 @@ log = logging.getLogger("seqspa")
 
 BELT_THICKNESS_M = 0.04  # conveyor slab thickness, m (top at z = 0)
 RING_SEGMENTS = 64  # box segments of the circular conveyor
+FINGERS_LOCKED_M = 1e-4  # an opening this near the model's locked one counts as locked, m
 RING_CHUNK = 16  # segments per pybullet body (a compound shape holds at most 16 children)
 
 
@@ -518,8 +519,12 @@ class World(PybulletSession):
         ``obstacle``), on the checked pairs' exact meshes (:mod:`seqspa.sim.self_contact`)."""
         p, c, tolerance = self._p, self._client, self.settings.contact_tolerance_m
         out = []
-        for link, other, distance in self._self_contacts.touching(self.arm_state()[0]):
-            if distance is None:  # a finger pair: pybullet holds the finger's box exactly
+
+        def locked() -> bool:
+            return abs(self.gripper_opening() - self.robot.spec.finger_opening_m) <= FINGERS_LOCKED_M
+
+        for link, other, distance in self._self_contacts.touching(self.arm_state()[0], locked):
+            if distance is None:  # a finger pair, the fingers moved: pybullet holds their boxes exactly
                 a, b = self._link_index[link], self._link_index[other]
                 points = p.getClosestPoints(self._robot, self._robot, tolerance, a, b, physicsClientId=c)
                 if not points:
