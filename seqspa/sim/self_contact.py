@@ -31,6 +31,8 @@ __all__ = ["REFRESH_M", "SelfContactMonitor"]
 
 REFRESH_M = 0.01  # a pair's bound is refreshed (one hull query) when within this of touching, m
 
+_CHECKERS: dict[tuple[str, object], object] = {}  # one exact checker per robot model, per process
+
 
 class SelfContactMonitor:
     """Which checked link pairs touch, physics step after physics step.
@@ -39,6 +41,17 @@ class SelfContactMonitor:
         checker: an :class:`~seqspa.collision_check.ExactCollisionChecker` of the world's robot.
         tolerance_m: a pair nearer than this touches, m.
     """
+
+    @classmethod
+    def of(cls, robot, tolerance_m: float) -> SelfContactMonitor:
+        """A fresh monitor of `robot`'s self-contacts, on this process's exact checker of its model
+        (one per model: it loads the meshes)."""
+        key = (str(robot.urdf_path), robot.spec)
+        if key not in _CHECKERS:
+            from seqspa.collision_check import ExactCollisionChecker
+
+            _CHECKERS[key] = ExactCollisionChecker(robot)
+        return cls(_CHECKERS[key], tolerance_m)
 
     def __init__(self, checker, tolerance_m: float) -> None:
         from seqspa.self_collision import self_collision_pairs

@@ -109,19 +109,6 @@ def _shipped_object(name: str) -> ObjectModel:
     return load_object(name)
 
 
-_CHECKERS: dict[tuple[str, object], object] = {}  # one exact checker per robot model (loads meshes)
-
-
-def _self_contact_monitor(robot: Robot, tolerance_m: float) -> SelfContactMonitor:
-    """A fresh monitor of the robot's self-contacts, on this process's checker of its model."""
-    key = (str(robot.urdf_path), robot.spec)
-    if key not in _CHECKERS:
-        from seqspa.collision_check import ExactCollisionChecker
-
-        _CHECKERS[key] = ExactCollisionChecker(robot)
-    return SelfContactMonitor(_CHECKERS[key], tolerance_m)
-
-
 def _pose(position: ArrayLike, quat_xyzw: Sequence[float], pybullet) -> NDArray[np.float64]:
     pose = np.eye(4)
     pose[:3, :3] = np.reshape(pybullet.getMatrixFromQuaternion(list(quat_xyzw)), (3, 3))
@@ -204,7 +191,7 @@ class World(PybulletSession):
             self._link_names[j] = p.getJointInfo(self._robot, j, physicsClientId=c)[12].decode()
         self._arm_forces = list(s.arm_torque_nm)
         self._position_gains, self._velocity_gains = [s.position_gain] * 6, [s.velocity_gain] * 6
-        self._self_contacts = _self_contact_monitor(self.robot, s.contact_tolerance_m)
+        self._self_contacts = SelfContactMonitor.of(self.robot, s.contact_tolerance_m)
         self._link_index = {name: j for j, name in self._link_names.items()}
         self._tcp_link = next(j for j, n in self._link_names.items() if n == self.robot.spec.tool_frame)
         for j in self._link_names:
