@@ -35,18 +35,14 @@ def _pair_distances(verifier: TrajectoryVerifier, q) -> dict[tuple[str, str], fl
 def _pybullet_distances(robot, q, pairs: list[tuple[str, str]]) -> dict[tuple[str, str], float]:
     """pybullet's closest distance (m, negative = penetration) of each link pair at q (its convex
     hulls of the same meshes)."""
-    from seqspa.sim.pybullet_utils import connect_direct, import_pybullet, joint_indices, silenced_output
+    from seqspa.sim.pybullet_utils import connect_direct, import_pybullet, pose_robot, silenced_output
 
     p = import_pybullet()
     client = connect_direct()
     try:
         with silenced_output():
             body = p.loadURDF(str(robot.urdf_path), useFixedBase=True, physicsClientId=client)
-        joints = joint_indices(body, client)
-        for name, value in zip(robot.joint_names, q, strict=True):
-            p.resetJointState(body, joints[name], float(value), physicsClientId=client)
-        for name in robot.spec.finger_joints:
-            p.resetJointState(body, joints[name], 0.5 * robot.spec.finger_opening_m, physicsClientId=client)
+        joints = pose_robot(body, client, robot, q)
         links = {p.getJointInfo(body, j, physicsClientId=client)[12].decode(): j for j in joints.values()}
         out = {}
         for a, b in pairs:

@@ -13,8 +13,9 @@ Vec6 dls_joint_velocity(const RobotModel& robot, RobotWorkspace& ws, const Vec6&
   const Mat6 J = robot.frame_jacobian(q, robot.tool_frame(), ws);
   const Mat6 JtJ = J.transpose() * J + damping * damping * Mat6::Identity();
   // (symmetric positive definite for damping > 0: Cholesky; without damping a singular J needs LDLT)
+  const Vec6 rhs = J.transpose() * twist;
   const Eigen::LLT<Mat6> llt(JtJ);
-  return llt.info() == Eigen::Success ? Vec6(llt.solve(J.transpose() * twist)) : Vec6(JtJ.ldlt().solve(J.transpose() * twist));
+  return llt.info() == Eigen::Success ? Vec6(llt.solve(rhs)) : Vec6(JtJ.ldlt().solve(rhs));
 }
 
 namespace {

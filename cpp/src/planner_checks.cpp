@@ -13,13 +13,17 @@ namespace seqspa {
 
 namespace {
 
-// The world OBB of an arm body whose joint frame is M.
-Obb link_box(const BodyObb& body, const pinocchio::SE3& M) {
+// The world OBB of an arm body whose joint frame is M (its centre, when known, given).
+Obb link_box(const BodyObb& body, const pinocchio::SE3& M, const Vec3& center) {
   Obb box;
-  box.center = M.rotation() * body.box.center + M.translation();
+  box.center = center;
   box.rotation = M.rotation() * body.box.rotation;
   box.half_extents = body.box.half_extents;
   return box;
+}
+
+Obb link_box(const BodyObb& body, const pinocchio::SE3& M) {
+  return link_box(body, M, M.rotation() * body.box.center + M.translation());
 }
 
 }  // namespace
@@ -93,8 +97,9 @@ GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector
     for (const auto& body : model.obbs()) {  // Blocked: a link OBB overlaps the box
       if (body.gripper && obstacle.ignore_gripper) continue;
       const auto& M = ws.data.oMi[body.joint];
-      if (excess(box, M.rotation() * body.box.center + M.translation()) > body.box.half_extents.norm()) continue;
-      if (!boxes_overlap(link_box(body, M), box, 0.0)) continue;
+      const Vec3 center = M.rotation() * body.box.center + M.translation();
+      if (excess(box, center) > body.box.half_extents.norm()) continue;
+      if (!boxes_overlap(link_box(body, M, center), box, 0.0)) continue;
       if (tool_fixed(body.joint)) return GoalClearance::ToolBlocked;
       blocked = true;
     }

@@ -52,6 +52,19 @@ def joint_indices(body: int, client: int) -> dict[str, int]:
     return {pybullet.getJointInfo(body, j, physicsClientId=client)[1].decode(): j for j in range(count)}
 
 
+def pose_robot(body: int, client: int, robot, q) -> dict[str, int]:
+    """Put a loaded robot body at arm configuration q (6,) rad with its fingers half open, as the
+    robot model places them; returns its joint indices by name."""
+    pybullet = import_pybullet()
+    joints = joint_indices(body, client)
+    for name, value in zip(robot.joint_names, q, strict=True):
+        pybullet.resetJointState(body, joints[name], float(value), physicsClientId=client)
+    half_open = 0.5 * robot.spec.finger_opening_m
+    for name in robot.spec.finger_joints:
+        pybullet.resetJointState(body, joints[name], half_open, physicsClientId=client)
+    return joints
+
+
 class PybulletSession:
     """Owns one pybullet client (``self._p``, the module; ``self._client``, the id): a context
     manager whose ``close`` disconnects it once."""

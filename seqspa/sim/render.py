@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from seqspa.robot import Robot
-from seqspa.sim.pybullet_utils import connect_direct, import_pybullet, joint_indices, silenced_output
+from seqspa.sim.pybullet_utils import connect_direct, import_pybullet, pose_robot, silenced_output
 
 
 def _float_list(values: ArrayLike) -> list[float]:
@@ -37,13 +37,7 @@ def render_robot(
     try:
         with silenced_output():
             body = pybullet.loadURDF(str(robot.urdf_path), useFixedBase=True, physicsClientId=client)
-        joints = joint_indices(body, client)
-        for name, value in zip(robot.joint_names, np.asarray(q, dtype=float), strict=True):
-            pybullet.resetJointState(body, joints[name], value, physicsClientId=client)
-        for name in robot.spec.finger_joints:
-            pybullet.resetJointState(
-                body, joints[name], 0.5 * robot.spec.finger_opening_m, physicsClientId=client
-            )
+        pose_robot(body, client, robot, np.asarray(q, dtype=float))
         for center, half, rgba in boxes:
             shape = pybullet.createVisualShape(
                 pybullet.GEOM_BOX, halfExtents=_float_list(half), rgbaColor=list(rgba), physicsClientId=client
