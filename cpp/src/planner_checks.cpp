@@ -11,6 +11,23 @@
 
 namespace seqspa {
 
+namespace {
+
+// The world OBB of an arm body whose joint frame is M (its centre, when known, given).
+Obb link_box(const BodyObb& body, const pinocchio::SE3& M, const Vec3& center) {
+  Obb box;
+  box.center = center;
+  box.rotation = M.rotation() * body.box.rotation;
+  box.half_extents = body.box.half_extents;
+  return box;
+}
+
+Obb link_box(const BodyObb& body, const pinocchio::SE3& M) {
+  return link_box(body, M, M.rotation() * body.box.center + M.translation());
+}
+
+}  // namespace
+
 bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                            double inflation_m, RobotWorkspace& ws) const {
   pinocchio::forwardKinematics(robot_.model(), ws.data, q);
@@ -19,8 +36,7 @@ bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>&
     const Obb box = obstacle.at(t);
     for (const auto& body : bodies) {
       if (body.gripper && obstacle.ignore_gripper) continue;
-      const Obb link = body.box.transformed(Pose(ws.data.oMi[body.joint].toHomogeneousMatrix()));
-      if (boxes_overlap(link, box, inflation_m)) return true;
+      if (boxes_overlap(link_box(body, ws.data.oMi[body.joint]), box, inflation_m)) return true;
     }
   }
   return false;
@@ -35,19 +51,33 @@ double Planner::first_hit(const std::vector<Vec6>& qs, const std::vector<double>
 
 double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times,
                                 const Vec6& seed, double t_from, const std::vector<Obstacle>& obstacles,
-                                double inflation_m, RobotWorkspace& ws) const {
+                                double inflation_m, RobotWorkspace& ws, bool any_hit) const {
   // The previous pose's branch answers a small step (no other branch comes that near, except where
   // branches meet at a singularity, and there they agree); a larger one takes the nearest of all.
   constexpr double kSmallStepRad = 0.2;
   Vec6 q = seed;
   int branch = -1;
+  // (for any_hit, the configurations first: a hit lasts a while, so every 8th sample is checked
+  // first, then every 4th, 2nd and the rest)
+  std::vector<std::pair<std::size_t, Vec6>> path;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     std::optional<Vec6> solution = branch >= 0 ? robot_.ik().solve_in_branch(poses[k], branch, q) : std::nullopt;
     if (!solution || (*solution - q).cwiseAbs().maxCoeff() > kSmallStepRad)
       solution = robot_.ik().solve_nearest(poses[k], q, Vec6::Ones(), &branch);
     if (!solution) continue;
     q = *solution;
-    if (times[k] >= t_from - 1e-9 && in_collision(q, times[k], obstacles, inflation_m, ws)) return times[k];
+    if (times[k] < t_from - 1e-9) continue;
+    if (any_hit) {
+      path.emplace_back(k, q);
+    } else if (in_collision(q, times[k], obstacles, inflation_m, ws)) {
+      return times[k];
+    }
+  }
+  for (std::size_t stride = 8; stride >= 1; stride /= 2) {
+    for (std::size_t i = 0; i < path.size(); i += stride) {
+      if (stride < 8 && i % (2 * stride) == 0) continue;  // checked at the coarser stride
+      if (in_collision(path[i].second, times[path[i].first], obstacles, inflation_m, ws)) return times[path[i].first];
+    }
   }
   return INFINITY;
 }
@@ -67,8 +97,9 @@ GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector
     for (const auto& body : model.obbs()) {  // Blocked: a link OBB overlaps the box
       if (body.gripper && obstacle.ignore_gripper) continue;
       const auto& M = ws.data.oMi[body.joint];
-      if (excess(box, M.rotation() * body.box.center + M.translation()) > body.box.half_extents.norm()) continue;
-      if (!boxes_overlap(body.box.transformed(Pose(M.toHomogeneousMatrix())), box, 0.0)) continue;
+      const Vec3 center = M.rotation() * body.box.center + M.translation();
+      if (excess(box, center) > body.box.half_extents.norm()) continue;
+      if (!boxes_overlap(link_box(body, M, center), box, 0.0)) continue;
       if (tool_fixed(body.joint)) return GoalClearance::ToolBlocked;
       blocked = true;
     }

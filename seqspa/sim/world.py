@@ -19,7 +19,10 @@ Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). Worl
   grasp holds by finger friction alone.
 - Physics at 240 Hz (``WorldSettings.time_step_s``). :meth:`World.step` advances whole physics steps.
 
-Robot-obstacle contacts are recorded at every physics step (:attr:`World.contact_log`), so brief
+Self-contacts of the arm are found on the exact meshes of the checked pairs
+(:mod:`seqspa.sim.self_contact`; pybullet's own self-collision works on convex hulls that reach
+past the UR5's concave links). Robot-obstacle and robot-self contacts are recorded at every physics
+step (:attr:`World.contact_log`), so brief
 touches inside a long :meth:`World.step` are not missed. True poses are for the harness's success checks
 only; the planner must use :mod:`seqspa.sim.observations`.
 """
@@ -48,11 +51,13 @@ from seqspa.sim.pybullet_utils import (
     joint_indices,
     silenced_output,
 )
+from seqspa.sim.self_contact import SelfContactMonitor
 
 log = logging.getLogger("seqspa")
 
 BELT_THICKNESS_M = 0.04  # conveyor slab thickness, m (top at z = 0)
 RING_SEGMENTS = 64  # box segments of the circular conveyor
+FINGERS_LOCKED_M = 1e-4  # an opening this near the model's locked one counts as locked, m
 RING_CHUNK = 16  # segments per pybullet body (a compound shape holds at most 16 children)
 
 
@@ -80,13 +85,14 @@ class WorldSettings:
 
 @dataclass(frozen=True)
 class Contact:
-    """A robot-obstacle contact seen at one physics step.
+    """A robot-obstacle (or robot-self) contact seen at one physics step.
 
     Attributes:
         time_s: simulated time, s.
         robot_link: the robot link's name.
-        obstacle: the obstacle's name (``"belt_surface"`` for the conveyor, ``"floor"``).
-        kind: ``"static"``, ``"belt"``, ``"external"``, ``"belt_surface"`` or ``"floor"``.
+        obstacle: the obstacle's name (``"belt_surface"`` for the conveyor, ``"floor"``; the other
+            robot link for a self-contact).
+        kind: ``"static"``, ``"belt"``, ``"external"``, ``"belt_surface"``, ``"floor"`` or ``"self"``.
         distance_m: the contact distance (negative = penetration), m.
     """
 
@@ -185,6 +191,8 @@ class World(PybulletSession):
             self._link_names[j] = p.getJointInfo(self._robot, j, physicsClientId=c)[12].decode()
         self._arm_forces = list(s.arm_torque_nm)
         self._position_gains, self._velocity_gains = [s.position_gain] * 6, [s.velocity_gain] * 6
+        self._self_contacts = SelfContactMonitor.of(self.robot, s.contact_tolerance_m)
+        self._link_index = {name: j for j, name in self._link_names.items()}
         self._tcp_link = next(j for j, n in self._link_names.items() if n == self.robot.spec.tool_frame)
         for j in self._link_names:
             p.changeDynamics(self._robot, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
@@ -396,6 +404,7 @@ class World(PybulletSession):
             p.stepSimulation(physicsClientId=c)
             self._step_count += 1
             self.contact_log.extend(self.robot_obstacle_contacts())
+            self.contact_log.extend(self.robot_self_contacts())
             for camera in self._cameras:
                 self._capture(camera)
 
@@ -531,6 +540,25 @@ class World(PybulletSession):
         return states
 
     # -- contacts -------------------------------------------------------------------------------
+    def robot_self_contacts(self) -> list[Contact]:
+        """Current contacts between two robot links (kind ``"self"``, the other link's name as
+        ``obstacle``), on the checked pairs' exact meshes (:mod:`seqspa.sim.self_contact`)."""
+        p, c, tolerance = self._p, self._client, self.settings.contact_tolerance_m
+        out = []
+
+        def locked() -> bool:
+            return abs(self.gripper_opening() - self.robot.spec.finger_opening_m) <= FINGERS_LOCKED_M
+
+        for link, other, distance in self._self_contacts.touching(self.arm_state()[0], locked):
+            if distance is None:  # a finger pair, the fingers moved: pybullet holds their boxes exactly
+                a, b = self._link_index[link], self._link_index[other]
+                points = p.getClosestPoints(self._robot, self._robot, tolerance, a, b, physicsClientId=c)
+                if not points:
+                    continue
+                distance = min(float(point[8]) for point in points)
+            out.append(Contact(self.time, link, other, "self", float(distance)))
+        return out
+
     def robot_obstacle_contacts(self) -> list[Contact]:
         """Current contacts between any robot link and any obstacle, the belt surface or the floor.
 
