@@ -36,6 +36,7 @@ add_library(seqspa_core STATIC
   cpp/src/ik.cpp
   cpp/src/obb.cpp
   cpp/src/collision_model.cpp
+  cpp/src/self_collision.cpp
   cpp/src/body_motion.cpp
   cpp/src/obstacles.cpp
   cpp/src/bspline.cpp
@@ -115,7 +116,8 @@ if(SEQSPA_BUILD_TESTS)
     cpp/tests/test_planner.cpp
     cpp/tests/test_grasp_stages.cpp
     cpp/tests/test_dense_qp.cpp
-    cpp/tests/test_bezier_predictor.cpp)
+    cpp/tests/test_bezier_predictor.cpp
+    cpp/tests/test_self_collision.cpp)
   target_link_libraries(seqspa_tests PRIVATE seqspa_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(seqspa_tests PRIVATE SEQSPA_TEST_URDF="${SEQSPA_TEST_URDF}")
   set_target_properties(seqspa_tests PROPERTIES BUILD_RPATH "${SEQSPA_RPATH}")

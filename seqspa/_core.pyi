@@ -78,6 +78,14 @@ class RobotSpec:
     def flange_frame(self, arg0: str) -> None:
         ...
     @property
+    def self_collision_pairs(self) -> list[tuple[str, str]]:
+        """
+        link pairs checked against each other; empty: every two links >= 2 joints apart
+        """
+    @self_collision_pairs.setter
+    def self_collision_pairs(self, arg0: collections.abc.Sequence[tuple[str, str]]) -> None:
+        ...
+    @property
     def spheres(self) -> SphereLayout:
         """
         control-sphere layout
@@ -137,6 +145,10 @@ class RobotModel:
         """
         control spheres in joint frames: (centers (m,3), radii (m,), obb index, joint index, gripper)
         """
+    def self_distances(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        """
+        per checked self pair at q (rad): (bounding-sphere gap, hull distance, mesh distance), m
+        """
     def world_obbs(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple:
         """
         world OBBs at q: (centers (n,3), rotations (n,3,3), half_extents (n,3)), m
@@ -184,6 +196,11 @@ class RobotModel:
     def obb_joints(self) -> list[int]:
         """
         Pinocchio joint index (0 = base) each OBB is fixed to
+        """
+    @property
+    def self_collision_pairs(self) -> list[tuple[str, str]]:
+        """
+        the checked self-collision pairs (nearer link, farther link)
         """
     @property
     def tool_frame(self) -> str:
@@ -485,6 +502,22 @@ class PlannerSettings:
         """
     @segment_duration_s.setter
     def segment_duration_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def self_collision_clearance_m(self) -> float:
+        """
+        the self-collision field acts on link pairs nearer than this, m
+        """
+    @self_collision_clearance_m.setter
+    def self_collision_clearance_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def self_collision_margin_m(self) -> float:
+        """
+        least distance between two checked links (hulls or meshes), m
+        """
+    @self_collision_margin_m.setter
+    def self_collision_margin_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def smoothness_weight(self) -> float:

@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from seqspa import _core
 from seqspa.arrays import joint_vector, pose_matrix
 from seqspa.robot_description import robot_urdf_path
+from seqspa.self_collision import cached_pair_names, certified_pair_names
 
 UR5_JOINTS = (
     "shoulder_pan_joint",
@@ -54,9 +55,13 @@ class RobotSpec:
     velocity_limit: tuple[float, ...] = (math.pi,) * 6  # rad/s per joint
     acceleration_limit: tuple[float, ...] = (5.0,) * 6  # rad/s^2 per joint
     spheres: SphereLayout = field(default_factory=SphereLayout)
+    # link pairs checked for self-collision; None: the list certified from the model
+    # (seqspa.self_collision: adjacent, attached and never-touching pairs left out)
+    self_collision_pairs: tuple[tuple[str, str], ...] | None = None
 
-    def to_core(self) -> _core.RobotSpec:
-        """The C++ struct with the same fields."""
+    def to_core(self, self_collision_pairs: tuple[tuple[str, str], ...] = ()) -> _core.RobotSpec:
+        """The C++ struct with the same fields; the self-collision pairs are this spec's, else
+        ``self_collision_pairs`` (empty: every two links with at least two joints between them)."""
         spec = _core.RobotSpec()
         layout = _core.SphereLayout()
         layout.max_spacing_m = float(self.spheres.max_spacing_m)
@@ -69,6 +74,8 @@ class RobotSpec:
         spec.velocity_limit = joint_vector(self.velocity_limit, "RobotSpec.velocity_limit")
         spec.acceleration_limit = joint_vector(self.acceleration_limit, "RobotSpec.acceleration_limit")
         spec.spheres = layout
+        pairs = self.self_collision_pairs if self.self_collision_pairs is not None else self_collision_pairs
+        spec.self_collision_pairs = [(str(a), str(b)) for a, b in pairs]
         return spec
 
 
@@ -119,7 +126,13 @@ class Robot:
     def __init__(self, urdf_path: str | Path | None = None, spec: RobotSpec | None = None) -> None:
         self.spec = spec or RobotSpec()
         self.urdf_path = Path(urdf_path) if urdf_path is not None else robot_urdf_path()
-        self._core = _core.RobotModel(str(self.urdf_path), self.spec.to_core(), [])
+        pairs = self.spec.self_collision_pairs
+        if pairs is None:
+            pairs = cached_pair_names(self)
+        if pairs is None:  # (the model's own errors first, for a bad URDF or spec)
+            _core.RobotModel(str(self.urdf_path), self.spec.to_core(), [])
+            pairs = certified_pair_names(self)
+        self._core = _core.RobotModel(str(self.urdf_path), self.spec.to_core(pairs), [])
         self.joint_names: tuple[str, ...] = tuple(self._core.joint_names)
         self.link_names: tuple[str, ...] = tuple(self._core.link_names)
         self.limits = JointLimits(

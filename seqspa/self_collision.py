@@ -45,6 +45,8 @@ __all__ = [
     "MAX_CELLS",
     "SAMPLES",
     "SelfCollisionPairs",
+    "cached_pair_names",
+    "certified_pair_names",
     "self_collision_pairs",
 ]
 
@@ -98,9 +100,37 @@ def self_collision_pairs(checker) -> SelfCollisionPairs:
     return _CACHE[key]
 
 
+def certified_pair_names(robot) -> tuple[tuple[str, str], ...]:
+    """The checked pairs' link names for a robot's ``urdf_path`` and ``spec`` (the list the C++ model
+    takes): from the file cache (:func:`cached_pair_names`), else computed (:func:`self_collision_pairs`)."""
+    names = cached_pair_names(robot)
+    if names is None:
+        from seqspa.collision_check import ExactCollisionChecker
+
+        names = _unique(self_collision_pairs(ExactCollisionChecker(robot)).bodies)
+    return names
+
+
+def cached_pair_names(robot) -> tuple[tuple[str, str], ...] | None:
+    """The checked pairs' link names from the file cache, without loading a model; None if not cached."""
+    try:
+        record = json.loads(_cache_path(robot.urdf_path, robot.spec.finger_opening_m).read_text())
+        return _unique((str(a), str(b)) for a, b in record["bodies"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _unique(names) -> tuple[tuple[str, str], ...]:
+    return tuple(dict.fromkeys(names))  # (a link with several geometries appears once per pair)
+
+
 def _cache_file(checker) -> Path:
-    urdf = Path(checker.urdf_path)
-    constants = (checker.finger_opening_m, CERTIFY_MARGIN_M, SAMPLES, SEED, MAX_CELLS, VERSION)
+    return _cache_path(checker.urdf_path, checker.finger_opening_m)
+
+
+def _cache_path(urdf_path, finger_opening_m: float) -> Path:
+    urdf = Path(urdf_path)
+    constants = (float(finger_opening_m), CERTIFY_MARGIN_M, SAMPLES, SEED, MAX_CELLS, VERSION)
     digest = hashlib.sha256((urdf.read_text() + repr(constants)).encode()).hexdigest()[:16]
     return urdf.with_name(f"{urdf.stem}.self-collision-{digest}.json")
 

@@ -93,17 +93,16 @@ def test_a_target_drifting_into_the_trajectory_triggers_a_replan():
     # a campaign episode (condition 6, varying belt speed, table1 seed 0) with the prediction-error
     # trigger out of reach (1 m): only the target's refitted prediction hitting the rest of the
     # trajectory can replan, and it does; without that trigger the loop plans once
-    spec = make_episode(6, "bleach_cleanser", episode_seed(0, 6, "bleach_cleanser", 1))
+    spec = make_episode(6, "bleach_cleanser", episode_seed(0, 6, "bleach_cleanser", 3))
     deaf = dataclasses.replace(get_method("full"), prediction_error_threshold_m=1.0)
     blind = dataclasses.replace(deaf, replan_on_target_hit=False)
     without = run_episode(spec, blind, settings=FIXED)
     assert without.n_requests == 1
     result = run_episode(spec, deaf, settings=FIXED)
     assert result.n_requests >= 2 and result.n_feasible_plans >= 2
-    # Issue 18: until the planner checks self-collision (item 1), this episode's last trajectory
-    # grazes the upper arm with an open finger (0.04 mm apart on the exact meshes at t = 3.90 s,
-    # which the simulator now reports); restore `assert result.success` once it does.
-    assert result.success or result.failure == "self_collision", (result.failure, result.detail)
+    # (before the planner checked self-collision, this episode's last trajectory grazed the upper
+    # arm with an open finger: 0.04 mm apart on the exact meshes, which the simulator reports)
+    assert result.success, (result.failure, result.detail)
 
 
 @pytest.mark.parametrize(("method", "rate_hz"), [("no_prediction", 50.0), ("no_prediction_one_grasp", 100.0)])

@@ -100,3 +100,38 @@ def test_the_cached_pair_set_reads_back_equal(checker, pairs):
     assert again is not None
     assert again.pairs == pairs.pairs and again.bodies == pairs.bodies and again.excluded == pairs.excluded
     assert np.array_equal(again.lipschitz, pairs.lipschitz) and np.array_equal(again.reach_m, pairs.reach_m)
+
+
+def test_the_planners_model_checks_exactly_the_certified_pairs(robot, pairs):
+    planned = {frozenset(pair) for pair in robot._core.self_collision_pairs}
+    assert planned == {frozenset(pair) for pair in pairs.bodies}
+    assert len(robot._core.self_collision_pairs) == len(planned)  # each once
+
+
+def test_a_spec_can_name_its_own_pairs_and_refuses_adjacent_ones(robot):
+    import dataclasses
+
+    from seqspa import Robot, SeqspaError
+
+    spec = dataclasses.replace(robot.spec, self_collision_pairs=(("wrist_3_link", "base_link"),))
+    assert Robot(spec=spec)._core.self_collision_pairs == [("base_link", "wrist_3_link")]
+    adjacent = dataclasses.replace(robot.spec, self_collision_pairs=(("forearm_link", "wrist_1_link"),))
+    with pytest.raises(SeqspaError, match="adjacent"):
+        Robot(spec=adjacent)
+
+
+def test_the_cpp_bounds_hold_against_the_python_meshes(robot, checker):
+    """The C++ model's mesh distances are coal's through Pinocchio's Python (the same meshes), and its
+    sphere and hull bounds never exceed them, on seeded random configurations."""
+    index = {frozenset((checker.bodies[i], checker.bodies[j])): (i, j) for i in range(len(checker.bodies))
+             for j in range(i + 1, len(checker.bodies))}
+    names = robot._core.self_collision_pairs
+    touching = 0
+    for q in np.random.default_rng(5).uniform(-np.pi, np.pi, size=(40, 6)):
+        spheres, hulls, meshes = robot._core.self_distances(q)
+        checker.update(q)
+        python = np.array([checker.pair_distance(*index[frozenset(pair)]) for pair in names])
+        np.testing.assert_allclose(meshes, python, rtol=2e-5, atol=1e-9)  # (GJK: relative 1e-5 in C++)
+        assert np.all(spheres <= python + 1e-9) and np.all(hulls <= python + 1e-4 * np.abs(python) + 1e-9)
+        touching += int(np.sum(python <= 0.0))
+    assert touching > 0

@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <random>
 
+#include <coal/distance.h>
+
 #include "seqspa/robot_model.hpp"
 
 using namespace seqspa;
@@ -91,6 +93,68 @@ void BM_AnalyticIkNearestSeed(benchmark::State& state) {
   }
 }
 
+// One self-collision pair's hull distance (GJK), at the pair of the forearm and wrist 2 (the nearest
+// pair in most poses), and the same pair's exact mesh distance (BVH traversal), for comparison.
+std::size_t forearm_wrist_2() {
+  const auto& self = robot().self_collision();
+  for (std::size_t p = 0; p < self.pairs().size(); ++p) {
+    if (self.bodies()[self.pairs()[p].near].name == "forearm_link" && self.bodies()[self.pairs()[p].far].name == "wrist_2_link")
+      return p;
+  }
+  return 0;
+}
+
+void BM_SelfPairHullDistance(benchmark::State& state) {
+  RobotWorkspace ws = robot().make_workspace();
+  const std::size_t pair = forearm_wrist_2();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    pinocchio::forwardKinematics(robot().model(), ws.data, problems().q[i++ & 255]);
+    benchmark::DoNotOptimize(robot().self_collision().hull_distance(ws.data, pair));
+  }
+}
+
+void BM_SelfPairHullFunctor(benchmark::State& state) {
+  RobotWorkspace ws = robot().make_workspace();
+  const auto& self = robot().self_collision();
+  const std::size_t pair = forearm_wrist_2();
+  const auto& a = self.bodies()[self.pairs()[pair].near];
+  const auto& b = self.bodies()[self.pairs()[pair].far];
+  coal::ComputeDistance distance(a.hull.get(), b.hull.get());
+  coal::DistanceRequest request;
+  request.enable_signed_distance = false;
+  request.gjk_tolerance = 1e-5;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    pinocchio::forwardKinematics(robot().model(), ws.data, problems().q[i++ & 255]);
+    const auto& Ma = ws.data.oMi[a.joint];
+    const auto& Mb = ws.data.oMi[b.joint];
+    coal::DistanceResult result;
+    benchmark::DoNotOptimize(distance(coal::Transform3s(Ma.rotation(), Ma.translation()),
+                                      coal::Transform3s(Mb.rotation(), Mb.translation()), request, result));
+  }
+}
+
+void BM_SelfPairGapBound(benchmark::State& state) {
+  RobotWorkspace ws = robot().make_workspace();
+  const std::size_t pair = forearm_wrist_2();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    pinocchio::forwardKinematics(robot().model(), ws.data, problems().q[i++ & 255]);
+    benchmark::DoNotOptimize(robot().self_collision().gap_bound(ws.data, pair, 1.0));
+  }
+}
+
+void BM_SelfPairMeshDistance(benchmark::State& state) {
+  RobotWorkspace ws = robot().make_workspace();
+  const std::size_t pair = forearm_wrist_2();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    pinocchio::forwardKinematics(robot().model(), ws.data, problems().q[i++ & 255]);
+    benchmark::DoNotOptimize(robot().self_collision().exact_distance(ws.data, robot().collision_geometry(), pair));
+  }
+}
+
 // Baseline: Pinocchio CLIK (damped least squares on the SE3 log error), seed 0.2 rad from the answer,
 // stop at 1e-9 error (the analytic IK's accuracy) or 200 iterations.
 void BM_BaselinePinocchioDlsIk(benchmark::State& state) {
@@ -138,5 +202,9 @@ SEQSPA_BENCH(BM_ToolJacobian);
 SEQSPA_BENCH(BM_AnalyticIkAllBranches);
 SEQSPA_BENCH(BM_AnalyticIkNearestSeed);
 SEQSPA_BENCH(BM_BaselinePinocchioDlsIk);
+SEQSPA_BENCH(BM_SelfPairHullDistance);
+SEQSPA_BENCH(BM_SelfPairHullFunctor);
+SEQSPA_BENCH(BM_SelfPairGapBound);
+SEQSPA_BENCH(BM_SelfPairMeshDistance);
 
 BENCHMARK_MAIN();

@@ -190,6 +190,8 @@ void bind_planning(py::module_& m) {
       .def_readwrite("validation_margin_m", &PlannerSettings::validation_margin_m, "link OBBs grown by this much, m")
       .def_readwrite("validation_min_gap_m", &PlannerSettings::validation_min_gap_m, "least certified gap beyond the margin (closer: a collision), m")
       .def_readwrite("validation_max_step_s", &PlannerSettings::validation_max_step_s, "longest time between two check samples, s")
+      .def_readwrite("self_collision_margin_m", &PlannerSettings::self_collision_margin_m, "least distance between two checked links (hulls or meshes), m")
+      .def_readwrite("self_collision_clearance_m", &PlannerSettings::self_collision_clearance_m, "the self-collision field acts on link pairs nearer than this, m")
       .def_readwrite("limit_tolerance", &PlannerSettings::limit_tolerance, "velocity / acceleration may exceed the planning limit this much")
       .def_readwrite("terminal_position_tolerance_m", &PlannerSettings::terminal_position_tolerance_m, "terminal position tolerance m")
       .def_readwrite("terminal_angle_tolerance_rad", &PlannerSettings::terminal_angle_tolerance_rad, "2 degrees")

@@ -67,7 +67,9 @@ void bind_robot(py::module_& m) {
       .def_property(
           "acceleration_limit", [](const RobotSpec& s) { return s.acceleration_limit; },
           [](RobotSpec& s, const Real<Vec6>& v) { s.acceleration_limit = v.value; }, "rad/s^2 per joint")
-      .def_readwrite("spheres", &RobotSpec::spheres, "control-sphere layout");
+      .def_readwrite("spheres", &RobotSpec::spheres, "control-sphere layout")
+      .def_readwrite("self_collision_pairs", &RobotSpec::self_collision_pairs,
+                     "link pairs checked against each other; empty: every two links >= 2 joints apart");
 
   py::class_<PyRobotModel>(m, "RobotModel", "UR-type arm + gripper: FK, Jacobians, IK, collision model.")
       .def(py::init<const std::string&, const RobotSpec&, const std::vector<std::string>&>(),
@@ -162,6 +164,32 @@ void bind_robot(py::module_& m) {
           },
           py::arg("pose"), py::arg("seed"), py::arg("weights") = py::none(),
           "The IK branch nearest seed (rad) in weighted joint distance, or None if unreachable")
+      .def_property_readonly(
+          "self_collision_pairs",
+          [](const PyRobotModel& r) {
+            const auto& self = r.model().self_collision();
+            std::vector<std::pair<std::string, std::string>> names;
+            for (const auto& p : self.pairs()) names.emplace_back(self.bodies()[p.near].name, self.bodies()[p.far].name);
+            return names;
+          },
+          "the checked self-collision pairs (nearer link, farther link)")
+      .def(
+          "self_distances",
+          [](PyRobotModel& r, const RealVector& q) {
+            r.model().forward_kinematics(to_vec6(q), r.ws());
+            const auto& self = r.model().self_collision();
+            const auto n = static_cast<Eigen::Index>(self.pairs().size());
+            Eigen::VectorXd spheres(n), hulls(n), exact(n);
+            for (Eigen::Index p = 0; p < n; ++p) {
+              const auto k = static_cast<std::size_t>(p);
+              spheres[p] = self.sphere_gap(r.ws().data, k);
+              hulls[p] = self.hull_distance(r.ws().data, k).distance;
+              exact[p] = self.exact_distance(r.ws().data, r.model().collision_geometry(), k);
+            }
+            return py::make_tuple(spheres, hulls, exact);
+          },
+          py::arg("q"),
+          "per checked self pair at q (rad): (bounding-sphere gap, hull distance, mesh distance), m")
       .def_property_readonly(
           "obb_bodies",
           [](const PyRobotModel& r) {

@@ -9,10 +9,7 @@
 
 namespace seqspa {
 
-namespace {
-
-// Points of one geometry object in its parent joint's frame: mesh vertices, or the 8 box corners.
-void append_points(const pinocchio::GeometryObject& object, std::vector<Vec3>& points) {
+void append_geometry_points(const pinocchio::GeometryObject& object, std::vector<Vec3>& points) {
   const Pose placement(object.placement.toHomogeneousMatrix());
   if (const auto* box = dynamic_cast<const coal::Box*>(object.geometry.get())) {
     for (int corner = 0; corner < 8; ++corner) {
@@ -28,8 +25,6 @@ void append_points(const pinocchio::GeometryObject& object, std::vector<Vec3>& p
   }
   for (const auto& v : *mesh->vertices) points.push_back(placement * Vec3(v.cast<double>()));
 }
-
-}  // namespace
 
 
 CollisionModel CollisionModel::build(const pinocchio::Model& model,
@@ -57,7 +52,7 @@ CollisionModel CollisionModel::build(const pinocchio::Model& model,
       const bool gripper = std::find(gripper_bodies.begin(), gripper_bodies.end(), body) != gripper_bodies.end();
       it = groups.emplace(body, Group{object.parentJoint, gripper, {}}).first;
     }
-    append_points(object, it->second.points);
+    append_geometry_points(object, it->second.points);
   }
 
   CollisionModel out;

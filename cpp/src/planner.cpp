@@ -21,6 +21,7 @@ std::string to_string(PlanStatus status) {
     case PlanStatus::TerminalMismatch: return "terminal_mismatch";
     case PlanStatus::NotPlanned: return "not_planned";
     case PlanStatus::StageCollision: return "stage_collision";
+    case PlanStatus::SelfCollision: return "self_collision";
   }
   return "unknown";
 }
@@ -59,6 +60,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
   require(s.lbfgs_memory >= 1 && s.max_iterations >= 0, "PlannerSettings: lbfgs_memory >= 1, max_iterations >= 0");
   require(s.validation_margin_m >= 0 && s.validation_min_gap_m > 0 && s.validation_max_step_s > 0,
           "PlannerSettings: validation_margin_m >= 0, validation_min_gap_m > 0, validation_max_step_s > 0");
+  require(s.self_collision_margin_m >= 0 && s.self_collision_clearance_m > 0,
+          "PlannerSettings: self_collision_margin_m >= 0, self_collision_clearance_m > 0");
   require(s.threads >= 1 && s.threads <= 64, "PlannerSettings: threads must be in [1, 64]");
   require(s.stage_retries >= 0 && s.stage_retries <= 100 && std::isfinite(s.stage_retry_step_s) &&
               s.stage_retry_step_s > 0.0,
@@ -90,6 +93,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
       {"validation_margin_m", s.validation_margin_m},
       {"validation_min_gap_m", s.validation_min_gap_m},
       {"validation_max_step_s", s.validation_max_step_s},
+      {"self_collision_margin_m", s.self_collision_margin_m},
+      {"self_collision_clearance_m", s.self_collision_clearance_m},
       {"limit_tolerance", s.limit_tolerance},
       {"terminal_position_tolerance_m", s.terminal_position_tolerance_m},
       {"terminal_angle_tolerance_rad", s.terminal_angle_tolerance_rad},

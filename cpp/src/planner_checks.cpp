@@ -1,6 +1,6 @@
-// The planner's checks of configurations and trajectories against the obstacles (METHOD.md 9): OBB
-// overlap, the grasp stages' first hit, a goal's clearance, the certified gap, the validation sweep,
-// and the clearance offsets of a start or goal inside an obstacle's clearance.
+// The planner's checks of configurations and trajectories against the obstacles and the arm itself
+// (METHOD.md 9): OBB overlap, the grasp stages' first hit, a goal's clearance, the certified gaps, the
+// validation sweep, and the clearance offsets of a start or goal inside an obstacle's clearance.
 #include <pinocchio/algorithm/kinematics.hpp>
 
 #include <algorithm>
@@ -121,9 +121,25 @@ GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector
       }
     }
   }
-  if (blocked) return GoalClearance::Blocked;
+  if (blocked || self_blocked(ws)) return GoalClearance::Blocked;  // (self: at this IK branch)
   if (arm_tight) return GoalClearance::Tight;
   return tool_tight ? GoalClearance::ToolTight : GoalClearance::Clear;
+}
+
+double Planner::self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws) const {
+  const SelfCollisionModel& self = robot_.self_collision();
+  const PlannerSettings& s = settings_;
+  const double gap = self.gap_bound(ws.data, pair, enough + s.self_collision_margin_m) - s.self_collision_margin_m;
+  if (!exact || gap >= s.validation_min_gap_m) return gap;
+  return self.exact_distance(ws.data, robot_.collision_geometry(), pair) - s.self_collision_margin_m;
+}
+
+bool Planner::self_blocked(RobotWorkspace& ws) const {
+  const SelfCollisionModel& self = robot_.self_collision();
+  for (std::size_t p = 0; p < self.pairs().size(); ++p) {
+    if (self.gap_bound(ws.data, p, settings_.self_collision_margin_m) < settings_.self_collision_margin_m) return true;
+  }
+  return false;
 }
 
 double Planner::clearance_bound(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
@@ -199,20 +215,51 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
   double obstacle_speed = 0.0;
   for (const auto& o : request.obstacles) obstacle_speed = std::max(obstacle_speed, o.motion.max_speed());
   const double duration = trajectory.duration();
-  const auto segment_speed = [&](int m) {
+  const auto segment_joint_speed = [&](int m) {
     Vec6 v_max = Vec6::Zero();
     for (int i = m; i < m + 3; ++i) v_max = v_max.cwiseMax(((Q.col(i + 1) - Q.col(i)) / dt).cwiseAbs());
-    return v_max.dot(lever_arm_) + obstacle_speed + 1e-9;
+    return v_max;
   };
+  // Self-collision in the same sweep: a pair's distance changes at most by the lever arms of the
+  // joints between its links times their speeds. A pair whose hulls are already within the margin at
+  // the start is measured on its meshes (hulls overlap where concave links do not touch); one whose
+  // meshes are too is where the arm already is, and left unchecked.
+  const SelfCollisionModel& self = robot_.self_collision();
+  enum class SelfCheck : char { Hull, Exact, Skip };
+  const std::size_t n_pairs = self.pairs().size();
+  std::vector<SelfCheck> self_check(n_pairs, SelfCheck::Hull);
+  pinocchio::forwardKinematics(robot_.model(), ws.data, trajectory.evaluate(0.0).q);
+  for (std::size_t p = 0; p < n_pairs; ++p) {
+    if (self_gap(p, false, s.validation_min_gap_m, ws) >= s.validation_min_gap_m) continue;
+    self_check[p] = self_gap(p, true, s.validation_min_gap_m, ws) >= s.validation_min_gap_m ? SelfCheck::Exact
+                                                                                          : SelfCheck::Skip;
+  }
+  // Per pair, a lower bound of its gap carried from the sample that measured it (less the most it can
+  // have closed since): a pair that cannot shorten the step is not measured again.
+  std::vector<double> carried(n_pairs, -INFINITY), closing(n_pairs, 0.0);
+  double t_previous = 0.0;
   for (double t = 0.0;;) {
     int m = static_cast<int>(t / dt);
     if ((m + 1) * dt <= t) ++m;  // t on a knot: the segment that starts there
     m = std::clamp(m, 0, trajectory.segments() - 1);
     const double gap = clearance_bound(trajectory.evaluate(t).q, request.t_now + t, request.obstacles, ws);
     if (gap < 0.0) return PlanStatus::Collision;
+    const Vec6 v_max = segment_joint_speed(m);
+    double window = std::min(gap / (v_max.dot(lever_arm_) + obstacle_speed + 1e-9), s.validation_max_step_s);
+    for (std::size_t p = 0; p < n_pairs; ++p) {  // (clearance_bound placed the joints for t)
+      if (self_check[p] == SelfCheck::Skip) continue;
+      carried[p] -= closing[p] * (t - t_previous);  // the last step stayed in the last sample's segment
+      closing[p] = v_max.dot(self.pairs()[p].lever) + 1e-9;
+      const double need = std::max(s.validation_min_gap_m, window * closing[p]);
+      if (carried[p] < need) {
+        carried[p] = self_gap(p, self_check[p] == SelfCheck::Exact, need, ws);
+        if (carried[p] < s.validation_min_gap_m) return PlanStatus::SelfCollision;
+      }
+      window = std::min(window, carried[p] / closing[p]);
+    }
+    t_previous = t;
     if (t >= duration) break;
     // Stay within the segment whose speed bound is used (at least a minimal step forward).
-    const double window = std::min(gap / segment_speed(m), s.validation_max_step_s);
     const double next = std::min(t + window, m + 1 < trajectory.segments() ? (m + 1) * dt : duration);
     t = std::min(duration, std::max(next, t + 1e-6));
   }

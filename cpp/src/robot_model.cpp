@@ -185,6 +185,7 @@ RobotModel::RobotModel(const std::string& urdf_path, const RobotSpec& spec,
   }
 
   collision_ = CollisionModel::build(model_, geometry_, spec.spheres, gripper_bodies);
+  self_collision_ = SelfCollisionModel::build(model_, geometry_, collision_.obbs(), spec.self_collision_pairs);
 }
 
 pinocchio::FrameIndex RobotModel::frame_index(const std::string& name) const {

@@ -32,13 +32,15 @@ STATUSES = (
     "terminal_mismatch",
     "not_planned",
     "stage_collision",
+    "self_collision",
 )
 """Candidate statuses: only "ok" trajectories are feasible. "not_planned": the candidate has a meeting
 time but was not optimized, because a valid candidate it cannot beat was found first
 (``PlannerSettings.plan_all=False``); its ``trajectory`` is None. "stage_collision": the meeting is
 reachable, but APPROACH, CLOSE or LIFT after it (and after every later meeting tried,
 ``PlannerSettings.stage_retries``) would hit a box of the call's
-:class:`~seqspa.planning.stage_check.GraspStageCheck`; not optimized."""
+:class:`~seqspa.planning.stage_check.GraspStageCheck`; not optimized. "self_collision": the optimized
+trajectory brings two links of the arm nearer than ``PlannerSettings.self_collision_margin_m``."""
 
 
 @dataclass(frozen=True)

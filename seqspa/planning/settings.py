@@ -66,6 +66,8 @@ class PlannerSettings:
     validation_margin_m: float = 0.005  # link OBBs grown by this much, m
     validation_min_gap_m: float = 0.001  # least certified gap beyond the margin (closer: a collision), m
     validation_max_step_s: float = 0.1  # longest time between two check samples, s
+    self_collision_margin_m: float = 0.002  # least distance between two checked links (hulls/meshes), m
+    self_collision_clearance_m: float = 0.02  # the self-collision field acts on pairs nearer than this, m
     limit_tolerance: float = 1.05  # velocity / acceleration may exceed the planning limit this much
     terminal_position_tolerance_m: float = 0.005
     terminal_angle_tolerance_rad: float = 0.0349  # 2 degrees

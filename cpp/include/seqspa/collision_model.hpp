@@ -48,6 +48,10 @@ struct SphereLayout {
   std::vector<std::string> bodies_without_spheres = {"base_link"};  ///< static bodies need none
 };
 
+/// Appends the points of one geometry object in its parent joint's frame (mesh vertices, or the 8
+/// corners of a box) to `points`; throws Error for other shapes.
+void append_geometry_points(const pinocchio::GeometryObject& object, std::vector<Vec3>& points);
+
 class CollisionModel {
  public:
   CollisionModel() = default;

@@ -31,6 +31,7 @@ enum class PlanStatus {
                      ///< its meeting time may be the coarse search's (Intersection::refined)
   StageCollision,    ///< the meeting is reachable, but APPROACH, CLOSE or LIFT after it would hit a box
                      ///< (PlanRequest::stages); not optimized
+  SelfCollision,     ///< the optimized trajectory brings two links of the arm too close (local minimum)
 };
 std::string to_string(PlanStatus status);
 
@@ -162,6 +163,15 @@ class Planner {
   /// conservative advancement (each sample certifies the time its gap covers).
   PlanStatus validate(const UniformBspline& trajectory, const PlanRequest& request,
                       const Intersection& intersection, RobotWorkspace& ws) const;
+
+  /// A lower bound (m) of self-collision pair p's distance beyond self_collision_margin_m at the joint
+  /// placements in ws.data (SelfCollisionModel::gap_bound: the cheapest bound that reaches `enough`, m);
+  /// with `exact`, the meshes' distance where that bound is below validation_min_gap_m.
+  double self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws) const;
+
+  /// True when the hulls of some checked pair of links at the joint placements in ws.data come within
+  /// self_collision_margin_m (conservative where concave links' hulls overlap and their meshes do not).
+  bool self_blocked(RobotWorkspace& ws) const;
 
   /// A lower bound (m) of the gap between the arm's OBBs grown by validation_margin_m at q and the
   /// obstacles at time t (bounding spheres first, then the separating-axis gap of the boxes), or -1

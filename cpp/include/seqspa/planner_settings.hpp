@@ -60,6 +60,8 @@ struct PlannerSettings {
   double validation_margin_m = 0.005;       ///< link OBBs grown by this much, m
   double validation_min_gap_m = 0.001;      ///< least certified gap beyond the margin (closer: a collision), m
   double validation_max_step_s = 0.1;       ///< longest time between two check samples, s
+  double self_collision_margin_m = 0.002;   ///< least distance between two checked links (hulls or meshes), m
+  double self_collision_clearance_m = 0.02; ///< the self-collision field acts on link pairs nearer than this, m
   double limit_tolerance = 1.05;            ///< velocity / acceleration may exceed the planning limit this much
   double terminal_position_tolerance_m = 0.005;
   double terminal_angle_tolerance_rad = 0.0349;  ///< 2 degrees

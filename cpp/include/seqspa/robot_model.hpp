@@ -1,6 +1,6 @@
 #pragma once
 // The robot model: URDF loaded by Pinocchio, reduced to the 6 arm joints with the gripper locked open;
-// forward kinematics, frame Jacobians, joint limits, analytic IK and the collision model.
+// forward kinematics, frame Jacobians, joint limits, analytic IK and the collision models (obstacles, self).
 
 #include <array>
 #include <memory>
@@ -13,6 +13,7 @@
 
 #include "seqspa/collision_model.hpp"
 #include "seqspa/ik.hpp"
+#include "seqspa/self_collision.hpp"
 #include "seqspa/types.hpp"
 
 namespace seqspa {
@@ -31,6 +32,9 @@ struct RobotSpec {
   Vec6 velocity_limit = Vec6::Constant(M_PI);  ///< rad/s, per joint
   Vec6 acceleration_limit = Vec6::Constant(5.0);  ///< rad/s^2, per joint
   SphereLayout spheres;  ///< collision control-sphere layout
+  /// Link pairs checked against each other (either order); empty: every two links with at least two
+  /// joints between them (SelfCollisionModel). seqspa.Robot passes its certified list.
+  std::vector<std::pair<std::string, std::string>> self_collision_pairs;
 };
 
 /// Joint limits of the arm, base to tip.
@@ -61,6 +65,7 @@ class RobotModel {
   const JointLimits& limits() const { return limits_; }
   const UrIk& ik() const { return ik_; }
   const CollisionModel& collision() const { return collision_; }
+  const SelfCollisionModel& self_collision() const { return self_collision_; }
   pinocchio::FrameIndex tool_frame() const { return tool_frame_; }
   pinocchio::FrameIndex flange_frame() const { return flange_frame_; }
   /// Each arm joint's rotation axis in its own frame (unit vectors), base to tip.
@@ -88,6 +93,7 @@ class RobotModel {
   JointLimits limits_;
   UrIk ik_;
   CollisionModel collision_;
+  SelfCollisionModel self_collision_;
   pinocchio::FrameIndex tool_frame_ = 0, flange_frame_ = 0;
   std::vector<pinocchio::FrameIndex> link_frames_;
   std::array<Vec3, kArmDof> joint_axes_;
