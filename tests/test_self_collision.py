@@ -123,8 +123,11 @@ def test_a_spec_can_name_its_own_pairs_and_refuses_adjacent_ones(robot):
 def test_the_cpp_bounds_hold_against_the_python_meshes(robot, checker):
     """The C++ model's mesh distances are coal's through Pinocchio's Python (the same meshes), and its
     sphere and hull bounds never exceed them, on seeded random configurations."""
-    index = {frozenset((checker.bodies[i], checker.bodies[j])): (i, j) for i in range(len(checker.bodies))
-             for j in range(i + 1, len(checker.bodies))}
+    index = {
+        frozenset((checker.bodies[i], checker.bodies[j])): (i, j)
+        for i in range(len(checker.bodies))
+        for j in range(i + 1, len(checker.bodies))
+    }
     names = robot._core.self_collision_pairs
     touching = 0
     for q in np.random.default_rng(5).uniform(-np.pi, np.pi, size=(40, 6)):
