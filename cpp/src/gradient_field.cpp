@@ -117,6 +117,40 @@ double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec
   return cost;
 }
 
+double self_collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec6& q, double clearance_m,
+                           Vec6& gradient) {
+  gradient.setZero();
+  const SelfCollisionModel& self = robot.self_collision();
+  pinocchio::forwardKinematics(robot.model(), ws.robot.data, q);
+  ws.self_joints.clear();
+  double cost = 0.0;
+  Eigen::Index n = 0;
+  for (std::size_t p = 0; p < self.pairs().size(); ++p) {
+    if (self.gap_bound(ws.robot.data, p, clearance_m) >= clearance_m) continue;
+    const SelfDistance d = self.hull_distance(ws.robot.data, p);
+    double derivative = 0.0;
+    cost += clearance_penalty((clearance_m - d.distance) / clearance_m, derivative);
+    if (derivative <= 0.0) continue;
+    if (ws.self_points.cols() < n + 2) {
+      ws.self_points.conservativeResize(3, n + 2);
+      ws.self_forces.conservativeResize(3, n + 2);
+    }
+    const Vec3 force = (derivative / clearance_m) * d.normal;  // on the farther link; minus on the nearer
+    ws.self_points.col(n) = d.on_far;
+    ws.self_forces.col(n) = force;
+    ws.self_joints.push_back(self.bodies()[self.pairs()[p].far].joint);
+    ws.self_points.col(n + 1) = d.on_near;
+    ws.self_forces.col(n + 1) = -force;
+    ws.self_joints.push_back(self.bodies()[self.pairs()[p].near].joint);
+    n += 2;
+  }
+  if (n > 0) {
+    gradient = -point_forces_to_torques(robot.joint_axes(), ws.robot.data, ws.self_points.leftCols(n),
+                                        ws.self_forces.leftCols(n), ws.self_joints);
+  }
+  return cost;
+}
+
 void sphere_gaps(const RobotModel& robot, CollisionWorkspace& ws, const Vec6& q, double t,
                  const std::vector<Obstacle>& obstacles, std::vector<double>& arm, std::vector<double>& gripper) {
   arm.assign(obstacles.size(), INFINITY);

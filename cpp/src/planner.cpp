@@ -313,6 +313,7 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
         c.solve_time_s = seconds_since(start_time) + c.stage_check_time_s;
         return;
       }
+      if (c.status == PlanStatus::SelfCollision) ws.cost.set_self_collision_weight(s.collision_weight);
     }
   }
   // L-BFGS from x, validated; once more with a raised weight when the result collides or breaks a limit.
@@ -336,6 +337,8 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
       if (attempt > 0 || (s.time_budget_s > 0 && remaining <= 0)) break;
       if (c.status == PlanStatus::Collision && s.collision_restart) {
         ws.cost.set_collision_weight(2.0 * s.collision_weight);  // EGO-style restart, once
+      } else if (c.status == PlanStatus::SelfCollision && ws.cost.self_collision_weight() == 0.0) {
+        ws.cost.set_self_collision_weight(s.collision_weight);  // the arm's own field, from now on
       } else if (c.status == PlanStatus::LimitViolation && s.feasibility_restart_factor > 1.0) {
         ws.cost.set_feasibility_weight(s.feasibility_restart_factor * s.feasibility_weight);
       } else {
@@ -356,7 +359,8 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   for (const auto& [enabled, other] : guesses) {
     const bool budget_left = s.time_budget_s <= 0 || seconds_since(start_time) < s.time_budget_s;
     if (c.status == PlanStatus::Ok || !enabled || !budget_left ||
-        (first_status != PlanStatus::Collision && first_status != PlanStatus::LimitViolation)) {
+        (first_status != PlanStatus::Collision && first_status != PlanStatus::LimitViolation &&
+         first_status != PlanStatus::SelfCollision)) {
       continue;
     }
     if (x_first.size() == 0) {
@@ -476,7 +480,8 @@ PlanResult Planner::plan(const PlanRequest& given) const {
   PlanResult result;
   const std::size_t n = request.pregrasps.size();
   result.candidates.resize(n);
-  if (in_collision(request.start.q, request.t_now, request.obstacles, 0.0, own->robot)) {
+  if (in_collision(request.start.q, request.t_now, request.obstacles, 0.0, own->robot) ||
+      self_touching(request.start.q, own->robot)) {
     for (std::size_t k = 0; k < n; ++k) {
       result.candidates[k].pregrasp_index = k;
       result.candidates[k].status = PlanStatus::StartInCollision;

@@ -134,6 +134,16 @@ double Planner::self_gap(std::size_t pair, bool exact, double enough, RobotWorks
   return self.exact_distance(ws.data, robot_.collision_geometry(), pair) - s.self_collision_margin_m;
 }
 
+bool Planner::self_touching(const Vec6& q, RobotWorkspace& ws) const {
+  pinocchio::forwardKinematics(robot_.model(), ws.data, q);
+  const SelfCollisionModel& self = robot_.self_collision();
+  for (std::size_t p = 0; p < self.pairs().size(); ++p) {
+    if (self.gap_bound(ws.data, p, 0.0) <= 0.0 && self.exact_distance(ws.data, robot_.collision_geometry(), p) <= 0.0)
+      return true;
+  }
+  return false;
+}
+
 bool Planner::self_blocked(RobotWorkspace& ws) const {
   const SelfCollisionModel& self = robot_.self_collision();
   for (std::size_t p = 0; p < self.pairs().size(); ++p) {
@@ -222,18 +232,12 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
   };
   // Self-collision in the same sweep: a pair's distance changes at most by the lever arms of the
   // joints between its links times their speeds. A pair whose hulls are already within the margin at
-  // the start is measured on its meshes (hulls overlap where concave links do not touch); one whose
-  // meshes are too is where the arm already is, and left unchecked.
+  // the start is measured on its meshes (hulls overlap where concave links do not touch).
   const SelfCollisionModel& self = robot_.self_collision();
-  enum class SelfCheck : char { Hull, Exact, Skip };
   const std::size_t n_pairs = self.pairs().size();
-  std::vector<SelfCheck> self_check(n_pairs, SelfCheck::Hull);
+  std::vector<char> on_meshes(n_pairs, 0);
   pinocchio::forwardKinematics(robot_.model(), ws.data, trajectory.evaluate(0.0).q);
-  for (std::size_t p = 0; p < n_pairs; ++p) {
-    if (self_gap(p, false, s.validation_min_gap_m, ws) >= s.validation_min_gap_m) continue;
-    self_check[p] = self_gap(p, true, s.validation_min_gap_m, ws) >= s.validation_min_gap_m ? SelfCheck::Exact
-                                                                                          : SelfCheck::Skip;
-  }
+  for (std::size_t p = 0; p < n_pairs; ++p) on_meshes[p] = self_gap(p, false, s.validation_min_gap_m, ws) < s.validation_min_gap_m;
   // Per pair, a lower bound of its gap carried from the sample that measured it (less the most it can
   // have closed since): a pair that cannot shorten the step is not measured again.
   std::vector<double> carried(n_pairs, -INFINITY), closing(n_pairs, 0.0);
@@ -247,12 +251,11 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
     const Vec6 v_max = segment_joint_speed(m);
     double window = std::min(gap / (v_max.dot(lever_arm_) + obstacle_speed + 1e-9), s.validation_max_step_s);
     for (std::size_t p = 0; p < n_pairs; ++p) {  // (clearance_bound placed the joints for t)
-      if (self_check[p] == SelfCheck::Skip) continue;
       carried[p] -= closing[p] * (t - t_previous);  // the last step stayed in the last sample's segment
       closing[p] = v_max.dot(self.pairs()[p].lever) + 1e-9;
       const double need = std::max(s.validation_min_gap_m, window * closing[p]);
       if (carried[p] < need) {
-        carried[p] = self_gap(p, self_check[p] == SelfCheck::Exact, need, ws);
+        carried[p] = self_gap(p, on_meshes[p] != 0, need, ws);
         if (carried[p] < s.validation_min_gap_m) return PlanStatus::SelfCollision;
       }
       window = std::min(window, carried[p] / closing[p]);

@@ -145,6 +145,7 @@ SelfDistance SelfCollisionModel::hull_distance(const pinocchio::Data& data, std:
                                 request, result);
   out.on_near = result.nearest_points[0];
   out.on_far = result.nearest_points[1];
+  out.normal = result.normal;
   return out;
 }
 

@@ -23,6 +23,7 @@ void TrajectoryCost::setup(const JointState& start, const Vec6& q_goal, const Ve
   t_start_ = t_start;
   obstacles_ = obstacles;
   collision_weight_ = settings_.collision_weight;
+  self_collision_weight_ = 0.0;
   feasibility_weight_ = settings_.feasibility_weight;
   const int n_points = segments + 3;
   Q_.setZero(kArmDof, n_points);
@@ -93,6 +94,15 @@ double TrajectoryCost::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& grad)
     }
   }
   b.collision = collision_weight_ * collision;
+  if (self_collision_weight_ > 0.0) {
+    Vec6 gq;
+    double self = 0.0;
+    for (int i = kFirstFree; i < Q_.cols(); ++i) {
+      self += self_collision_cost(robot_, collision_ws_, Q_.col(i), settings_.self_collision_clearance_m, gq);
+      dQ_.col(i) += self_collision_weight_ * gq;
+    }
+    b.collision += self_collision_weight_ * self;
+  }
   b.total = b.smoothness + b.feasibility + b.joint_limits + b.terminal + b.collision;
 
   // Chain rule to the variables.

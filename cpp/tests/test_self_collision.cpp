@@ -6,6 +6,7 @@
 
 #include <random>
 
+#include "seqspa/gradient_field.hpp"
 #include "seqspa/planner.hpp"
 #include "test_planner_requests.hpp"
 
@@ -165,4 +166,38 @@ TEST(SelfCollision, TheForearmAndWrist2AreNearAtHomeButClear) {
   const std::size_t p = pair_index(self, "forearm_link", "wrist_2_link");
   EXPECT_GT(self.hull_distance(ws.data, p).distance, 0.0);
   EXPECT_LT(self.sphere_gap(ws.data, p), 0.0);  // the spheres alone could not tell
+}
+
+TEST(SelfCollision, TheFieldsGradientMatchesFiniteDifferencesAndPushesTheLinksApart) {
+  CollisionWorkspace ws(robot());
+  const double clearance = 0.05;
+  Vec6 q = folded();
+  q[2] = 2.5;  // folded, the wrist near the upper arm and the shoulder but not through them
+  Vec6 g;
+  const double cost = self_collision_cost(robot(), ws, q, clearance, g);
+  ASSERT_GT(cost, 0.0);
+  for (int j = 0; j < kArmDof; ++j) {
+    const double h = 1e-6;
+    Vec6 dq = Vec6::Zero(), unused;
+    dq[j] = h;
+    const double numeric = (self_collision_cost(robot(), ws, q + dq, clearance, unused) -
+                            self_collision_cost(robot(), ws, q - dq, clearance, unused)) / (2 * h);
+    EXPECT_NEAR(g[j], numeric, 1e-3 * std::max(1.0, std::abs(numeric))) << "joint " << j;
+  }
+  Vec6 unused;  // a small step down the gradient lowers the cost
+  EXPECT_LT(self_collision_cost(robot(), ws, q - 1e-3 * g / g.norm(), clearance, unused), cost);
+  EXPECT_EQ(self_collision_cost(robot(), ws, home(), 0.005, g), 0.0);  // clear at home
+  EXPECT_TRUE(g.isZero());
+}
+
+TEST(SelfCollision, AStartThatTouchesItselfIsStartInCollision) {
+  const Planner planner(robot(), deterministic_settings());
+  PlanRequest request = seqspa::test::simple_request(2);
+  request.start.q = folded();
+  const PlanResult result = planner.plan(request);
+  ASSERT_EQ(result.candidates.size(), 2u);
+  for (const Candidate& c : result.candidates) EXPECT_EQ(c.status, PlanStatus::StartInCollision);
+  RobotWorkspace ws = robot().make_workspace();
+  EXPECT_TRUE(planner.self_touching(folded(), ws));
+  EXPECT_FALSE(planner.self_touching(home(), ws));
 }

@@ -24,6 +24,9 @@ struct CollisionWorkspace {
   Eigen::Matrix3Xd forces;         // repulsive force per sphere, N (penalty units per m)
   std::vector<std::size_t> joints; // joint of each sphere
   std::vector<std::size_t> near;   // obstacles near the body being processed
+  Eigen::Matrix3Xd self_points;    // the self-collision field's closest points, m
+  Eigen::Matrix3Xd self_forces;    // ... and forces on them
+  std::vector<std::size_t> self_joints;  // ... and the joints they are fixed to
 };
 
 /// Collision cost J_c(q) = sum over spheres of phi(c) of one configuration q (rad), with the
@@ -32,6 +35,14 @@ struct CollisionWorkspace {
 /// obstacles marked ignore_gripper. On return ws.robot.data holds the joint placements of q.
 double collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec6& q, double t,
                       const std::vector<Obstacle>& obstacles, Vec6& gradient);
+
+/// Self-collision cost of configuration q (rad): over the robot's checked link pairs whose hulls are
+/// nearer than `clearance_m` (m), phi((clearance - d) / clearance) of the hulls' signed distance d. The
+/// closest points of each such pair are pushed apart along the distance's gradient (equal and
+/// opposite forces), turned into joint torques by the same force recursion; writes dJ/dq to
+/// `gradient`. On return ws.robot.data holds the joint placements of q.
+double self_collision_cost(const RobotModel& robot, CollisionWorkspace& ws, const Vec6& q, double clearance_m,
+                           Vec6& gradient);
 
 /// The smallest sphere gap (distance to the box minus radius, m; < 0: overlap) of the arm spheres
 /// (`arm`) and of the gripper spheres (`gripper`) to each obstacle at q (rad) and absolute time t (s),

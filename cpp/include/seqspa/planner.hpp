@@ -22,7 +22,7 @@ namespace seqspa {
 enum class PlanStatus {
   Ok,                ///< valid: collision-free (OBB check), within limits, reaches the pregrasp
   NoIntersection,    ///< no meeting time with a reachable, feasible pregrasp
-  StartInCollision,  ///< the start configuration already overlaps an obstacle
+  StartInCollision,  ///< the start configuration already overlaps an obstacle, or the arm touches itself
   Collision,         ///< the optimized trajectory still collides (local minimum)
   LimitViolation,    ///< joint position, velocity or acceleration limits broken
   TerminalMismatch,  ///< the end state misses the pregrasp pose or velocity
@@ -168,6 +168,9 @@ class Planner {
   /// placements in ws.data (SelfCollisionModel::gap_bound: the cheapest bound that reaches `enough`, m);
   /// with `exact`, the meshes' distance where that bound is below validation_min_gap_m.
   double self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws) const;
+
+  /// True when two checked links of the arm at q (rad) touch (their meshes, where the hulls do).
+  bool self_touching(const Vec6& q, RobotWorkspace& ws) const;
 
   /// True when the hulls of some checked pair of links at the joint placements in ws.data come within
   /// self_collision_margin_m (conservative where concave links' hulls overlap and their meshes do not).

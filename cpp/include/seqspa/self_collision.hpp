@@ -48,6 +48,7 @@ struct SelfDistance {
   double distance = 0.0;        ///< m; negative: penetration depth of the hulls
   Vec3 on_near = Vec3::Zero();  ///< closest point on the nearer link
   Vec3 on_far = Vec3::Zero();   ///< closest point on the farther link
+  Vec3 normal = Vec3::Zero();   ///< unit direction in which moving the farther link raises the distance
 };
 
 class SelfCollisionModel {

@@ -31,6 +31,10 @@ class TrajectoryCost {
   double dt() const { return dt_; }
   double collision_weight() const { return collision_weight_; }
   void set_collision_weight(double w) { collision_weight_ = w; }
+  /// Weight of the self-collision field (0 after setup: the planner turns it on for a trajectory that
+  /// validation found too close to itself); its cost counts in CostBreakdown::collision.
+  double self_collision_weight() const { return self_collision_weight_; }
+  void set_self_collision_weight(double w) { self_collision_weight_ = w; }
   double feasibility_weight() const { return feasibility_weight_; }
   void set_feasibility_weight(double w) { feasibility_weight_ = w; }
 
@@ -53,6 +57,7 @@ class TrajectoryCost {
   JointState start_;
   Vec6 q_goal_ = Vec6::Zero(), qd_goal_ = Vec6::Zero();
   double dt_ = 0.1, t_start_ = 0.0, collision_weight_ = 0.0, feasibility_weight_ = 0.0;
+  double self_collision_weight_ = 0.0;
   int num_variables_ = 0;
   ControlPoints Q_, dQ_, term_grad_;
   CostBreakdown breakdown_;
