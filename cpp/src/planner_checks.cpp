@@ -126,10 +126,12 @@ GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector
   return tool_tight ? GoalClearance::ToolTight : GoalClearance::Clear;
 }
 
-double Planner::self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws) const {
+double Planner::self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws,
+                         const coal::DistanceRequest* warm) const {
   const SelfCollisionModel& self = robot_.self_collision();
   const PlannerSettings& s = settings_;
-  const double gap = self.gap_bound(ws.data, pair, enough + s.self_collision_margin_m) - s.self_collision_margin_m;
+  const double gap =
+      self.gap_bound(ws.data, pair, enough + s.self_collision_margin_m, warm) - s.self_collision_margin_m;
   if (!exact || gap >= s.validation_min_gap_m) return gap;
   return self.exact_distance(ws.data, robot_.collision_geometry(), pair) - s.self_collision_margin_m;
 }
@@ -241,6 +243,7 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
   // Per pair, a lower bound of its gap carried from the sample that measured it (less the most it can
   // have closed since): a pair that cannot shorten the step is not measured again.
   std::vector<double> carried(n_pairs, -INFINITY), closing(n_pairs, 0.0);
+  const std::vector<coal::DistanceRequest> warm(n_pairs, SelfCollisionModel::warm_request());  // GJK's last answers
   double t_previous = 0.0;
   for (double t = 0.0;;) {
     int m = static_cast<int>(t / dt);
@@ -255,7 +258,7 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
       closing[p] = v_max.dot(self.pairs()[p].lever) + 1e-9;
       const double need = std::max(s.validation_min_gap_m, window * closing[p]);
       if (carried[p] < need) {
-        carried[p] = self_gap(p, on_meshes[p] != 0, need, ws);
+        carried[p] = self_gap(p, on_meshes[p] != 0, need, ws, &warm[p]);
         if (carried[p] < s.validation_min_gap_m) return PlanStatus::SelfCollision;
       }
       window = std::min(window, carried[p] / closing[p]);

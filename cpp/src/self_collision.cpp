@@ -119,7 +119,14 @@ double SelfCollisionModel::sphere_gap(const pinocchio::Data& data, std::size_t p
   return (ca - cb).norm() - a.radius - b.radius;
 }
 
-double SelfCollisionModel::gap_bound(const pinocchio::Data& data, std::size_t pair, double enough) const {
+coal::DistanceRequest SelfCollisionModel::warm_request() {
+  coal::DistanceRequest request = distance_request(false);
+  request.gjk_initial_guess = coal::GJKInitialGuess::CachedGuess;
+  return request;
+}
+
+double SelfCollisionModel::gap_bound(const pinocchio::Data& data, std::size_t pair, double enough,
+                                     const coal::DistanceRequest* warm) const {
   const double sphere = sphere_gap(data, pair);
   if (sphere >= enough) return sphere;
   const SelfCollisionBody& a = bodies_[pairs_[pair].near];
@@ -128,9 +135,11 @@ double SelfCollisionModel::gap_bound(const pinocchio::Data& data, std::size_t pa
   const pinocchio::SE3& Mb = data.oMi[b.joint];
   const double boxes = boxes_separation(world_box(a, Ma), world_box(b, Mb));
   if (boxes >= enough) return boxes;
-  static const coal::DistanceRequest request = distance_request(false);
+  static const coal::DistanceRequest cold = distance_request(false);
+  const coal::DistanceRequest& request = warm != nullptr ? *warm : cold;
   coal::DistanceResult result;
   const double hulls = coal::distance(a.hull.get(), to_coal(Ma), b.hull.get(), to_coal(Mb), request, result);
+  if (warm != nullptr) warm->updateGuess(result);
   // (unsigned: an overlap gives <= 0; GJK stops within a relative kGjkTolerance, taken off)
   return std::max({sphere, boxes, std::max(hulls, 0.0) * (1.0 - 10.0 * kGjkTolerance)});
 }

@@ -167,7 +167,8 @@ class Planner {
   /// A lower bound (m) of self-collision pair p's distance beyond self_collision_margin_m at the joint
   /// placements in ws.data (SelfCollisionModel::gap_bound: the cheapest bound that reaches `enough`, m);
   /// with `exact`, the meshes' distance where that bound is below validation_min_gap_m.
-  double self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws) const;
+  double self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws,
+                  const coal::DistanceRequest* warm = nullptr) const;
 
   /// True when two checked links of the arm at q (rad) touch (their meshes, where the hulls do).
   bool self_touching(const Vec6& q, RobotWorkspace& ws) const;

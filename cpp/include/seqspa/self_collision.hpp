@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include <coal/collision_data.h>
 #include <coal/shape/geometric_shapes.h>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/geometry.hpp>
@@ -71,7 +72,12 @@ class SelfCollisionModel {
   /// A lower bound (m) of a pair's distance at the placements in `data`, from the cheapest test that
   /// reaches `enough` (m): the bounding spheres', the OBBs' separating-axis gap, else the hulls' distance
   /// (<= 0 where the hulls overlap).
-  double gap_bound(const pinocchio::Data& data, std::size_t pair, double enough) const;
+  /// With `warm` (a request of warm_request(), one per pair), GJK starts from that pair's last answer:
+  /// fewer iterations along a trajectory.
+  double gap_bound(const pinocchio::Data& data, std::size_t pair, double enough,
+                   const coal::DistanceRequest* warm = nullptr) const;
+  /// A distance request for gap_bound that carries GJK's last answer from call to call.
+  static coal::DistanceRequest warm_request();
   /// Signed distance of the pair's hulls at the placements in `data`, with closest points: a lower
   /// bound of the meshes' distance.
   SelfDistance hull_distance(const pinocchio::Data& data, std::size_t pair) const;
