@@ -60,6 +60,10 @@ double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vecto
   // (for any_hit, the configurations first: a hit lasts a while, so every 8th sample is checked
   // first, then every 4th, 2nd and the rest)
   std::vector<std::pair<std::size_t, Vec6>> path;
+  // (an IK branch that folds the arm into itself blocks the stage too; in_collision placed the joints)
+  const auto hit = [&](const Vec6& q_k, double t_k) {
+    return in_collision(q_k, t_k, obstacles, inflation_m, ws) || self_blocked(ws);
+  };
   for (std::size_t k = 0; k < poses.size(); ++k) {
     std::optional<Vec6> solution = branch >= 0 ? robot_.ik().solve_in_branch(poses[k], branch, q) : std::nullopt;
     if (!solution || (*solution - q).cwiseAbs().maxCoeff() > kSmallStepRad)
@@ -69,14 +73,14 @@ double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vecto
     if (times[k] < t_from - 1e-9) continue;
     if (any_hit) {
       path.emplace_back(k, q);
-    } else if (in_collision(q, times[k], obstacles, inflation_m, ws)) {
+    } else if (hit(q, times[k])) {
       return times[k];
     }
   }
   for (std::size_t stride = 8; stride >= 1; stride /= 2) {
     for (std::size_t i = 0; i < path.size(); i += stride) {
       if (stride < 8 && i % (2 * stride) == 0) continue;  // checked at the coarser stride
-      if (in_collision(path[i].second, times[path[i].first], obstacles, inflation_m, ws)) return times[path[i].first];
+      if (hit(path[i].second, times[path[i].first])) return times[path[i].first];
     }
   }
   return INFINITY;
@@ -148,8 +152,9 @@ bool Planner::self_touching(const Vec6& q, RobotWorkspace& ws) const {
 
 bool Planner::self_blocked(RobotWorkspace& ws) const {
   const SelfCollisionModel& self = robot_.self_collision();
+  const double least = settings_.self_collision_margin_m + settings_.validation_min_gap_m;  // as validation
   for (std::size_t p = 0; p < self.pairs().size(); ++p) {
-    if (self.gap_bound(ws.data, p, settings_.self_collision_margin_m) < settings_.self_collision_margin_m) return true;
+    if (self.gap_bound(ws.data, p, least) < least) return true;
   }
   return false;
 }

@@ -135,8 +135,8 @@ double SelfCollisionModel::gap_bound(const pinocchio::Data& data, std::size_t pa
   const pinocchio::SE3& Mb = data.oMi[b.joint];
   const double boxes = boxes_separation(world_box(a, Ma), world_box(b, Mb));
   if (boxes >= enough) return boxes;
-  static const coal::DistanceRequest cold = distance_request(false);
-  const coal::DistanceRequest& request = warm != nullptr ? *warm : cold;
+  // (a request per call or per caller: coal may write its guess into one)
+  const coal::DistanceRequest request = warm != nullptr ? *warm : distance_request(false);
   coal::DistanceResult result;
   const double hulls = coal::distance(a.hull.get(), to_coal(Ma), b.hull.get(), to_coal(Mb), request, result);
   if (warm != nullptr) warm->updateGuess(result);
@@ -145,7 +145,7 @@ double SelfCollisionModel::gap_bound(const pinocchio::Data& data, std::size_t pa
 }
 
 SelfDistance SelfCollisionModel::hull_distance(const pinocchio::Data& data, std::size_t pair) const {
-  static const coal::DistanceRequest request = distance_request(true);
+  const coal::DistanceRequest request = distance_request(true);
   const SelfCollisionBody& a = bodies_[pairs_[pair].near];
   const SelfCollisionBody& b = bodies_[pairs_[pair].far];
   coal::DistanceResult result;
@@ -160,7 +160,7 @@ SelfDistance SelfCollisionModel::hull_distance(const pinocchio::Data& data, std:
 
 double SelfCollisionModel::exact_distance(const pinocchio::Data& data, const pinocchio::GeometryModel& geometry,
                                           std::size_t pair) const {
-  static const coal::DistanceRequest request = distance_request(true);
+  const coal::DistanceRequest request = distance_request(true);
   const SelfCollisionBody& a = bodies_[pairs_[pair].near];
   const SelfCollisionBody& b = bodies_[pairs_[pair].far];
   double smallest = INFINITY;

@@ -174,7 +174,8 @@ class Planner {
   bool self_touching(const Vec6& q, RobotWorkspace& ws) const;
 
   /// True when the hulls of some checked pair of links at the joint placements in ws.data come within
-  /// self_collision_margin_m (conservative where concave links' hulls overlap and their meshes do not).
+  /// self_collision_margin_m + validation_min_gap_m, the least gap validation certifies (conservative
+  /// where concave links' hulls overlap and their meshes do not).
   bool self_blocked(RobotWorkspace& ws) const;
 
   /// A lower bound (m) of the gap between the arm's OBBs grown by validation_margin_m at q and the
@@ -191,7 +192,8 @@ class Planner {
 
   /// Follows tool poses (at `times`, s) through IK, each the branch nearest the previous solution
   /// (from `seed`; unreachable poses are skipped), and returns the first time >= t_from (s) at which
-  /// the link OBBs grown by inflation_m overlap an obstacle; inf if none does. With any_hit, some
+  /// the link OBBs grown by inflation_m overlap an obstacle, or the arm comes within its self-collision
+  /// margin (self_blocked); inf if neither happens. With any_hit, some
   /// time of a hit (not always the first; sooner found when one exists); inf all the same.
   double first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times, const Vec6& seed,
                          double t_from, const std::vector<Obstacle>& obstacles, double inflation_m,
