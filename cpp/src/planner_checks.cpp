@@ -144,8 +144,8 @@ bool Planner::self_touching(const Vec6& q, RobotWorkspace& ws) const {
   pinocchio::forwardKinematics(robot_.model(), ws.data, q);
   const SelfCollisionModel& self = robot_.self_collision();
   for (std::size_t p = 0; p < self.pairs().size(); ++p) {
-    if (self.gap_bound(ws.data, p, 0.0) <= 0.0 && self.exact_distance(ws.data, robot_.collision_geometry(), p) <= 0.0)
-      return true;
+    if (self.gap_bound(ws.data, p, 0.0) > 0.0) continue;
+    if (self.exact_distance(ws.data, robot_.collision_geometry(), p) <= 0.0) return true;
   }
   return false;
 }
@@ -244,7 +244,9 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
   const std::size_t n_pairs = self.pairs().size();
   std::vector<char> on_meshes(n_pairs, 0);
   pinocchio::forwardKinematics(robot_.model(), ws.data, trajectory.evaluate(0.0).q);
-  for (std::size_t p = 0; p < n_pairs; ++p) on_meshes[p] = self_gap(p, false, s.validation_min_gap_m, ws) < s.validation_min_gap_m;
+  for (std::size_t p = 0; p < n_pairs; ++p) {
+    on_meshes[p] = self_gap(p, false, s.validation_min_gap_m, ws) < s.validation_min_gap_m;
+  }
   // Per pair, a lower bound of its gap carried from the sample that measured it (less the most it can
   // have closed since): a pair that cannot shorten the step is not measured again.
   std::vector<double> carried(n_pairs, -INFINITY), closing(n_pairs, 0.0);

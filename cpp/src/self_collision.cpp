@@ -65,17 +65,20 @@ SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, cons
     body.center = 0.5 * (lo + hi);
     for (const Vec3& p : points[b]) body.radius = std::max(body.radius, (p - body.center).norm());
     try {
-      body.hull.reset(coal::ConvexBase::convexHull(vertices, static_cast<unsigned int>(vertices->size()), true, "Qt"));
+      const auto n = static_cast<unsigned int>(vertices->size());
+      body.hull.reset(coal::ConvexBase::convexHull(vertices, n, true, "Qt"));  // (triangles: GJK's hill climbing)
     } catch (const std::exception& e) {
       throw Error("self-collision model: no convex hull of link '" + body.name + "': " + e.what());
     }
     if (!body.hull) throw Error("self-collision model: no convex hull of link '" + body.name + "'");
-    const auto box = std::find_if(boxes.begin(), boxes.end(), [&](const BodyObb& b) { return b.body == body.name; });
+    const auto box =
+        std::find_if(boxes.begin(), boxes.end(), [&](const BodyObb& obb) { return obb.body == body.name; });
     if (box == boxes.end()) throw Error("self-collision model: link '" + body.name + "' has no OBB");
     body.box = box->box;
   }
   const auto ordered = [&](std::size_t a, std::size_t b) {
-    SelfCollisionPair p = out.bodies_[a].joint <= out.bodies_[b].joint ? SelfCollisionPair{a, b} : SelfCollisionPair{b, a};
+    SelfCollisionPair p =
+        out.bodies_[a].joint <= out.bodies_[b].joint ? SelfCollisionPair{a, b} : SelfCollisionPair{b, a};
     const SelfCollisionBody& far = out.bodies_[p.far];
     double reach = far.center.norm() + far.radius;  // from the far link's own joint origin
     for (std::size_t k = far.joint; k > out.bodies_[p.near].joint && k >= 1; --k) {
