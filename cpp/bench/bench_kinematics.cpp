@@ -10,8 +10,6 @@
 #include <algorithm>
 #include <random>
 
-#include <coal/distance.h>
-
 #include "seqspa/robot_model.hpp"
 
 using namespace seqspa;
@@ -114,27 +112,6 @@ void BM_SelfPairHullDistance(benchmark::State& state) {
   }
 }
 
-void BM_SelfPairHullFunctor(benchmark::State& state) {
-  RobotWorkspace ws = robot().make_workspace();
-  const auto& self = robot().self_collision();
-  const std::size_t pair = forearm_wrist_2();
-  const auto& a = self.bodies()[self.pairs()[pair].near];
-  const auto& b = self.bodies()[self.pairs()[pair].far];
-  coal::ComputeDistance distance(a.hull.get(), b.hull.get());
-  coal::DistanceRequest request;
-  request.enable_signed_distance = false;
-  request.gjk_tolerance = 1e-5;
-  std::size_t i = 0;
-  for (auto _ : state) {
-    pinocchio::forwardKinematics(robot().model(), ws.data, problems().q[i++ & 255]);
-    const auto& Ma = ws.data.oMi[a.joint];
-    const auto& Mb = ws.data.oMi[b.joint];
-    coal::DistanceResult result;
-    benchmark::DoNotOptimize(distance(coal::Transform3s(Ma.rotation(), Ma.translation()),
-                                      coal::Transform3s(Mb.rotation(), Mb.translation()), request, result));
-  }
-}
-
 void BM_SelfPairGapBound(benchmark::State& state) {
   RobotWorkspace ws = robot().make_workspace();
   const std::size_t pair = forearm_wrist_2();
@@ -203,7 +180,6 @@ SEQSPA_BENCH(BM_AnalyticIkAllBranches);
 SEQSPA_BENCH(BM_AnalyticIkNearestSeed);
 SEQSPA_BENCH(BM_BaselinePinocchioDlsIk);
 SEQSPA_BENCH(BM_SelfPairHullDistance);
-SEQSPA_BENCH(BM_SelfPairHullFunctor);
 SEQSPA_BENCH(BM_SelfPairGapBound);
 SEQSPA_BENCH(BM_SelfPairMeshDistance);
 

@@ -126,7 +126,7 @@ double self_collision_cost(const RobotModel& robot, CollisionWorkspace& ws, cons
   double cost = 0.0;
   Eigen::Index n = 0;
   for (std::size_t p = 0; p < self.pairs().size(); ++p) {
-    if (self.gap_bound(ws.robot.data, p, clearance_m) >= clearance_m) continue;
+    if (self.sphere_gap(ws.robot.data, p) >= clearance_m) continue;  // (else one signed GJK, not two)
     const SelfDistance d = self.hull_distance(ws.robot.data, p);
     double derivative = 0.0;
     cost += clearance_penalty((clearance_m - d.distance) / clearance_m, derivative);

@@ -11,23 +11,6 @@
 
 namespace seqspa {
 
-namespace {
-
-// The world OBB of an arm body whose joint frame is M (its centre, when known, given).
-Obb link_box(const BodyObb& body, const pinocchio::SE3& M, const Vec3& center) {
-  Obb box;
-  box.center = center;
-  box.rotation = M.rotation() * body.box.rotation;
-  box.half_extents = body.box.half_extents;
-  return box;
-}
-
-Obb link_box(const BodyObb& body, const pinocchio::SE3& M) {
-  return link_box(body, M, M.rotation() * body.box.center + M.translation());
-}
-
-}  // namespace
-
 bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                            double inflation_m, RobotWorkspace& ws) const {
   pinocchio::forwardKinematics(robot_.model(), ws.data, q);
@@ -36,7 +19,7 @@ bool Planner::in_collision(const Vec6& q, double t, const std::vector<Obstacle>&
     const Obb box = obstacle.at(t);
     for (const auto& body : bodies) {
       if (body.gripper && obstacle.ignore_gripper) continue;
-      if (boxes_overlap(link_box(body, ws.data.oMi[body.joint]), box, inflation_m)) return true;
+      if (boxes_overlap(placed_box(body.box, ws.data.oMi[body.joint]), box, inflation_m)) return true;
     }
   }
   return false;
@@ -103,7 +86,7 @@ GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector
       const auto& M = ws.data.oMi[body.joint];
       const Vec3 center = M.rotation() * body.box.center + M.translation();
       if (excess(box, center) > body.box.half_extents.norm()) continue;
-      if (!boxes_overlap(link_box(body, M, center), box, 0.0)) continue;
+      if (!boxes_overlap(placed_box(body.box, M, center), box, 0.0)) continue;
       if (tool_fixed(body.joint)) return GoalClearance::ToolBlocked;
       blocked = true;
     }
@@ -177,11 +160,7 @@ double Planner::clearance_bound(const Vec6& q, double t, const std::vector<Obsta
         gap = std::min(gap, sphere_gap);
         continue;
       }
-      Obb link;
-      link.center = center;
-      link.rotation = M.rotation() * body.box.rotation;
-      link.half_extents = body.box.half_extents;
-      const double box_gap = boxes_separation(link, box) - s.validation_margin_m;
+      const double box_gap = boxes_separation(placed_box(body.box, M, center), box) - s.validation_margin_m;
       if (box_gap < s.validation_min_gap_m) return -1.0;
       gap = std::min(gap, box_gap);
     }

@@ -25,14 +25,6 @@ coal::DistanceRequest distance_request(bool signed_distance) {
   return request;
 }
 
-Obb world_box(const SelfCollisionBody& body, const pinocchio::SE3& M) {
-  Obb box;
-  box.center = M.rotation() * body.box.center + M.translation();
-  box.rotation = M.rotation() * body.box.rotation;
-  box.half_extents = body.box.half_extents;
-  return box;
-}
-
 }  // namespace
 
 SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, const pinocchio::GeometryModel& geometry,
@@ -136,7 +128,7 @@ double SelfCollisionModel::gap_bound(const pinocchio::Data& data, std::size_t pa
   const SelfCollisionBody& b = bodies_[pairs_[pair].far];
   const pinocchio::SE3& Ma = data.oMi[a.joint];
   const pinocchio::SE3& Mb = data.oMi[b.joint];
-  const double boxes = boxes_separation(world_box(a, Ma), world_box(b, Mb));
+  const double boxes = boxes_separation(placed_box(a.box, Ma), placed_box(b.box, Mb));
   if (boxes >= enough) return boxes;
   // (a request per call or per caller: coal may write its guess into one)
   const coal::DistanceRequest request = warm != nullptr ? *warm : distance_request(false);

@@ -48,6 +48,19 @@ struct SphereLayout {
   std::vector<std::string> bodies_without_spheres = {"base_link"};  ///< static bodies need none
 };
 
+/// A box fixed in a joint frame, placed in the world by that frame's pose M (its world centre, when
+/// already known, given).
+inline Obb placed_box(const Obb& local, const pinocchio::SE3& M, const Vec3& center) {
+  Obb box;
+  box.center = center;
+  box.rotation = M.rotation() * local.rotation;
+  box.half_extents = local.half_extents;
+  return box;
+}
+inline Obb placed_box(const Obb& local, const pinocchio::SE3& M) {
+  return placed_box(local, M, M.rotation() * local.center + M.translation());
+}
+
 /// Appends the points of one geometry object in its parent joint's frame (mesh vertices, or the 8
 /// corners of a box) to `points`; throws Error for other shapes.
 void append_geometry_points(const pinocchio::GeometryObject& object, std::vector<Vec3>& points);
