@@ -270,6 +270,13 @@ def _split(text: str) -> list[str]:
     return [item.strip() for item in text.split(",") if item.strip()]
 
 
+RUN_DEFAULTS = {
+    "table1": {"conditions": "1-10", "methods": "all", "trials": 40},
+    "faults": {"conditions": "1-5", "methods": "full", "trials": 10},
+}
+"""``seqspa bench run``'s defaults of --conditions, --methods and --trials per --mode."""
+
+
 def bench_run(args: argparse.Namespace) -> int:
     """Run or resume a campaign: one JSON line per episode in --out/episodes.jsonl."""
     import logging
@@ -278,32 +285,48 @@ def bench_run(args: argparse.Namespace) -> int:
     from seqspa.framework import METHODS, EpisodeSettings
 
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    faults = args.mode == "faults"
+    defaults = RUN_DEFAULTS["faults" if faults else "table1"]
+    text = args.conditions or defaults["conditions"]
     try:
-        conditions = parse_conditions(args.conditions)
+        conditions = parse_conditions(text)
     except ValueError:
-        print(
-            f"seqspa bench run: --conditions: expected e.g. 1-10 or 1,3,5, got {args.conditions!r}",
-            file=sys.stderr,
-        )
+        print(f"seqspa bench run: --conditions: expected e.g. 1-10 or 1,3,5, got {text!r}", file=sys.stderr)
         return 2
-    methods = list(METHODS) if args.methods == "all" else _split(args.methods)
+    method_text = args.methods or defaults["methods"]
+    methods = list(METHODS) if method_text == "all" else _split(method_text)
     objects = "all" if args.objects == "all" else _split(args.objects)
+    trials = args.trials if args.trials is not None else int(defaults["trials"])
+    options = {
+        "workers": args.workers,
+        "executor": args.executor,
+        "progress": not args.no_progress,
+        "ray_address": args.ray_address,
+    }
     try:
         settings = EpisodeSettings(
             charge_planning_time="fixed" if args.deterministic else "measured", time_limit_s=args.time_limit
         )
+        if faults:
+            from seqspa.bench.fault_campaign import run_fault_campaign
+
+            classes = "all" if args.faults == "all" else _split(args.faults)
+            runs = run_fault_campaign(
+                args.out, classes, conditions, methods, objects, trials, args.seed, settings, **options
+            )
+            n_run, n_success = sum(r.n_run for r in runs), sum(r.n_success for r in runs)
+            print(f"{n_run} episodes run ({n_success} successful) in {len(runs)} fault classes -> {args.out}")
+            print(f"report: seqspa bench report {args.out}")
+            return 0
         summary = run_campaign(
             conditions,
             methods,
             objects,
-            trials=args.trials,
+            trials=trials,
             seed=args.seed,
             out_dir=args.out,
-            workers=args.workers,
-            executor=args.executor,
             settings=settings,
-            progress=not args.no_progress,
-            ray_address=args.ray_address,
+            **options,
         )
     except (CampaignError, ValueError) as error:
         print(f"seqspa bench run: {error}", file=sys.stderr)
@@ -318,12 +341,14 @@ def bench_run(args: argparse.Namespace) -> int:
 
 
 def bench_report(args: argparse.Namespace) -> int:
-    """Write Table 1 (Markdown, CSV), summary.json and plots into DIR; print the Markdown."""
+    """Write Table 1 (Markdown, CSV), summary.json and plots into DIR (a fault campaign: its fault
+    table, faults.md); print the Markdown."""
     from seqspa.bench.campaign import CampaignError
+    from seqspa.bench.fault_campaign import fault_report, is_fault_campaign
     from seqspa.bench.report import make_report
 
     try:
-        markdown = make_report(args.dir)
+        markdown = fault_report(args.dir) if is_fault_campaign(args.dir) else make_report(args.dir)
     except CampaignError as error:
         print(f"seqspa bench report: {error}", file=sys.stderr)
         return 2
@@ -336,13 +361,26 @@ def _add_bench_commands(commands) -> None:
     sub = bench.add_subparsers(dest="bench_command", required=True)
     run = sub.add_parser("run", help="run or resume a campaign (parallel, progress bar, resumable)")
     run.add_argument(
-        "--conditions", default="1-10", help="working conditions: 1-10 (8-10: issue 16's), 1,3,5 or a mix"
+        "--mode",
+        choices=("table1", "faults"),
+        default="table1",
+        help="table1: one campaign; faults: one per fault class into --out/<class> (issue 18)",
     )
     run.add_argument(
-        "--methods", default="all", help="comma-separated method names, or all (baselines included)"
+        "--conditions",
+        default=None,
+        help="working conditions: 1-10 (8-10: issue 16's), 1,3,5 or a mix (default 1-10; faults: 1-5)",
+    )
+    run.add_argument(
+        "--methods",
+        default=None,
+        help="comma-separated method names, or all, baselines included (default all; faults: full)",
     )
     run.add_argument("--objects", default="all", help="comma-separated object names, or all")
-    run.add_argument("--trials", type=int, default=40, help="episodes per condition, object and method")
+    run.add_argument(
+        "--trials", type=int, default=None, help="episodes per condition, object and method (40; faults: 10)"
+    )
+    run.add_argument("--faults", default="all", help="--mode faults: comma-separated fault classes, or all")
     run.add_argument("--seed", type=int, default=0, help="campaign seed (episode seeds derive from it)")
     run.add_argument("--out", required=True, help="campaign folder (episodes.jsonl, campaign.json)")
     run.add_argument("--workers", type=int, default=None, help="parallel episodes (default: CPU count)")

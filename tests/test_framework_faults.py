@@ -162,3 +162,46 @@ def test_latency_spikes_and_outliers_on_an_obstacle_condition_hit_nothing():
         make_episode(4, "sugar_box", 0), "full", settings=dataclasses.replace(FIXED, faults=faults)
     )
     assert result.failure not in ("collision", "self_collision"), result.detail
+
+
+def test_occlusion_hides_the_target_captured_in_the_occluded_stages_only():
+    camera = Camera(seed=3)
+    faulty = FaultyObservations(camera, FaultSettings(occluded_stages=("approach",)), 1, 10.0)
+    kept = []
+    stages = {20: "pregrasp", 40: "approach", 60: "close", 80: "approach", 90: "lift"}  # frame -> stage
+    for k in range(100):  # 5 s at 20 Hz
+        if k in stages:
+            faulty.note_stage(stages[k], k / 20.0)
+        camera.capture(k / 20.0, _states())
+        kept += faulty.poll(k / 20.0 + 0.06)
+    assert faulty.occlusions == [[2.0, 3.0], [4.0, 4.5]]
+    hidden = [o for o in kept if o.name == "target" and any(a <= o.stamp_s < b for a, b in faulty.occlusions)]
+    assert not hidden and faulty.occluded == 30  # frames 40-59 and 80-89
+    assert sum(o.name == "belt_0" for o in kept) == 100  # obstacles stay visible
+    with pytest.raises(ValueError, match="occluded_stages"):
+        FaultSettings(occluded_stages=("reach",))
+
+
+def test_a_target_occluded_during_approach_is_grasped_on_its_prediction():
+    """With the target hidden for all of APPROACH, the loop follows the prediction it has and closes
+    on it; the result counts the lost observations."""
+    faults = FaultSettings(occluded_stages=("approach",))
+    spec = make_episode(1, "mustard_bottle", 0)
+    result = run_episode(spec, "full", settings=dataclasses.replace(FIXED, faults=faults))
+    approach_frames = result.stage_times_s["approach"] * 20.0  # the camera's 20 Hz
+    assert result.faults["occluded"] >= 0.8 * approach_frames > 0
+    assert result.success, result.detail
+    assert result.faults["dropped"] == 0 and result.faults["planner_failed"] == 0
+
+
+def test_with_the_target_lost_in_bursts_the_arm_goes_on_to_meet_its_prediction():
+    """Only the target's frames are lost: no emergency stop (obstacles are seen, the plan's checks go
+    on), no plan asked for on the stale target, and the grasp succeeds."""
+    spec = make_episode(1, "mustard_bottle", 0)
+    faults = FaultSettings(drop_rate_hz=1.0, drop_bodies="target")
+    result = run_episode(spec, "full", settings=dataclasses.replace(FIXED, faults=faults))
+    assert result.faults["dropped"] > 0 and result.faults["stale_stops"] == 0
+    bursts = drop_bursts(faults, spec.seed, 120.0)
+    for t in result.request_times_s:
+        assert not any(a + 0.05 + 0.05 + FIXED.stale_observation_s < t < b + 0.05 for a, b in bursts), t
+    assert result.success, result.detail

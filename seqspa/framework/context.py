@@ -152,3 +152,6 @@ def set_stage(ctx: LoopContext, st: LoopState, stage: Stage, t: float) -> None:
     """Enter ``stage`` at t (s)."""
     _LOG.debug("episode %s seed %d: %s -> %s at t=%.3f", ctx.spec.condition, ctx.seed, st.stage, stage, t)
     st.stage, st.stage_start = stage, t
+    note_stage = getattr(ctx.observations, "note_stage", None)  # a source that can be occluded
+    if note_stage is not None:
+        note_stage(stage, t)

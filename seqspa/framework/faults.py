@@ -7,6 +7,9 @@
   ``spike_rate_hz``, in which every observation arrives ``spike_latency_s`` (0.2 s) later than the
   camera's latency (50 -> 250 ms); observations are released in capture order, so the ones after a
   spike arrive in a bunch behind it.
+- **Occlusion**: the target is hidden while the loop is in one of ``occluded_stages`` (for example
+  ``("approach",)``: the gripper between the camera and the object); every target observation
+  captured then is lost. The loop tells the source its stage (:meth:`FaultyObservations.note_stage`).
 - **Outliers**: each obstacle observation is, with probability ``outlier_probability``, placed
   ``outlier_offset_m`` (0.5 m) off in a random horizontal direction.
 - **Planner faults**: each planner call raises (``planner_fault="raise"``) or returns no candidate
@@ -29,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from seqspa.framework.stage import STAGES
+
 __all__ = [
     "DROP_BODIES",
     "PLANNER_FAULTS",
@@ -36,6 +41,7 @@ __all__ = [
     "FaultyObservations",
     "FaultyPlanner",
     "PlannerFault",
+    "injected_counts",
 ]
 
 DROP_BODIES = ("target", "obstacles", "all")
@@ -53,6 +59,7 @@ class FaultSettings:
     spike_rate_hz: float = 0.0  # latency spikes per second of simulated time (0: none), 1/s
     spike_s: tuple[float, float] = (0.5, 2.0)  # a spike's duration, uniform in this range, s
     spike_latency_s: float = 0.2  # latency added during a spike, s
+    occluded_stages: tuple[str, ...] = ()  # stages (Stage values) in which the target is hidden
     outlier_probability: float = 0.0  # chance that an obstacle observation is an outlier (0: never)
     outlier_offset_m: float = 0.5  # how far off an outlier is, horizontally, m
     planner_fault_probability: float = 0.0  # chance that a planner call fails (0: never)
@@ -72,6 +79,9 @@ class FaultSettings:
             raise ValueError("FaultSettings.spike_rate_hz must be >= 0 and spike_s 0 < low <= high")
         if not self.spike_latency_s >= 0.0:
             raise ValueError("FaultSettings.spike_latency_s must be >= 0")
+        unknown = set(self.occluded_stages) - set(STAGES)
+        if unknown:
+            raise ValueError(f"FaultSettings.occluded_stages: unknown stages {sorted(unknown)}; use {STAGES}")
         if not 0.0 <= self.outlier_probability <= 1.0:
             raise ValueError("FaultSettings.outlier_probability must be in [0, 1]")
         if not 0.0 <= self.planner_fault_probability <= 1.0:
@@ -85,6 +95,7 @@ class FaultSettings:
         return (
             self.drop_rate_hz > 0.0
             or self.spike_rate_hz > 0.0
+            or bool(self.occluded_stages)
             or self.outlier_probability > 0.0
             or self.planner_fault_probability > 0.0
         )
@@ -138,8 +149,34 @@ class FaultyObservations:
         self.spikes = latency_spikes(settings, seed, until_s)
         self._outliers = np.random.default_rng([_SALT, int(seed), 4])
         self._held: deque[tuple[float, Any]] = deque()  # (release time s, observation), capture order
-        self.dropped = 0  # observations lost so far
+        self.occlusions: list[list[float]] = []  # [start, end] of the occluded stretches, s (end: inf)
+        self.dropped = 0  # observations lost to bursts so far
+        self.delayed = 0  # observations held back by a latency spike so far
+        self.occluded = 0  # target observations lost to occlusion so far
         self.outliers = 0  # observations moved off so far
+
+    def note_stage(self, stage: str, t: float) -> None:
+        """The loop enters ``stage`` at t (s): an occluded stretch begins or ends."""
+        hidden = stage in self.settings.occluded_stages
+        open_stretch = bool(self.occlusions) and self.occlusions[-1][1] == np.inf
+        if hidden and not open_stretch:
+            self.occlusions.append([t, np.inf])
+        elif not hidden and open_stretch:
+            self.occlusions[-1][1] = t
+
+    def _hidden(self, observation: Any) -> bool:
+        return observation.name == "target" and any(
+            start <= observation.stamp_s < end for start, end in self.occlusions
+        )
+
+    def counts(self) -> dict[str, int]:
+        """How many observations each fault touched so far."""
+        return {
+            "dropped": self.dropped,
+            "delayed": self.delayed,
+            "occluded": self.occluded,
+            "outliers": self.outliers,
+        }
 
     def _lost(self, observation: Any) -> bool:
         which = self.settings.drop_bodies
@@ -167,10 +204,14 @@ class FaultyObservations:
             if self._lost(observation):
                 self.dropped += 1
                 continue
+            if self._hidden(observation):
+                self.occluded += 1
+                continue
             observation = self._moved_off(observation)
             release = observation.available_s
             if any(start <= observation.stamp_s < end for start, end in self.spikes):
                 release += self.settings.spike_latency_s
+                self.delayed += 1
             if self._held:
                 release = max(release, self._held[-1][0])
             self._held.append((release, dataclasses.replace(observation, available_s=release)))
@@ -206,6 +247,17 @@ class FaultyPlanner:
             result = self.planner.plan(*args, **kwargs)
             return _without_candidates(result)
         return self.planner.plan(*args, **kwargs)
+
+
+def injected_counts(observations: Any, planner: Any) -> dict[str, int]:
+    """What the faults of an episode's seam did: observations dropped, delayed, occluded, moved off,
+    and planner calls failed (empty when no fault was injected)."""
+    counts: dict[str, int] = {}
+    if isinstance(observations, FaultyObservations):
+        counts.update(observations.counts())
+    if isinstance(planner, FaultyPlanner):
+        counts["planner_failed"] = planner.failed
+    return counts
 
 
 def _without_candidates(result: Any) -> Any:

@@ -176,4 +176,14 @@ def episode_result(
         rejected_after_trajectory=tally.rejected_after_trajectory,
         request_times_s=tuple(tally.request_times),
         evasions=tally.evasions,
+        faults=_fault_counts(ctx, st),
     )
+
+
+def _fault_counts(ctx: LoopContext, st: LoopState) -> dict[str, int]:
+    """The injected faults' counts and the stops they caused (empty in an episode without faults)."""
+    if not ctx.settings.faults.active:
+        return {}
+    from seqspa.framework.faults import injected_counts
+
+    return {**injected_counts(ctx.observations, ctx.trajectory_planner), "stale_stops": st.tally.stale_stops}

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 __all__ = ["FAILURE_CAUSES", "EpisodeResult"]
@@ -51,6 +51,9 @@ class EpisodeResult:
         evasions: moves of the TCP away from a moving obstacle predicted to hit the arm in LIFT, HOLD,
             RETREAT or at rest in WAIT (:mod:`seqspa.framework.evasion`).
         request_times_s: simulated time of every planning request, s.
+        faults: with injected faults (:mod:`seqspa.framework.faults`), what they did: observations
+            ``dropped``, ``delayed``, ``occluded`` and moved off (``outliers``), ``planner_failed``
+            calls, and ``stale_stops`` (emergency stops on stale observations); empty without faults.
         first_target_contact: (stage, time s) of the robot's first touch of the target, or None.
         detail: a short human-readable note on the outcome.
     """
@@ -79,6 +82,7 @@ class EpisodeResult:
     rejected_after_trajectory: int = 0
     request_times_s: tuple[float, ...] = ()
     evasions: int = 0
+    faults: dict[str, int] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict (tuples become lists)."""

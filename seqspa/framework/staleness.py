@@ -3,10 +3,13 @@
 The newest observation of the target or of a moving obstacle (belt and external boxes; static boxes
 do not move) older than ``EpisodeSettings.stale_observation_s`` is *stale* (normally an observation is
 at most the camera latency plus one frame interval old, 0.1 s). While any is stale the loop asks the
-planner for nothing (:func:`seqspa.framework.triggers.needs_plan`), and a trajectory being followed
-in PREGRASP is braked to rest at the joints' acceleration limits (an emergency stop; WAIT, with a
-replan asked for once the observations return). The Cartesian stages after PREGRASP go on along
-their predictions.
+planner for nothing (:func:`seqspa.framework.triggers.needs_plan`). A trajectory being followed in
+PREGRASP is braked to rest at the joints' acceleration limits (an emergency stop; WAIT, with a
+replan asked for once the observations return) when a moving *obstacle* is stale: the loop can no
+longer tell whether the rest of the plan stays clear. A stale target alone does not stop it: the
+plan's collision checks still run on fresh obstacle predictions, and the arm goes on to meet the
+target's prediction, as the Cartesian stages after PREGRASP do (a stop there would leave the arm in
+the target's path, where the belt drives the object into it).
 """
 
 from __future__ import annotations
@@ -31,11 +34,11 @@ def stale_bodies(ctx: LoopContext, t: float) -> list[str]:
 
 
 def guard_stale(ctx: LoopContext, st: LoopState, t: float) -> bool:
-    """Brake a trajectory being followed in PREGRASP when an observation is stale at t (s); True if
-    it did."""
+    """Brake a trajectory being followed in PREGRASP when a moving obstacle's observation is stale at
+    t (s); True if it did."""
     if st.stage is not Stage.PREGRASP or st.plan is None or st.plan.trajectory is None:
         return False
-    if not stale_bodies(ctx, t):
+    if not any(ctx.perception.latest[name].kind != "target" for name in stale_bodies(ctx, t)):
         return False
     q, qd, _ = st.plan.trajectory.sample(t)
     st.command.brake = (t, q, qd)
