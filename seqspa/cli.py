@@ -130,6 +130,7 @@ def grasps_build(args: argparse.Namespace) -> int:
 
     from seqspa.grasping.build import BuildSettings, build_database, checkpoint_path
     from seqspa.grasping.database import save_database
+    from seqspa.grasping.diagnosis import GraspBuildError
     from seqspa.grasping.evaluation import EvaluationSettings
     from seqspa.grasping.sampling import SamplingSettings
     from seqspa.objects import load_object
@@ -138,13 +139,18 @@ def grasps_build(args: argparse.Namespace) -> int:
     if len(args.objects) > 1 and args.out and Path(args.out).suffix == ".npz":
         print("seqspa grasps build: --out must be a folder when building several objects", file=sys.stderr)
         return 2
-    settings = BuildSettings(
-        seed=args.seed,
-        n_evaluate=args.candidates,
-        keep=args.keep,
-        sampling=SamplingSettings(n_surface_points=args.surface_points, seed=args.seed),
-        evaluation=EvaluationSettings(n_trials=args.trials),
-    )
+    try:
+        settings = BuildSettings(
+            seed=args.seed,
+            n_evaluate=args.candidates,
+            keep=args.keep,
+            min_grasps=args.min_grasps,
+            sampling=SamplingSettings(n_surface_points=args.surface_points, seed=args.seed),
+            evaluation=EvaluationSettings(n_trials=args.trials),
+        )
+    except ValueError as error:
+        print(f"seqspa grasps build: {error}", file=sys.stderr)
+        return 2
     for name in args.objects:
         try:
             obj = load_object(name, units=args.units, mass_kg=args.mass)
@@ -169,6 +175,17 @@ def grasps_build(args: argparse.Namespace) -> int:
                 resume=args.resume,
                 progress=progress,
             )
+        except GraspBuildError as error:
+            bar.close()
+            print(f"seqspa grasps build: {error}", file=sys.stderr)
+            print(f"seqspa grasps build: no database written for {obj.name!r}", file=sys.stderr)
+            if resume_file.is_file():
+                print(
+                    f"seqspa grasps build: the lift results so far are kept in {resume_file}: add --resume "
+                    "to reuse them (also with other --candidates, --keep or --min-grasps)",
+                    file=sys.stderr,
+                )
+            return 2
         except ValueError as error:
             bar.close()
             print(f"seqspa grasps build: {error}", file=sys.stderr)
@@ -188,8 +205,10 @@ def grasps_build(args: argparse.Namespace) -> int:
 
 
 def grasps_show(args: argparse.Namespace) -> int:
-    """Summarise a grasp database file (loads without pybullet)."""
+    """Summarise a grasp database file (loads without pybullet); exit 1 if it has fewer than k grasps."""
+    from seqspa.grasping.clustering import DEFAULT_CLUSTERS
     from seqspa.grasping.database import DatabaseError, load_database
+    from seqspa.grasping.diagnosis import shortfall
 
     try:
         db = load_database(args.file)
@@ -197,15 +216,22 @@ def grasps_show(args: argparse.Namespace) -> int:
         print(f"seqspa grasps show: {error}", file=sys.stderr)
         return 2
     meta = db.metadata
+    gripper, seeds, counts = meta.get("gripper", {}), meta.get("seeds", {}), meta.get("counts", {})
     print(
         f"{args.file}: {meta['format']} v{meta['version']}, object {db.object_name!r}, gripper "
-        f"{meta['gripper']['name']!r} ({meta['gripper']['digest']}), seed {meta['seeds']['build']}"
+        f"{gripper.get('name')!r} ({gripper.get('digest')}), seed {seeds.get('build')}"
     )
-    print(
-        f"  {len(db)} grasps; success rate min {db.success_rate.min():.2f}, median "
-        f"{np.median(db.success_rate):.2f}; openings {db.l.min():.3f}..{db.l.max():.3f} m"
-    )
-    print(f"  counts: {meta['counts']}")
+    if len(db):
+        print(
+            f"  {len(db)} grasps; success rate min {db.success_rate.min():.2f}, median "
+            f"{np.median(db.success_rate):.2f}; openings {db.l.min():.3f}..{db.l.max():.3f} m"
+        )
+    print(f"  counts: {counts}")
+    if len(db) < DEFAULT_CLUSTERS:
+        print(
+            f"seqspa grasps show: {args.file}: {shortfall(db.object_name, counts, len(db), DEFAULT_CLUSTERS)}"
+        )
+        return 1
     return 0
 
 
@@ -235,6 +261,9 @@ def _add_grasps_commands(commands) -> None:
     build.add_argument("--candidates", type=int, default=800, help="candidates evaluated (0 = all)")
     build.add_argument("--trials", type=int, default=20, help="noisy lifts per candidate")
     build.add_argument("--keep", type=int, default=600, help="best grasps kept")
+    build.add_argument(
+        "--min-grasps", type=int, default=10, help="fail (no file) when fewer are kept (k = 10 pregrasps)"
+    )
     build.add_argument("--surface-points", type=int, default=10_000, help="N_raw surface samples")
     build.add_argument("--units", choices=("m", "mm"), default="m", help="length unit of a mesh file")
     build.add_argument("--mass", type=float, default=None, help="object mass, kg (mesh files)")

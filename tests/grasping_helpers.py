@@ -66,3 +66,34 @@ def database_of(poses, rates, opening_m: float) -> GraspDatabase:
         candidate_index=np.arange(k, dtype=np.int64),
         metadata={},
     )
+
+
+def cup_profile(radius: float, height: float, wall: float) -> np.ndarray:
+    """(r, z) outline, m, of a straight cup (open at the top): revolve it about z for a closed solid."""
+    return np.array(
+        [
+            [0.0, 0.0],
+            [radius, 0.0],
+            [radius, height],
+            [radius - wall, height],
+            [radius - wall, wall],
+            [0.0, wall],
+        ]
+    )
+
+
+def bowl_profile(radius: float, height: float, wall: float, n: int = 12) -> np.ndarray:
+    """(r, z) outline, m, of a bowl: an elliptic shell from the foot to the rim and back inside."""
+    t = np.linspace(0.0, 0.5 * np.pi, n)
+    outer = np.column_stack([radius * np.sin(t), height * (1.0 - np.cos(t))])
+    inner = np.column_stack(
+        [(radius - wall) * np.sin(t[::-1]), wall + (height - wall) * (1.0 - np.cos(t[::-1]))]
+    )
+    return np.vstack([outer, inner])
+
+
+def revolved(profile: np.ndarray, sections: int = 48):
+    """The watertight solid of revolution of an (r, z) outline about z (a ``trimesh.Trimesh``)."""
+    import trimesh
+
+    return trimesh.creation.revolve(profile, sections=sections)

@@ -21,6 +21,7 @@ TINY = BuildSettings(
     seed=3,
     n_evaluate=10,
     keep=6,
+    min_grasps=3,  # a small test build: not a database for an episode (k = 10)
     sampling=SamplingSettings(n_surface_points=600, seed=3),
     evaluation=EvaluationSettings(n_trials=2, min_success=0.5),
 )
@@ -144,11 +145,11 @@ def test_cli_builds_shows_and_reports_bad_input(tmp_path, capsys):
         "build",
         str(tmp_path / "mesh" / "tomato_soup_can.obj"),
         "--candidates",
-        "3",
+        "10",
         "--trials",
         "2",
         "--keep",
-        "2",
+        "10",
         "--surface-points",
         "400",
         "--workers",

@@ -90,8 +90,11 @@ def bench_object(name: str, args: argparse.Namespace, robot) -> dict[str, Any]:
     gripper = load_gripper()
     row: dict[str, Any] = {"object": name}
 
-    settings = BuildSettings(
-        seed=args.seed, n_evaluate=args.build_candidates, evaluation=EvaluationSettings(n_trials=args.trials)
+    settings = BuildSettings(  # a timed build: its yield is not the point (min_grasps 0: no check)
+        seed=args.seed,
+        n_evaluate=args.build_candidates,
+        min_grasps=0,
+        evaluation=EvaluationSettings(n_trials=args.trials),
     )
     started = time.perf_counter()
     small = build_database(obj, settings, workers=args.workers, gripper=gripper)

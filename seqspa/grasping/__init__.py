@@ -17,7 +17,7 @@ Online, every replan (section 5)::
 from __future__ import annotations
 
 from seqspa.grasping.build import BuildSettings, build_database, checkpoint_path, rank_grasps
-from seqspa.grasping.clustering import GraspClusters, cluster_grasps, grasp_distance
+from seqspa.grasping.clustering import DEFAULT_CLUSTERS, GraspClusters, cluster_grasps, grasp_distance
 from seqspa.grasping.database import (
     DATABASE_FORMAT,
     DATABASE_VERSION,
@@ -26,6 +26,7 @@ from seqspa.grasping.database import (
     load_database,
     save_database,
 )
+from seqspa.grasping.diagnosis import GraspBuildError
 from seqspa.grasping.evaluation import EvaluationSettings, GraspEvaluator, evaluate_grasps
 from seqspa.grasping.filtering import (
     FilterSettings,
@@ -58,12 +59,14 @@ from seqspa.objects import (
 __all__ = [
     "DATABASE_FORMAT",
     "DATABASE_VERSION",
+    "DEFAULT_CLUSTERS",
     "OBJECT_NAMES",
     "YCB_MASSES_KG",
     "BuildSettings",
     "DatabaseError",
     "EvaluationSettings",
     "FilterSettings",
+    "GraspBuildError",
     "GraspCandidates",
     "GraspClusters",
     "GraspDatabase",

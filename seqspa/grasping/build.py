@@ -5,8 +5,13 @@ random subset of at most ``n_evaluate`` of them, evaluates each with noisy lifts
 process pool (:mod:`seqspa.grasping.evaluation`), sorts by success rate (ties: smaller friction-cone
 angle, then grasp centre nearer the centre of mass), drops those below ``min_success`` and keeps the
 best ``keep`` (600). A checkpoint file next to the output lets an interrupted build resume: it holds
-the results so far, keyed by candidate index, and is only reused when the object, gripper and
-settings match.
+the results so far, keyed by candidate index, and is only reused when the object, gripper, sampling,
+evaluation and seed match (``n_evaluate``, ``keep`` and ``min_grasps`` may differ: a candidate's
+result does not depend on them).
+
+A build that keeps fewer than ``min_grasps`` (k = 10, the pregrasp clusters an episode needs)
+raises :class:`~seqspa.grasping.diagnosis.GraspBuildError`, naming the step that lost them with the
+counts of every step; it stops before the physics when the sampling already leaves fewer candidates.
 """
 
 from __future__ import annotations
@@ -25,7 +30,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.grasping.clustering import DEFAULT_CLUSTERS
 from seqspa.grasping.database import GraspDatabase
+from seqspa.grasping.diagnosis import GraspBuildError, explain, hull_fill
 from seqspa.grasping.evaluation import EvaluationSettings, evaluate_grasps
 from seqspa.grasping.gripper import GripperModel, load_gripper
 from seqspa.grasping.sampling import GraspCandidates, SamplingSettings, sample_antipodal
@@ -41,16 +48,38 @@ class BuildSettings:
     seed: int = 0  # seeds the candidate subset and the physics noise (sampling has its own seed)
     n_evaluate: int = 800  # candidates evaluated in physics (a seeded random subset); 0 = all
     keep: int = 600  # K_db: the best grasps kept
+    min_grasps: int = DEFAULT_CLUSTERS  # k: keeping fewer fails the build (0: no check)
     sampling: SamplingSettings = field(default_factory=SamplingSettings)
     evaluation: EvaluationSettings = field(default_factory=EvaluationSettings)
+
+    def __post_init__(self) -> None:
+        if self.keep < 1 or self.min_grasps < 0:
+            raise ValueError(
+                f"BuildSettings: need keep >= 1 and min_grasps >= 0, got {self.keep}, {self.min_grasps}"
+            )
+        if self.keep < self.min_grasps:
+            raise ValueError(
+                f"BuildSettings: keep ({self.keep}) is below min_grasps ({self.min_grasps}), so every build "
+                "would fail: lower min_grasps (--min-grasps) too, for a database an episode cannot use"
+            )
+        if 0 < self.n_evaluate < self.min_grasps:
+            raise ValueError(
+                f"BuildSettings: n_evaluate ({self.n_evaluate}) is below min_grasps ({self.min_grasps}): "
+                "evaluate at least as many candidates as the build must keep (--candidates, 0 = all)"
+            )
 
     def to_json(self) -> dict[str, Any]:
         """The settings as plain JSON values."""
         return json.loads(json.dumps(dataclasses.asdict(self)))
 
 
+RESULT_INDEPENDENT = ("n_evaluate", "keep", "min_grasps")
+"""Settings a candidate's lift result does not depend on: a checkpoint stays valid when they change."""
+
+
 def _settings_key(obj: ObjectModel, gripper: GripperModel, settings: BuildSettings) -> str:
-    text = json.dumps([obj.digest, obj.mass_kg, gripper.digest, settings.to_json()], sort_keys=True)
+    relevant = {k: v for k, v in settings.to_json().items() if k not in RESULT_INDEPENDENT}
+    text = json.dumps([obj.digest, obj.mass_kg, gripper.digest, relevant], sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -117,13 +146,22 @@ def build_database(
         progress: called as ``progress(done, total)`` (candidates) after every chunk.
 
     Raises:
-        ValueError: the object cannot be grasped (see :func:`sample_antipodal`), or a checkpoint of
-            another build.
+        GraspBuildError: (a ValueError) fewer than ``settings.min_grasps`` grasps survive: the message
+            names the step that lost them (sampling, the stroke, the open-gripper collision checks,
+            the lift test) with the counts, and what to try. Raised before the physics when the
+            sampling leaves too few candidates.
+        ValueError: a checkpoint of another build.
     """
     settings = settings or BuildSettings()
     gripper = gripper or load_gripper()
     started = time.perf_counter()
-    candidates: GraspCandidates = sample_antipodal(obj, settings.sampling, gripper)
+    try:
+        candidates: GraspCandidates = sample_antipodal(obj, settings.sampling, gripper)
+    except GraspBuildError as error:
+        error.required = settings.min_grasps  # the build's requirement (the sampler's was "any")
+        raise
+    if len(candidates) < settings.min_grasps:
+        raise explain(obj.name, candidates.counts, settings.min_grasps, fill=hull_fill(obj))
     rng = np.random.default_rng(settings.seed)
     n = len(candidates)
     chosen = np.sort(
@@ -171,6 +209,14 @@ def build_database(
     good = order[rate[order] >= settings.evaluation.min_success]
     kept = good[: settings.keep]
     dropped_low = int(len(order) - len(good))
+    counts = {
+        **candidates.counts,
+        "evaluated": int(len(chosen)),
+        "lifted": int(len(good)),
+        "dropped_low_success": dropped_low,
+        "kept": int(len(kept)),
+        "trials_run": int(results[:, 1].sum()),
+    }
     log.info(
         "grasp build %s: %d evaluated, %d below success %.2f dropped, %d kept",
         obj.name,
@@ -179,6 +225,17 @@ def build_database(
         settings.evaluation.min_success,
         len(kept),
     )
+    if len(kept) < settings.min_grasps:
+        best = float(rate.max()) if len(rate) else 0.0
+        raise explain(
+            obj.name,
+            counts,
+            settings.min_grasps,
+            kept=len(kept),
+            detail=f"success rate >= {settings.evaluation.min_success:.2f} needed; best {best:.2f}, "
+            f"{int(np.count_nonzero(rate == 0.0))} of {len(rate)} candidates never lifted",
+            fill=hull_fill(obj),
+        )
     if len(kept) < settings.keep:
         log.warning("grasp build %s: only %d grasps survive (wanted %d)", obj.name, len(kept), settings.keep)
     import seqspa
@@ -201,13 +258,7 @@ def build_database(
         },
         "seeds": {"build": settings.seed, "sampling": settings.sampling.seed},
         "settings": settings.to_json(),
-        "counts": {
-            **candidates.counts,
-            "evaluated": int(len(chosen)),
-            "dropped_low_success": dropped_low,
-            "kept": int(len(kept)),
-            "trials_run": int(results[:, 1].sum()),
-        },
+        "counts": counts,
         "timing": {
             "total_s": round(time.perf_counter() - started, 3),
             "evaluation_s": round(eval_seconds, 3),

@@ -23,6 +23,8 @@ from numpy.typing import ArrayLike, NDArray
 from seqspa.se3 import SYMMETRY, project_to_so3, symmetric_traces
 
 DEFAULT_RHO_M_PER_RAD = 0.05
+DEFAULT_CLUSTERS = 10
+"""k: the pregrasp clusters of an object (METHOD.md section 3), so the fewest grasps a database needs."""
 
 
 def grasp_distance(
@@ -150,7 +152,7 @@ def _kmeans_once(
 
 def cluster_grasps(
     T_OG: ArrayLike,
-    k: int = 10,
+    k: int = DEFAULT_CLUSTERS,
     seed: int = 0,
     success_rate: ArrayLike | None = None,
     rho: float = DEFAULT_RHO_M_PER_RAD,

@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from seqspa.grasping.clustering import GraspClusters, cluster_grasps
-from seqspa.grasping.database import GraspDatabase, load_database
+from seqspa.grasping.clustering import DEFAULT_CLUSTERS, GraspClusters, cluster_grasps
+from seqspa.grasping.database import DatabaseError, GraspDatabase, load_database
+from seqspa.grasping.diagnosis import shortfall
 from seqspa.grasping.gripper import GripperModel, load_gripper
 from seqspa.robot_description import assets_dir
 from seqspa.se3 import translation
@@ -109,15 +110,22 @@ def shipped_database_path(name: str) -> Path:
 
 def load_pregrasps(
     name_or_path: str | Path,
-    k: int = 10,
+    k: int = DEFAULT_CLUSTERS,
     seed: int = 0,
     settings: PregraspSettings | None = None,
     gripper: GripperModel | None = None,
 ) -> tuple[Pregrasp, ...]:
-    """The k pregrasps of a shipped object (by name) or of a database file: load, cluster, back off."""
+    """The k pregrasps of a shipped object (by name) or of a database file: load, cluster, back off.
+
+    Raises:
+        FileNotFoundError: no such database. DatabaseError: an unusable file (see
+            :func:`load_database`), or one with fewer than k grasps (its build's lost step named).
+    """
     gripper = gripper or load_gripper()
     text = str(name_or_path)
     path = shipped_database_path(text) if ("/" not in text and not text.endswith(".npz")) else Path(text)
     db = load_database(path, gripper=gripper)
+    if len(db) < k:
+        raise DatabaseError(f"{path}: {shortfall(db.object_name, db.metadata.get('counts', {}), len(db), k)}")
     clusters = cluster_grasps(db.T_OG, k=k, seed=seed, success_rate=db.success_rate)
     return make_pregrasps(db, clusters, settings, gripper)

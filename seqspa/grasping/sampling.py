@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.grasping.diagnosis import explain, hull_fill
 from seqspa.grasping.gripper import GripperModel, load_gripper
 from seqspa.objects import ObjectModel
 
@@ -131,16 +132,18 @@ def _hull_shape(obj: ObjectModel):
     return coal.Convex(points, triangles)
 
 
-def open_gripper_clear(
+def open_gripper_clearance(
     obj: ObjectModel,
     T_OG: NDArray[np.float64],
     gripper: GripperModel,
     plane_clearance_m: float,
     stroke_m: float | None = None,
-) -> NDArray[np.bool_]:
-    """Which gripper poses (n, 4, 4) in O leave the open gripper off the hull and the support plane.
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Which gripper poses (n, 4, 4) in O keep the open gripper (above the support, off the object).
 
-    The support plane is the object's bottom (z = ``obj.bottom_z`` in O, the object upright).
+    The support plane is the object's bottom (z = ``obj.bottom_z`` in O, the object upright); the
+    object is its convex hull. Returns (above_support (n,), clear (n,)): clear implies above_support
+    (the hull is only tested for the poses above the support).
     """
     import coal
 
@@ -149,7 +152,8 @@ def open_gripper_clear(
     world_centers = np.einsum("nij,bj->nbi", rotations, centers) + T_OG[:, None, :3, 3]  # (n, b, 3)
     corners = BOX_CORNERS[None, :, :] * halves[:, None, :]  # (b, 8, 3)
     corner_z = world_centers[:, :, None, 2] + np.einsum("nj,bkj->nbk", rotations[:, 2, :], corners)
-    clear = corner_z.min(axis=(1, 2)) >= obj.bottom_z + plane_clearance_m
+    above = corner_z.min(axis=(1, 2)) >= obj.bottom_z + plane_clearance_m
+    clear = above.copy()
 
     hull = _hull_shape(obj)
     identity = coal.Transform3s()
@@ -164,7 +168,21 @@ def open_gripper_clear(
             if coal.collide(shape, transform, hull, identity, request, result):
                 clear[i] = False
                 break
-    return clear
+    return above, clear
+
+
+def open_gripper_clear(
+    obj: ObjectModel,
+    T_OG: NDArray[np.float64],
+    gripper: GripperModel,
+    plane_clearance_m: float,
+    stroke_m: float | None = None,
+) -> NDArray[np.bool_]:
+    """Which gripper poses (n, 4, 4) in O leave the open gripper off the hull and the support plane.
+
+    The support plane is the object's bottom (z = ``obj.bottom_z`` in O, the object upright).
+    """
+    return open_gripper_clearance(obj, T_OG, gripper, plane_clearance_m, stroke_m)[1]
 
 
 def _ray_first_hits(mesh, origins: NDArray[np.float64], directions: NDArray[np.float64]):
@@ -181,8 +199,10 @@ def sample_antipodal(
     """Antipodal grasp candidates of an object (METHOD.md section 2.2, steps 1-7).
 
     Raises:
-        ValueError: if no surface pair fits between l_min and l_max (the object is too large, or too
-            thin, for the gripper anywhere), or if no candidate leaves the open gripper collision-free.
+        GraspBuildError: (a ValueError) a step leaves no candidate: no ray finds the other side, no
+            surface pair fits between l_min and l_max (the object is too large, or too thin, for the
+            gripper anywhere), none is antipodal, or none leaves the open gripper collision-free. It
+            names the step and carries the counts.
     """
     import trimesh
 
@@ -209,15 +229,31 @@ def sample_antipodal(
     counts["opening_fits"] = int(fits.sum())
     if not fits.any():
         shortest = float(length[ok].min()) if ok.any() else float("nan")
-        raise ValueError(
-            f"object {obj.name!r} cannot be grasped by {gripper.name}: no antipodal surface pair has an "
-            f"opening within [{settings.min_opening_m}, {max_opening:.3f}] m (smallest through-thickness "
-            f"found: {shortest:.3f} m; object extents {np.round(obj.extents, 3).tolist()} m)"
+        raise explain(
+            obj.name,
+            counts,
+            1,
+            headline=f"object {obj.name!r} cannot be grasped by {gripper.name}: "
+            + (
+                "no ray from the surface inwards found the other side"
+                if not ok.any()
+                else f"no antipodal surface pair has an opening within [{settings.min_opening_m}, "
+                f"{max_opening:.3f}] m (smallest through-thickness found: {shortest:.3f} m; object extents "
+                f"{np.round(obj.extents, 3).tolist()} m)"
+            ),
         )
     axis = (p2 - p1) / np.where(length > 0, length, 1.0)[:, None]
     cos_cone = np.sum(axis * n2, axis=1)
     antipodal = fits & (cos_cone >= math.cos(math.atan(settings.friction_coefficient)))
     counts["antipodal"] = int(antipodal.sum())
+    if not antipodal.any():
+        raise explain(
+            obj.name,
+            counts,
+            1,
+            headline=f"object {obj.name!r}: none of the {counts['opening_fits']} surface pairs that fit the "
+            f"stroke lies inside the friction cone (mu {settings.friction_coefficient})",
+        )
     keep = np.flatnonzero(antipodal)
     p1, p2, axis, length = p1[keep], p2[keep], axis[keep], length[keep]
     cone = np.arccos(np.clip(cos_cone[keep], -1.0, 1.0))
@@ -232,13 +268,18 @@ def sample_antipodal(
     T_OG[:, :3, 3] = centers
     T_OG[:, 3, 3] = 1.0
     counts["orientations"] = int(len(rep))
-    clear = open_gripper_clear(obj, T_OG, gripper, settings.plane_clearance_m)
+    above, clear = open_gripper_clearance(obj, T_OG, gripper, settings.plane_clearance_m)
+    counts["clear_of_support"] = int(above.sum())
     counts["collision_free"] = int(clear.sum())
     log.info("grasp sampling %s: %s", obj.name, counts)
     if not clear.any():
-        raise ValueError(
-            f"object {obj.name!r}: none of the {len(rep)} antipodal grasps leaves the open gripper "
-            "collision-free (object too large for the gripper, or too close to the support plane)"
+        raise explain(
+            obj.name,
+            counts,
+            1,
+            headline=f"object {obj.name!r}: none of the {len(rep)} antipodal grasps leaves the open gripper "
+            "collision-free (object too large for the gripper, or too close to the support plane)",
+            fill=hull_fill(obj),
         )
     idx = rep[clear]
     return GraspCandidates(
