@@ -153,7 +153,7 @@ def grasps_build(args: argparse.Namespace) -> int:
         return 2
     for name in args.objects:
         try:
-            obj = load_object(name, units=args.units, mass_kg=args.mass)
+            obj = load_object(name, units=args.units, mass_kg=args.mass, check_size=not args.any_size)
         except (ValueError, FileNotFoundError) as error:
             print(f"seqspa grasps build: {error}", file=sys.stderr)
             return 2
@@ -201,7 +201,18 @@ def grasps_build(args: argparse.Namespace) -> int:
             f"best {rate.max() if len(rate) else 0:.2f} / median {np.median(rate) if len(rate) else 0:.2f}, "
             f"{timing['total_s']:.0f} s -> {out}"
         )
+        print(f"  mass {obj.mass_kg:.3f} kg ({_mass_note(obj.mass_source)})")
     return 0
+
+
+def _mass_note(source: str) -> str:
+    from seqspa.known_objects import DEFAULT_DENSITY_KG_M3
+
+    return {
+        "given": "given",
+        "known_objects": "the YCB mass of a known object",
+        "density": f"estimated: {DEFAULT_DENSITY_KG_M3:.0f} kg/m^3 x volume; pass --mass to set it",
+    }.get(source, source)
 
 
 def grasps_show(args: argparse.Namespace) -> int:
@@ -221,6 +232,9 @@ def grasps_show(args: argparse.Namespace) -> int:
         f"{args.file}: {meta['format']} v{meta['version']}, object {db.object_name!r}, gripper "
         f"{gripper.get('name')!r} ({gripper.get('digest')}), seed {seeds.get('build')}"
     )
+    mass, mass_source = meta.get("object", {}).get("mass_kg"), meta.get("object", {}).get("mass_source")
+    if mass is not None:
+        print(f"  mass {mass:.3f} kg" + (f" ({_mass_note(mass_source)})" if mass_source else ""))
     if len(db):
         print(
             f"  {len(db)} grasps; success rate min {db.success_rate.min():.2f}, median "
@@ -250,6 +264,8 @@ def grasps_download_ycb(args: argparse.Namespace) -> int:
 
 
 def _add_grasps_commands(commands) -> None:
+    from seqspa.mesh_units import UNITS
+
     grasps = commands.add_parser("grasps", help="grasp databases: build, show, objects, download-ycb")
     sub = grasps.add_subparsers(dest="grasps_command", required=True)
     build = sub.add_parser("build", help="build grasp databases (physics; progress bar; resumable)")
@@ -265,8 +281,13 @@ def _add_grasps_commands(commands) -> None:
         "--min-grasps", type=int, default=10, help="fail (no file) when fewer are kept (k = 10 pregrasps)"
     )
     build.add_argument("--surface-points", type=int, default=10_000, help="N_raw surface samples")
-    build.add_argument("--units", choices=("m", "mm"), default="m", help="length unit of a mesh file")
-    build.add_argument("--mass", type=float, default=None, help="object mass, kg (mesh files)")
+    build.add_argument("--units", choices=tuple(UNITS), default="m", help="length unit of a mesh file")
+    build.add_argument(
+        "--mass", type=float, default=None, help="object mass, kg (default: known YCB mass, else density)"
+    )
+    build.add_argument(
+        "--any-size", action="store_true", help="load a mesh outside 1 cm..1 m across (no unit check)"
+    )
     build.add_argument("--verbose", action="store_true", help="log the pipeline's counts")
     build.set_defaults(handler=grasps_build)
     show = sub.add_parser("show", help="summarise a grasp database file")

@@ -11,6 +11,12 @@ all closed after it). A mesh that is watertight then uses its own volume; any ot
 ``inertia_source`` and ``repair`` say what was done. Physics uses
 the convex hull as the collision shape in every case (pybullet's dynamic meshes are convex).
 
+Size and mass. A mesh whose largest extent is outside 1 cm..1 m is refused, naming the length unit
+that would make it plausible (:mod:`seqspa.mesh_units`; ``check_size=False`` loads it anyway). An
+object loaded without a mass gets a known object's (:mod:`seqspa.known_objects`, the YCB masses),
+else the default density times its volume; ``mass_source`` (``"given"``, ``"known_objects"`` or
+``"density"``) says which, and grasp databases record it.
+
 The generated models (:func:`generate_object`) are lofted rounded cross-sections with the YCB
 dimensions of METHOD.md section 2.4 and the YCB masses. ``python -m seqspa.objects --write
 assets/objects`` writes them (OBJ + JSON with the mass + URDF), which is how ``assets/objects/`` was made.
@@ -19,6 +25,7 @@ assets/objects`` writes them (OBJ + JSON with the mass + URDF), which is how ``a
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import logging
@@ -30,22 +37,26 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from seqspa.known_objects import KNOWN_MASSES_KG, default_mass, known_object_id
+from seqspa.mesh_units import UNITS, check_object_size
 from seqspa.robot_description import assets_dir
 
 log = logging.getLogger("seqspa")
 
 OBJECTS_RELPATH = "objects"
 YCB_MASSES_KG = {
-    "mustard_bottle": 0.603,
-    "bleach_cleanser": 1.131,
-    "potted_meat_can": 0.370,
-    "sugar_box": 0.514,
-    "tomato_soup_can": 0.349,
+    name: KNOWN_MASSES_KG[ycb_id]
+    for name, ycb_id in (
+        ("mustard_bottle", "006_mustard_bottle"),
+        ("bleach_cleanser", "021_bleach_cleanser"),
+        ("potted_meat_can", "010_potted_meat_can"),
+        ("sugar_box", "004_sugar_box"),
+        ("tomato_soup_can", "005_tomato_soup_can"),
+    )
 }
 """YCB masses (Calli et al. 2015), kg, of the five objects Akinola et al. (and so seqspa) use."""
 OBJECT_NAMES = tuple(YCB_MASSES_KG)
 GENERATOR_VERSION = 1
-UNITS = {"m": 1.0, "mm": 1e-3}
 
 
 @dataclass(frozen=True)
@@ -68,6 +79,8 @@ class ObjectModel:
         obb_rotation: (3, 3) its axes as columns.
         obb_half_extents: (3,) its half sizes, m.
         source: ``"generated"`` or the mesh file it was loaded from.
+        mass_source: where ``mass_kg`` came from: ``"given"``, ``"known_objects"`` (a YCB mass) or
+            ``"density"`` (the default density x the solid's volume).
     """
 
     name: str
@@ -85,6 +98,7 @@ class ObjectModel:
     obb_rotation: NDArray[np.float64]
     obb_half_extents: NDArray[np.float64]
     source: str
+    mass_source: str = "given"
 
     @property
     def extents(self) -> NDArray[np.float64]:
@@ -127,9 +141,10 @@ def object_from_mesh(
     vertices: ArrayLike,
     faces: ArrayLike,
     name: str,
-    mass_kg: float,
+    mass_kg: float | None = None,
     center: bool = True,
     source: str = "generated",
+    check_size: bool = True,
 ) -> ObjectModel:
     """Build an :class:`ObjectModel` from raw triangles.
 
@@ -137,12 +152,14 @@ def object_from_mesh(
         vertices: (n, 3) vertices, m.
         faces: (m, 3) vertex indices.
         name: object name.
-        mass_kg: mass, kg (> 0).
+        mass_kg: mass, kg (> 0); None: a known object's (by name), else the default density x volume.
         center: move the origin to the centre of the axis-aligned bounds (the object frame O).
         source: where the mesh came from (for metadata).
+        check_size: refuse a largest extent outside 1 cm..1 m (see :mod:`seqspa.mesh_units`).
 
     Raises:
-        ValueError: empty, non-finite or degenerate (flat, zero area or zero volume) meshes, bad mass.
+        ValueError: empty, non-finite or degenerate (flat, zero area or zero volume) meshes, an
+            implausible size, bad mass.
     """
     trimesh = _import_trimesh()
     v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3) if np.size(vertices) else np.zeros((0, 3))
@@ -153,7 +170,7 @@ def object_from_mesh(
         raise ValueError(f"object {name!r}: the mesh has non-finite vertices")
     if f.min() < 0 or f.max() >= len(v):
         raise ValueError(f"object {name!r}: face indices out of range 0..{len(v) - 1}")
-    if not (math.isfinite(mass_kg) and mass_kg > 0.0):
+    if mass_kg is not None and not (math.isfinite(mass_kg) and mass_kg > 0.0):
         raise ValueError(f"object {name!r}: mass_kg must be a positive number, got {mass_kg}")
     watertight_as_given = bool(trimesh.Trimesh(v, f, process=False).is_watertight)
     mesh = trimesh.Trimesh(v, f, process=True)
@@ -165,6 +182,8 @@ def object_from_mesh(
             f"object {name!r}: degenerate mesh (area {mesh.area:.3g} m^2, extents "
             f"{np.round(extents, 5).tolist()} m; every side must be >= 1 mm)"
         )
+    if check_size:
+        check_object_size(name, float(np.max(extents)))
     if center:
         mesh.apply_translation(-0.5 * (mesh.bounds[0] + mesh.bounds[1]))
     watertight = bool(mesh.is_watertight)
@@ -174,13 +193,15 @@ def object_from_mesh(
     if not hull.is_volume or hull.volume <= 1e-9:
         raise ValueError(f"object {name!r}: degenerate mesh (convex hull volume {hull.volume:.3g} m^3)")
     solid = mesh if (watertight and mesh.is_volume and mesh.volume > 1e-9) else hull
+    mass_source = "given"
+    if mass_kg is None:
+        mass_kg, mass_source = default_mass(name, float(solid.volume))
+        log.info("object %r: mass %.4g kg (%s)", name, mass_kg, mass_source)
     density = mass_kg / solid.volume
     com = np.asarray(solid.center_mass, dtype=np.float64)
     inertia = np.asarray(solid.moment_inertia, dtype=np.float64) * density  # about the centre of mass
     to_obb, obb_extents = trimesh.bounds.oriented_bounds(hull)
     obb_pose = np.linalg.inv(to_obb)
-    if mesh.extents.max() > 1.0:
-        log.warning("object %r is %.2f m long: is it in millimetres (units='mm')?", name, mesh.extents.max())
     return ObjectModel(
         name=name,
         vertices=np.asarray(mesh.vertices, dtype=np.float64),
@@ -197,6 +218,7 @@ def object_from_mesh(
         obb_rotation=obb_pose[:3, :3].copy(),
         obb_half_extents=0.5 * np.asarray(obb_extents, dtype=np.float64),
         source=source,
+        mass_source=mass_source,
     )
 
 
@@ -206,18 +228,23 @@ def load_mesh(
     mass_kg: float | None = None,
     name: str | None = None,
     center: bool = True,
+    check_size: bool = True,
 ) -> ObjectModel:
     """Load a user mesh file (OBJ, STL, PLY, ... anything trimesh reads) as an :class:`ObjectModel`.
 
     Args:
         path: the mesh file; it must stand upright with z up.
-        units: ``"m"`` or ``"mm"`` (the file's length unit).
-        mass_kg: mass, kg; default the YCB mass when the name is one of :data:`OBJECT_NAMES`.
+        units: the file's length unit, a key of :data:`~seqspa.mesh_units.UNITS` (``"m"``, ``"cm"``,
+            ``"mm"``, ``"in"``).
+        mass_kg: mass, kg; default a known object's (:mod:`seqspa.known_objects`: the YCB masses, by
+            name), else the default density x volume (``mass_source`` says which).
         name: object name; default the file stem (``textured``/``nontextured``: the parent folder).
         center: put the origin at the centre of the bounds.
+        check_size: refuse a largest extent outside 1 cm..1 m, naming the likely unit.
 
     Raises:
-        FileNotFoundError: no such file. ValueError: bad units, unknown mass, empty/degenerate mesh.
+        FileNotFoundError: no such file. ValueError: bad units, an implausible size, empty/degenerate
+            mesh, bad mass.
     """
     trimesh = _import_trimesh()
     path = Path(path)
@@ -229,28 +256,20 @@ def load_mesh(
         name = path.stem
         if name in ("textured", "nontextured", "model", "mesh") and path.parent.name:
             name = path.parent.name if path.parent.name != "google_16k" else path.parent.parent.name
-    if mass_kg is None:
-        known = _canonical_name(name)
-        if known is None:
-            raise ValueError(
-                f"object {name!r}: give mass_kg (only the YCB objects {OBJECT_NAMES} have a default)"
-            )
-        mass_kg = YCB_MASSES_KG[known]
     try:
         loaded = trimesh.load(str(path), force="mesh", process=False)
     except Exception as error:  # trimesh raises many types on unreadable files
         raise ValueError(f"mesh file {path} could not be read: {error}") from error
     vertices = np.asarray(getattr(loaded, "vertices", np.zeros((0, 3))), dtype=np.float64)
     faces = np.asarray(getattr(loaded, "faces", np.zeros((0, 3))), dtype=np.int64)
-    return object_from_mesh(vertices * UNITS[units], faces, name, float(mass_kg), center, str(path))
-
-
-def _canonical_name(name: str) -> str | None:
-    """``006_mustard_bottle`` or ``mustard_bottle`` -> ``mustard_bottle``; None if not a YCB object here."""
-    for known in OBJECT_NAMES:
-        if name == known or name.endswith("_" + known):
-            return known
-    return None
+    used = np.unique(faces) if faces.size and faces.min() >= 0 and faces.max() < len(vertices) else None
+    if check_size and used is not None and len(used):
+        span = vertices[used].max(axis=0) - vertices[used].min(axis=0)
+        if np.all(np.isfinite(span)):
+            check_object_size(name, float(span.max()) * UNITS[units], units)
+    return object_from_mesh(
+        vertices * UNITS[units], faces, name, mass_kg, center, str(path), check_size=False
+    )
 
 
 # ------------------------------------------------------------------------------------------------
@@ -348,7 +367,7 @@ def _generated_shape(name: str) -> tuple[NDArray[np.float64], NDArray[np.int64],
 def generate_object(name: str) -> ObjectModel:
     """The project's generated stand-in for a YCB object (METHOD.md section 2.4 sizes, YCB mass)."""
     v, f, _ = _generated_shape(name)
-    return object_from_mesh(v, f, name, YCB_MASSES_KG[name], center=True, source="generated")
+    return object_from_mesh(v, f, name, None, center=True, source="generated")
 
 
 def write_object(obj: ObjectModel, folder: str | Path, description: str = "") -> dict[str, Path]:
@@ -406,8 +425,12 @@ def objects_dir() -> Path:
     return assets_dir() / OBJECTS_RELPATH
 
 
-def load_object(name_or_path: str | Path, units: str = "m", mass_kg: float | None = None) -> ObjectModel:
+def load_object(
+    name_or_path: str | Path, units: str = "m", mass_kg: float | None = None, check_size: bool = True
+) -> ObjectModel:
     """A shipped object by name (``assets/objects/<name>.obj`` + JSON mass), else a mesh file path.
+
+    Args: as :func:`load_mesh` (``units`` and ``check_size`` apply to mesh files).
 
     Raises:
         ValueError / FileNotFoundError: unknown name, missing file, or a bad mesh.
@@ -416,18 +439,22 @@ def load_object(name_or_path: str | Path, units: str = "m", mass_kg: float | Non
     shipped = objects_dir() / f"{text}.json"
     if "/" not in text and "." not in text and shipped.is_file():
         info = json.loads(shipped.read_text())
-        return load_mesh(
+        obj = load_mesh(
             shipped.parent / info["mesh"],
             units=info.get("units", "m"),
             mass_kg=mass_kg if mass_kg is not None else float(info["mass_kg"]),
             name=info["name"],
         )
+        known = known_object_id(obj.name)
+        if mass_kg is None and known is not None and KNOWN_MASSES_KG[known] == obj.mass_kg:
+            obj = dataclasses.replace(obj, mass_source="known_objects")  # the shipped JSON holds the YCB mass
+        return obj
     path = Path(text)
     if not path.is_file():
         raise FileNotFoundError(
             f"{text!r} is neither a shipped object ({', '.join(OBJECT_NAMES)}) nor a mesh file"
         )
-    return load_mesh(path, units=units, mass_kg=mass_kg)
+    return load_mesh(path, units=units, mass_kg=mass_kg, check_size=check_size)
 
 
 def main(argv: list[str] | None = None) -> int:

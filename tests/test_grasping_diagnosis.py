@@ -189,7 +189,7 @@ def test_show_explains_an_empty_database_instead_of_a_traceback(tmp_path, capsys
     path = save_database(_empty_database(), tmp_path / "mug.grasps.npz")
     assert main(["grasps", "show", str(path)]) == 1
     out = capsys.readouterr().out
-    assert "object 'mug'" in out
+    assert "object 'mug'" in out and "mass 0.118 kg (the YCB mass of a known object)" in out
     assert "holds 0 grasps" in out and "step 'lifted'" in out
     assert "Traceback" not in out
     assert "fewer than the k = 10" in shortfall("mug", {}, 0, 10)

@@ -9,6 +9,7 @@ import pytest
 import trimesh
 from grasping_helpers import YCB_OBJECTS, ycb_mesh
 
+from seqspa.known_objects import DEFAULT_DENSITY_KG_M3
 from seqspa.objects import (
     OBJECT_NAMES,
     YCB_MASSES_KG,
@@ -69,9 +70,10 @@ def test_write_and_load_round_trip_with_the_millimetre_flag(tmp_path):
     mm.export(tmp_path / "part.stl")
     part = load_mesh(tmp_path / "part.stl", units="mm", mass_kg=0.2)
     np.testing.assert_allclose(part.extents, obj.extents, atol=1e-6)
-    assert part.name == "part" and part.mass_kg == 0.2
-    with pytest.raises(ValueError, match="mass_kg"):
-        load_mesh(tmp_path / "part.stl", units="mm")
+    assert part.name == "part" and part.mass_kg == 0.2 and part.mass_source == "given"
+    guessed = load_mesh(tmp_path / "part.stl", units="mm")  # no mass: the density default
+    assert guessed.mass_source == "density"
+    assert guessed.mass_kg == pytest.approx(DEFAULT_DENSITY_KG_M3 * guessed.mesh().volume, rel=1e-9)
     with pytest.raises(ValueError, match="units"):
         load_mesh(tmp_path / "part.stl", units="inch", mass_kg=0.2)
 

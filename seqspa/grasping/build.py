@@ -245,6 +245,7 @@ def build_database(
             "name": obj.name,
             "digest": obj.digest,
             "mass_kg": obj.mass_kg,
+            "mass_source": obj.mass_source,
             "source": obj.source,
             "inertia_source": obj.inertia_source,
             "repair": obj.repair,

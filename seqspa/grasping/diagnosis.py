@@ -47,8 +47,9 @@ CONCAVE_HINT = (
 )
 CONCAVE_STEPS = ("collision_free", "lifted")
 """Steps a concave object (collided as its convex hull) loses its grasps at."""
-CONVEX_FILL = 0.9
-"""An object filling at least this fraction of its convex hull is treated as convex in the hints."""
+CONVEX_FILL = 0.75
+"""An object filling at least this fraction of its convex hull is treated as convex in the hints (the
+YCB scans of the bottles, cans and boxes fill 84-94 %, a 8 cm cup with 6 mm walls 32 %)."""
 FUNNEL = (
     FunnelStep(
         "surface_points",
