@@ -26,7 +26,7 @@ from seqspa.grasping import (
     load_pregrasps,
     save_database,
 )
-from seqspa.grasping.diagnosis import FUNNEL, format_counts, lost_step, shortfall
+from seqspa.grasping.diagnosis import FUNNEL, explain, format_counts, lost_step, shortfall
 from seqspa.grasping.evaluation import EvaluationSettings
 from seqspa.grasping.gripper import load_gripper
 from seqspa.grasping.sampling import SamplingSettings, sample_antipodal
@@ -116,6 +116,20 @@ def test_the_same_can_at_its_real_mass_builds():
     assert counts["lifted"] >= counts["kept"] == len(db)
     assert counts["orientations"] >= counts["clear_of_support"] >= counts["collision_free"]
     assert lost_step(counts, DEFAULT_CLUSTERS) is None
+
+
+def test_the_error_is_a_value_error_that_survives_pickling():
+    import pickle
+
+    error = explain("mug", {"surface_points": 100, "ray_hits": 0}, 10)
+    assert isinstance(error, ValueError) and error.step == "ray_hits"
+    again = pickle.loads(pickle.dumps(error))
+    assert (str(again), again.step, again.counts, again.required) == (
+        str(error),
+        "ray_hits",
+        error.counts,
+        10,
+    )
 
 
 def test_settings_that_cannot_keep_k_grasps_are_refused():

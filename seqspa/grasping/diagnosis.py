@@ -130,6 +130,10 @@ class GraspBuildError(ValueError):
         self.counts = dict(counts)
         self.required = required
 
+    def __reduce__(self):
+        """Pickle with every field (so the error crosses process pools intact)."""
+        return (type(self), (str(self), self.object_name, self.step, self.counts, self.required))
+
 
 def hull_fill(obj: ObjectModel) -> float | None:
     """The fraction of its convex hull a closed object fills (1: convex); None for an open mesh."""
