@@ -130,6 +130,7 @@ def grasps_build(args: argparse.Namespace) -> int:
 
     from seqspa.grasping.build import BuildSettings, build_database, checkpoint_path
     from seqspa.grasping.database import save_database
+    from seqspa.grasping.diagnosis import GraspBuildError
     from seqspa.grasping.evaluation import EvaluationSettings
     from seqspa.grasping.sampling import SamplingSettings
     from seqspa.objects import load_object
@@ -138,16 +139,21 @@ def grasps_build(args: argparse.Namespace) -> int:
     if len(args.objects) > 1 and args.out and Path(args.out).suffix == ".npz":
         print("seqspa grasps build: --out must be a folder when building several objects", file=sys.stderr)
         return 2
-    settings = BuildSettings(
-        seed=args.seed,
-        n_evaluate=args.candidates,
-        keep=args.keep,
-        sampling=SamplingSettings(n_surface_points=args.surface_points, seed=args.seed),
-        evaluation=EvaluationSettings(n_trials=args.trials),
-    )
+    try:
+        settings = BuildSettings(
+            seed=args.seed,
+            n_evaluate=args.candidates,
+            keep=args.keep,
+            min_grasps=args.min_grasps,
+            sampling=SamplingSettings(n_surface_points=args.surface_points, seed=args.seed),
+            evaluation=EvaluationSettings(n_trials=args.trials),
+        )
+    except ValueError as error:
+        print(f"seqspa grasps build: {error}", file=sys.stderr)
+        return 2
     for name in args.objects:
         try:
-            obj = load_object(name, units=args.units, mass_kg=args.mass)
+            obj = load_object(name, units=args.units, mass_kg=args.mass, check_size=not args.any_size)
         except (ValueError, FileNotFoundError) as error:
             print(f"seqspa grasps build: {error}", file=sys.stderr)
             return 2
@@ -169,6 +175,17 @@ def grasps_build(args: argparse.Namespace) -> int:
                 resume=args.resume,
                 progress=progress,
             )
+        except GraspBuildError as error:
+            bar.close()
+            print(f"seqspa grasps build: {error}", file=sys.stderr)
+            print(f"seqspa grasps build: no database written for {obj.name!r}", file=sys.stderr)
+            if resume_file.is_file():
+                print(
+                    f"seqspa grasps build: the lift results so far are kept in {resume_file}: add --resume "
+                    "to reuse them (also with other --candidates, --keep or --min-grasps)",
+                    file=sys.stderr,
+                )
+            return 2
         except ValueError as error:
             bar.close()
             print(f"seqspa grasps build: {error}", file=sys.stderr)
@@ -184,12 +201,25 @@ def grasps_build(args: argparse.Namespace) -> int:
             f"best {rate.max() if len(rate) else 0:.2f} / median {np.median(rate) if len(rate) else 0:.2f}, "
             f"{timing['total_s']:.0f} s -> {out}"
         )
+        print(f"  mass {obj.mass_kg:.3f} kg ({_mass_note(obj.mass_source)})")
     return 0
 
 
+def _mass_note(source: str) -> str:
+    from seqspa.known_objects import DEFAULT_DENSITY_KG_M3
+
+    return {
+        "given": "given",
+        "known_objects": "the YCB mass of a known object",
+        "density": f"estimated: {DEFAULT_DENSITY_KG_M3:.0f} kg/m^3 x volume; pass --mass to set it",
+    }.get(source, source)
+
+
 def grasps_show(args: argparse.Namespace) -> int:
-    """Summarise a grasp database file (loads without pybullet)."""
+    """Summarise a grasp database file (loads without pybullet); exit 1 if it has fewer than k grasps."""
+    from seqspa.grasping.clustering import DEFAULT_CLUSTERS
     from seqspa.grasping.database import DatabaseError, load_database
+    from seqspa.grasping.diagnosis import shortfall
 
     try:
         db = load_database(args.file)
@@ -197,15 +227,25 @@ def grasps_show(args: argparse.Namespace) -> int:
         print(f"seqspa grasps show: {error}", file=sys.stderr)
         return 2
     meta = db.metadata
+    gripper, seeds, counts = meta.get("gripper", {}), meta.get("seeds", {}), meta.get("counts", {})
     print(
         f"{args.file}: {meta['format']} v{meta['version']}, object {db.object_name!r}, gripper "
-        f"{meta['gripper']['name']!r} ({meta['gripper']['digest']}), seed {meta['seeds']['build']}"
+        f"{gripper.get('name')!r} ({gripper.get('digest')}), seed {seeds.get('build')}"
     )
-    print(
-        f"  {len(db)} grasps; success rate min {db.success_rate.min():.2f}, median "
-        f"{np.median(db.success_rate):.2f}; openings {db.l.min():.3f}..{db.l.max():.3f} m"
-    )
-    print(f"  counts: {meta['counts']}")
+    mass, mass_source = meta.get("object", {}).get("mass_kg"), meta.get("object", {}).get("mass_source")
+    if mass is not None:
+        print(f"  mass {mass:.3f} kg" + (f" ({_mass_note(mass_source)})" if mass_source else ""))
+    if len(db):
+        print(
+            f"  {len(db)} grasps; success rate min {db.success_rate.min():.2f}, median "
+            f"{np.median(db.success_rate):.2f}; openings {db.l.min():.3f}..{db.l.max():.3f} m"
+        )
+    print(f"  counts: {counts}")
+    if len(db) < DEFAULT_CLUSTERS:
+        print(
+            f"seqspa grasps show: {args.file}: {shortfall(db.object_name, counts, len(db), DEFAULT_CLUSTERS)}"
+        )
+        return 1
     return 0
 
 
@@ -224,6 +264,8 @@ def grasps_download_ycb(args: argparse.Namespace) -> int:
 
 
 def _add_grasps_commands(commands) -> None:
+    from seqspa.mesh_units import UNITS
+
     grasps = commands.add_parser("grasps", help="grasp databases: build, show, objects, download-ycb")
     sub = grasps.add_subparsers(dest="grasps_command", required=True)
     build = sub.add_parser("build", help="build grasp databases (physics; progress bar; resumable)")
@@ -235,9 +277,17 @@ def _add_grasps_commands(commands) -> None:
     build.add_argument("--candidates", type=int, default=800, help="candidates evaluated (0 = all)")
     build.add_argument("--trials", type=int, default=20, help="noisy lifts per candidate")
     build.add_argument("--keep", type=int, default=600, help="best grasps kept")
+    build.add_argument(
+        "--min-grasps", type=int, default=10, help="fail (no file) when fewer are kept (k = 10 pregrasps)"
+    )
     build.add_argument("--surface-points", type=int, default=10_000, help="N_raw surface samples")
-    build.add_argument("--units", choices=("m", "mm"), default="m", help="length unit of a mesh file")
-    build.add_argument("--mass", type=float, default=None, help="object mass, kg (mesh files)")
+    build.add_argument("--units", choices=tuple(UNITS), default="m", help="length unit of a mesh file")
+    build.add_argument(
+        "--mass", type=float, default=None, help="object mass, kg (default: known YCB mass, else density)"
+    )
+    build.add_argument(
+        "--any-size", action="store_true", help="load a mesh outside 1 cm..1 m across (no unit check)"
+    )
     build.add_argument("--verbose", action="store_true", help="log the pipeline's counts")
     build.set_defaults(handler=grasps_build)
     show = sub.add_parser("show", help="summarise a grasp database file")
