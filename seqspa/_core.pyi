@@ -149,6 +149,10 @@ class RobotModel:
         """
         per checked self pair at q (rad): (bounding-sphere gap, hull distance, mesh distance), m
         """
+    def self_gap_bounds(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], enough_m: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        per checked self pair at q (rad): a lower bound of its distance, m, from the cheapest test that reaches enough_m (bounding spheres, OBBs, else hulls: the planner's goal check)
+        """
     def world_obbs(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple:
         """
         world OBBs at q: (centers (n,3), rotations (n,3,3), half_extents (n,3)), m

@@ -199,6 +199,14 @@ class Robot:
         array = joint_vector(q, "q")
         return bool(np.all(array >= self.limits.lower) and np.all(array <= self.limits.upper))
 
+    def self_clear(self, q: ArrayLike, margin_m: float = 0.003) -> bool:
+        """True if every checked self-collision pair at q (6,) rad is provably at least margin_m (m)
+        apart (the planner's goal check: bounding spheres, OBBs, else the links' convex hulls; the
+        default is its self_collision_margin_m + validation_min_gap_m). Conservative: the hulls can
+        call a pair near whose meshes are not."""
+        bounds = self._core.self_gap_bounds(joint_vector(q, "q"), float(margin_m))
+        return bool(np.all(bounds >= margin_m))
+
     def obbs(self, q: ArrayLike | None = None) -> OrientedBoxes:
         """The collision OBBs: in their joint frames when q is None, else in the world at q."""
         centers, rotations, halves = (

@@ -205,3 +205,31 @@ def test_with_the_target_lost_in_bursts_the_arm_goes_on_to_meet_its_prediction()
     for t in result.request_times_s:
         assert not any(a + 0.05 + 0.05 + FIXED.stale_observation_s < t < b + 0.05 for a, b in bursts), t
     assert result.success, result.detail
+
+
+def test_a_lost_target_with_a_predicted_collision_brakes_instead_of_following_the_plan():
+    """Found by the fault campaign (seed 23, condition 4): the target's frames lost for 0.63 s, its
+    predictor restarting, and an external box's prediction hitting the plan. No replan could be
+    asked for, and the arm used to follow its plan into the box; it now brakes, then replans."""
+    from seqspa.bench.fault_campaign import FAULT_CLASSES
+
+    settings = dataclasses.replace(FIXED, faults=FAULT_CLASSES["drop_target"])
+    result = run_episode(make_episode(4, "mustard_bottle", 368455039), "full", settings=settings)
+    assert result.failure not in ("collision", "self_collision"), result.detail
+    assert result.faults["stale_stops"] >= 1
+
+
+def test_obstacle_outliers_neither_move_a_static_box_nor_fold_an_evasion_into_the_arm():
+    """Two more of the campaign's: one far-off frame of a static box used to let the plan through the
+    box (condition 2), and an evasive move in LIFT used to drive the forearm into the gripper
+    (condition 5)."""
+    from seqspa.bench.fault_campaign import FAULT_CLASSES
+
+    settings = dataclasses.replace(FIXED, faults=FAULT_CLASSES["outliers"])
+    for condition, object_name, seed in (
+        (2, "bleach_cleanser", 1172773899),
+        (5, "bleach_cleanser", 1402316713),
+    ):
+        result = run_episode(make_episode(condition, object_name, seed), "full", settings=settings)
+        assert result.faults["outliers"] > 0
+        assert result.failure not in ("collision", "self_collision"), (condition, result.detail)

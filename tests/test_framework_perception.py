@@ -141,3 +141,26 @@ def test_constant_velocity_hands_the_planner_the_observed_velocity() -> None:
         np.testing.assert_allclose(motion.position(latest.stamp_s), latest.position, atol=1e-12)
     # the measured velocity is the belt's, give or take the camera noise
     assert abs(moving[-1].target_motion.velocity(0.0)[0] - spec.profile.speed(0.0)) < 0.05
+
+
+def test_a_static_box_observed_far_off_once_stays_where_it_was_and_a_real_move_is_taken() -> None:
+    """The gate keeps one far-off frame of a static box out (the planner would avoid a box that is
+    not there); five in a row are a box that really moved."""
+    perception = Perception("bezier")
+    box, moved = np.array([0.3, 0.2, 0.4]), np.array([0.8, 0.2, 0.4])
+
+    def see(frame: int, position) -> None:
+        stamp = 0.05 * frame
+        perception.update(
+            [Observation("static_0", "static", frame, stamp, stamp, position, np.eye(3), np.ones(3))]
+        )
+
+    for frame in range(4):
+        see(frame, box)
+    see(4, moved)
+    assert np.allclose(perception.obstacles(0.2)[0][4].position(0.2), box) and perception.rejected == 1
+    see(5, box + 0.001)  # back: accepted
+    assert np.allclose(perception.latest["static_0"].position, box + 0.001)
+    for frame in range(6, 11):
+        see(frame, moved)
+    assert np.allclose(perception.latest["static_0"].position, moved) and perception.rejected == 5

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from seqspa.collision_check import ExactCollisionChecker
+from seqspa.robot import HOME_Q
 from seqspa.self_collision import SelfCollisionPairs, _cache_file, _read, self_collision_pairs
 
 
@@ -138,3 +139,27 @@ def test_the_cpp_bounds_hold_against_the_python_meshes(robot, checker):
         assert np.all(spheres <= python + 1e-9) and np.all(hulls <= python + 1e-4 * np.abs(python) + 1e-9)
         touching += int(np.sum(python <= 0.0))
     assert touching > 0
+
+
+def test_self_clear_is_the_goal_checks_conservative_answer(robot, checker):
+    """Robot.self_clear: True only where every pair's meshes are at least the margin apart (seeded
+    random configurations, against the Python meshes), and it says so for home; bad input is refused."""
+    names = robot._core.self_collision_pairs
+    index = {
+        frozenset((checker.bodies[i], checker.bodies[j])): (i, j)
+        for i in range(len(checker.bodies))
+        for j in range(i + 1, len(checker.bodies))
+    }
+    verdicts = []
+    for q in np.random.default_rng(8).uniform(-np.pi, np.pi, size=(60, 6)):
+        checker.update(q)
+        nearest = min(checker.pair_distance(*index[frozenset(pair)]) for pair in names)
+        clear = robot.self_clear(q, margin_m=0.003)
+        assert not clear or nearest >= 0.003 - 1e-9
+        verdicts.append(clear)
+    assert any(verdicts) and not all(verdicts)
+    assert robot.self_clear(HOME_Q)
+    with pytest.raises(Exception, match="enough_m"):
+        robot.self_clear(np.zeros(6), margin_m=float("nan"))
+    with pytest.raises(Exception, match="q"):
+        robot.self_clear(np.zeros(5))

@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 
 #include "bind_common.hpp"
@@ -190,6 +191,20 @@ void bind_robot(py::module_& m) {
           },
           py::arg("q"),
           "per checked self pair at q (rad): (bounding-sphere gap, hull distance, mesh distance), m")
+      .def(
+          "self_gap_bounds",
+          [](PyRobotModel& r, const RealVector& q, double enough_m) {
+            if (!(std::isfinite(enough_m) && enough_m >= 0.0)) throw Error("enough_m must be finite and >= 0");
+            r.model().forward_kinematics(to_vec6(q), r.ws());
+            const auto& self = r.model().self_collision();
+            Eigen::VectorXd bounds(static_cast<Eigen::Index>(self.pairs().size()));
+            for (Eigen::Index p = 0; p < bounds.size(); ++p)
+              bounds[p] = self.gap_bound(r.ws().data, static_cast<std::size_t>(p), enough_m);
+            return bounds;
+          },
+          py::arg("q"), py::arg("enough_m"),
+          "per checked self pair at q (rad): a lower bound of its distance, m, from the cheapest test that "
+          "reaches enough_m (bounding spheres, OBBs, else hulls: the planner's goal check)")
       .def_property_readonly(
           "obb_bodies",
           [](const PyRobotModel& r) {

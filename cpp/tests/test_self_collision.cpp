@@ -120,6 +120,25 @@ TEST(SelfCollision, SpheresBoxesAndHullsBoundTheMeshDistanceFromBelow) {
   EXPECT_GT(touching, 0);  // random configurations fold the arm into itself now and then
 }
 
+TEST(SelfCollision, EveryTierOfTheGapBoundStaysBelowTheHullDistance) {
+  const SelfCollisionModel& self = robot().self_collision();
+  RobotWorkspace ws = robot().make_workspace();
+  int cheap = 0;  // bounds that reached `enough` without the hulls (spheres or OBBs)
+  for (const Vec6& q : random_configurations(200, 11)) {
+    pinocchio::forwardKinematics(robot().model(), ws.data, q);
+    for (std::size_t p = 0; p < self.pairs().size(); ++p) {
+      const double hull = std::max(self.hull_distance(ws.data, p).distance, 0.0);
+      for (const double enough : {0.0, 0.003, 0.01, 0.03, 0.1}) {
+        const double bound = self.gap_bound(ws.data, p, enough);
+        EXPECT_LE(bound, hull * (1.0 + 1e-4) + 1e-9) << "pair " << p << " enough " << enough;
+        if (hull > enough + 0.03) EXPECT_GE(bound, enough) << "pair " << p;  // the hull tier is reached
+        cheap += enough > 0.0 && bound >= enough && bound < hull * (1.0 - 1e-3);
+      }
+    }
+  }
+  EXPECT_GT(cheap, 0);
+}
+
 TEST(SelfCollision, APairsDistanceChangesNoFasterThanItsLevers) {
   const SelfCollisionModel& self = robot().self_collision();
   RobotWorkspace ws = robot().make_workspace();

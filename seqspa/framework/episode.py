@@ -211,8 +211,9 @@ class _Loop:
         """A perception tick at t (s): new observations update the predictions, then the guards of
         the current stage and the replan triggers run."""
         ctx, st = self.ctx, self.state
-        updates = ctx.perception.update(ctx.observations.poll(t))
-        if not updates:
+        observations = ctx.observations.poll(t)
+        updates = ctx.perception.update(observations)  # the target's
+        if not observations:  # (with the target lost, the obstacles' still drive the checks)
             return
         if ctx.has_boxes:
             self.judge.note_clearance(st)

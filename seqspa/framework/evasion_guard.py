@@ -36,18 +36,25 @@ def at_rest_or_moving(ctx: LoopContext, st: LoopState, t: float) -> bool:
     return not np.any(st.command.braking_state(t, ctx.acceleration_limit)[1])  # the stop has ended
 
 
+MAX_IK_STEP_RAD = 0.5
+"""A joint moving more than this between two samples of a move (0.05 s apart) is an IK branch jump
+(near a singularity the nearest branch can vanish): the tracker, which follows the move from the
+arm's joints, would not go there."""
+
+
 def move_configs(ctx: LoopContext, move: LinearMove, t_from: float, t_to: float, seed, pose):
     """Predicted (time s, joints (6,) rad) of the TCP following move from t_from to t_to (s), every
     ``post_check_step_s``, at the orientation of pose (4, 4), through IK seeded along the way from
-    seed (6,); None if a pose is out of reach."""
+    seed (6,); None if a pose is out of reach or the path jumps to another IK branch."""
     out = []
     q = seed
     X = np.array(pose, dtype=np.float64)
     for tc in np.arange(t_from, t_to + 1e-9, ctx.settings.post_check_step_s):
         X[:3, 3] = move.position(float(tc))
-        q = ctx.robot.ik_nearest(X, seed=q)
-        if q is None:
+        q_next = ctx.robot.ik_nearest(X, seed=q)
+        if q_next is None or np.max(np.abs(q_next - q)) > MAX_IK_STEP_RAD:
             return None
+        q = q_next
         out.append((float(tc), q))
     return out
 
@@ -64,9 +71,9 @@ def clear_move(
 ) -> LinearMove | None:
     """``nominal`` if its rest, held until window_end (s), stays clear of the moving obstacles'
     predictions; else the nearest evasive move (:func:`evasive_positions` around its goal, none
-    below min_z, m) clear of every box by ``evasion_margin_m``; with none, the one hit last (later
-    than nominal); None if no move is better. IK from the joints seed (6,), rad, at the
-    orientation of pose (4, 4)."""
+    below min_z, m) clear of every box by ``evasion_margin_m`` and of the arm itself; with none,
+    the one hit last (later than nominal); None if no move is better. IK from the joints seed
+    (6,), rad, at the orientation of pose (4, 4)."""
     moving = box_obstacles(ctx, t, kinds=MOVING_BOXES)
     configs = move_configs(ctx, nominal, t, max(window_end, nominal.t_end_s), seed, pose)
     if not moving or (configs is not None and not boxes_hit(ctx, configs, moving)):
@@ -80,8 +87,8 @@ def clear_move(
         duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))
         move = LinearMove.between(t, p_now, goal, duration)
         configs = move_configs(ctx, move, t, max(window_end, move.t_end_s), seed, pose)
-        if configs is None:
-            continue
+        if configs is None or not all(ctx.robot.self_clear(q) for _, q in configs):
+            continue  # out of reach, or the arm would fold into itself on the way
         if not boxes_hit(ctx, configs, every, ctx.config.evasion_margin_m):
             _LOG.debug("t=%.3f: %s evades to %s", t, st.stage, np.round(goal, 3))
             st.tally.evasions += 1

@@ -68,6 +68,8 @@ class Perception:
         self.latest: dict[str, Any] = {}  # name -> newest Observation
         self.previous: dict[str, Any] = {}  # name -> the one before
         self.velocity: dict[str, NDArray[np.float64]] = {}  # low-passed finite-difference velocity, m/s
+        self.gates: dict[str, Any] = {}  # name -> its ObservationGate (jumps, repeated stamps)
+        self.rejected = 0  # observations the gates kept out
 
     def update(self, observations: Sequence[Any]) -> list:
         """Feed new observations; returns the target's (stamp, position) pairs among them."""
@@ -76,6 +78,8 @@ class Perception:
         target_updates = []
         moving: list[tuple[Any, Any]] = []  # (predictor, observation) of the moving bodies
         for obs in observations:
+            if not self._passes_gate(obs):
+                continue
             if obs.name in self.latest:
                 prev = self.previous[obs.name] = self.latest[obs.name]
                 dt = obs.stamp_s - prev.stamp_s
@@ -100,6 +104,20 @@ class Perception:
                 [yaw_of(obs.rotation) for _, obs in moving],
             )
         return target_updates
+
+    def _passes_gate(self, obs: Any) -> bool:
+        """Whether an observation enters: not a jump faster than the gate's outlier speed from the
+        body's last accepted one (unless several in a row: the body moved), not a repeated stamp.
+        Static boxes are taken as last observed, so without it one far-off frame would move a box
+        the planner avoids."""
+        from seqspa.prediction.observations import ObservationGate, ObservationGateSettings
+
+        gate = self.gates.get(obs.name)
+        if gate is None:
+            gate = self.gates[obs.name] = ObservationGate(ObservationGateSettings())
+        rejected, _ = gate.check(obs.stamp_s, np.asarray(obs.position, dtype=np.float64), 0.0, False)
+        self.rejected += rejected is not None
+        return rejected is None
 
     @property
     def use_prediction(self) -> bool:

@@ -9,7 +9,9 @@ replan asked for once the observations return) when a moving *obstacle* is stale
 longer tell whether the rest of the plan stays clear. A stale target alone does not stop it: the
 plan's collision checks still run on fresh obstacle predictions, and the arm goes on to meet the
 target's prediction, as the Cartesian stages after PREGRASP do (a stop there would leave the arm in
-the target's path, where the belt drives the object into it).
+the target's path, where the belt drives the object into it), unless those checks predict a
+collision: the replan that would avoid it cannot be asked for (also while the target's predictor
+restarts after a gap in its observations), so the arm brakes.
 """
 
 from __future__ import annotations
@@ -35,11 +37,16 @@ def stale_bodies(ctx: LoopContext, t: float) -> list[str]:
 
 def guard_stale(ctx: LoopContext, st: LoopState, t: float) -> bool:
     """Brake a trajectory being followed in PREGRASP when a moving obstacle's observation is stale at
-    t (s); True if it did."""
+    t (s), or the target's while the plan is predicted to collide; True if it did."""
     if st.stage is not Stage.PREGRASP or st.plan is None or st.plan.trajectory is None:
         return False
-    if not any(ctx.perception.latest[name].kind != "target" for name in stale_bodies(ctx, t)):
-        return False
+    stale = stale_bodies(ctx, t)
+    if not any(ctx.perception.latest[name].kind != "target" for name in stale):
+        # the target alone (stale, or its predictor restarting after a gap): go on to meet its
+        # prediction unless the plan is predicted to collide, which no replan can now avoid
+        cannot_plan = bool(stale) or not ctx.perception.target_ready()
+        if not (cannot_plan and st.replanning.collision_predicted):
+            return False
     q, qd, _ = st.plan.trajectory.sample(t)
     st.command.brake = (t, q, qd)
     st.plan = None

@@ -10,11 +10,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from seqspa.prediction.motion import Motion
 from seqspa.prediction.observations import (
+    ObservationGate,
     ObservationGateSettings,
     PredictionStatus,
     UpdateResult,
     _check_positive,
-    _Gate,
     _parse_observation,
 )
 
@@ -116,7 +116,7 @@ class KalmanPredictor:
         self.settings = settings or KalmanPredictorSettings()
         cfg = self.settings
         self._order = 2 if cfg.model == "cv" else 3
-        self._gate = _Gate(cfg.gate)
+        self._gate = ObservationGate(cfg.gate)
         self._psd = cfg.accel_psd if cfg.model == "cv" else cfg.jerk_psd
         self.reset()
 

@@ -15,7 +15,7 @@ from seqspa.prediction.motion import Motion
 
 _LOG = logging.getLogger("seqspa")
 
-__all__ = ["ObservationGateSettings", "PredictionStatus", "UpdateResult"]
+__all__ = ["ObservationGate", "ObservationGateSettings", "PredictionStatus", "UpdateResult"]
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -105,7 +105,7 @@ def _parse_observation(
     return float(t), p.copy(), (math.nan if yaw is None else float(yaw))
 
 
-class _Gate:
+class ObservationGate:
     """Decides whether an observation enters a predictor (METHOD 6.6 plus outlier rejection)."""
 
     def __init__(self, settings: ObservationGateSettings) -> None:
