@@ -1,7 +1,8 @@
 """seqspa: real-time dynamic grasping with the sequential Sense-Plan-Act framework.
 
 Public API (see the README): :class:`Robot` and its :class:`RobotSpec`; the motion predictors
-(:class:`BezierPredictor`, :class:`KalmanPredictor`) and their :class:`Motion` value. Grasping,
+(:class:`BezierPredictor`, :class:`KalmanPredictor`) and their :class:`Motion` value;
+:func:`register_object` (user objects for episodes, :mod:`seqspa.object_registry`). Grasping,
 planning, the framework and the simulator build on these.
 """
 
@@ -11,6 +12,7 @@ import logging
 
 import seqspa._checkout  # noqa: F401 (first: in a source checkout, finds the built _core)
 from seqspa._core import SeqspaError
+from seqspa.object_registry import register_object
 from seqspa.prediction import (
     BezierPredictor,
     BezierPredictorSettings,
@@ -46,6 +48,7 @@ __all__ = [
     "SeqspaError",
     "SphereLayout",
     "__version__",
+    "register_object",
 ]
 
 logging.getLogger("seqspa").addHandler(logging.NullHandler())

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.known_objects import KNOWN_MASSES_KG, default_mass, known_object_id
+from seqspa.known_objects import KNOWN_MASSES_KG, default_mass
 from seqspa.mesh_units import UNITS, check_object_size
 from seqspa.robot_description import assets_dir
 
@@ -222,6 +222,16 @@ def object_from_mesh(
     )
 
 
+def mesh_object_name(path: str | Path) -> str:
+    """The object name of a mesh file: its stem, or its folder's name for the generic stems of
+    downloaded scans (``textured``, ``nontextured``, ``model``, ``mesh``; ``google_16k``'s parent)."""
+    path = Path(path)
+    name = path.stem
+    if name in ("textured", "nontextured", "model", "mesh") and path.parent.name:
+        name = path.parent.name if path.parent.name != "google_16k" else path.parent.parent.name
+    return name
+
+
 def load_mesh(
     path: str | Path,
     units: str = "m",
@@ -253,9 +263,7 @@ def load_mesh(
     if units not in UNITS:
         raise ValueError(f"units must be one of {sorted(UNITS)}, got {units!r}")
     if name is None:
-        name = path.stem
-        if name in ("textured", "nontextured", "model", "mesh") and path.parent.name:
-            name = path.parent.name if path.parent.name != "google_16k" else path.parent.parent.name
+        name = mesh_object_name(path)
     try:
         loaded = trimesh.load(str(path), force="mesh", process=False)
     except Exception as error:  # trimesh raises many types on unreadable files
@@ -428,32 +436,25 @@ def objects_dir() -> Path:
 def load_object(
     name_or_path: str | Path, units: str = "m", mass_kg: float | None = None, check_size: bool = True
 ) -> ObjectModel:
-    """A shipped object by name (``assets/objects/<name>.obj`` + JSON mass), else a mesh file path.
+    """An object by name (a shipped one or any registered through :mod:`seqspa.object_registry`), else
+    a mesh file path.
 
-    Args: as :func:`load_mesh` (``units`` and ``check_size`` apply to mesh files).
+    Args: as :func:`load_mesh` (``units`` and ``check_size`` apply to mesh files; a registered object
+        has its own); ``mass_kg`` replaces the object's mass.
 
     Raises:
         ValueError / FileNotFoundError: unknown name, missing file, or a bad mesh.
     """
+    from seqspa.object_entry import is_object_name, load_entry_model
+    from seqspa.object_registry import object_entry
+
     text = str(name_or_path)
-    shipped = objects_dir() / f"{text}.json"
-    if "/" not in text and "." not in text and shipped.is_file():
-        info = json.loads(shipped.read_text())
-        obj = load_mesh(
-            shipped.parent / info["mesh"],
-            units=info.get("units", "m"),
-            mass_kg=mass_kg if mass_kg is not None else float(info["mass_kg"]),
-            name=info["name"],
-        )
-        known = known_object_id(obj.name)
-        if mass_kg is None and known is not None and KNOWN_MASSES_KG[known] == obj.mass_kg:
-            obj = dataclasses.replace(obj, mass_source="known_objects")  # the shipped JSON holds the YCB mass
-        return obj
+    if is_object_name(text) and not Path(text).is_file():
+        entry = object_entry(text)
+        return load_entry_model(entry if mass_kg is None else dataclasses.replace(entry, mass_kg=mass_kg))
     path = Path(text)
     if not path.is_file():
-        raise FileNotFoundError(
-            f"{text!r} is neither a shipped object ({', '.join(OBJECT_NAMES)}) nor a mesh file"
-        )
+        raise FileNotFoundError(f"{text!r} is neither an object name nor a mesh file")
     return load_mesh(path, units=units, mass_kg=mass_kg, check_size=check_size)
 
 

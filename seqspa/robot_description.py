@@ -106,9 +106,11 @@ def compose_robot_urdf(arm_urdf: Path, gripper_urdf: Path, package_dirs: list[Pa
     return '<?xml version="1.0"?>\n' + ET.tostring(arm, encoding="unicode") + "\n"
 
 
-def _default_cache_dir() -> Path:
+def seqspa_cache_dir(kind: str) -> Path:
+    """seqspa's cache folder for one kind of generated file: ``$XDG_CACHE_HOME/seqspa/<kind>``
+    (default ``~/.cache``); not created here."""
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "seqspa" / "robots"
+    return Path(base) / "seqspa" / kind
 
 
 def robot_urdf_path(cache_dir: Path | None = None, assets: Path | None = None) -> Path:
@@ -124,7 +126,7 @@ def robot_urdf_path(cache_dir: Path | None = None, assets: Path | None = None) -
         share / ARM_URDF_RELPATH, (assets or assets_dir()) / GRIPPER_URDF_RELPATH, [share]
     )
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    for folder in (cache_dir or _default_cache_dir(), Path(tempfile.gettempdir()) / "seqspa-robots"):
+    for folder in (cache_dir or seqspa_cache_dir("robots"), Path(tempfile.gettempdir()) / "seqspa-robots"):
         path = Path(folder) / f"{ROBOT_NAME}-{digest}.urdf"
         try:
             if not path.is_file() or path.read_text() != text:

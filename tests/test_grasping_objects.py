@@ -113,5 +113,7 @@ def test_empty_and_degenerate_meshes_are_refused(tmp_path):
     empty.write_text("# no geometry\n")
     with pytest.raises(ValueError, match="empty|could not be read"):
         load_mesh(empty, mass_kg=0.1)
+    with pytest.raises(ValueError, match="'no_such_object' is not one of the registered objects"):
+        load_object("no_such_object")  # a name: the registry's error (seqspa.object_registry)
     with pytest.raises(FileNotFoundError):
-        load_object("no_such_object")
+        load_object(tmp_path / "no_such_mesh.obj")

@@ -145,7 +145,7 @@ def test_same_seed_gives_the_same_spec_and_different_seeds_differ() -> None:
 def test_bad_arguments_are_refused() -> None:
     with pytest.raises(ValueError, match="condition"):
         make_episode(11, "sugar_box", 0)
-    with pytest.raises(ValueError, match="object_name"):
+    with pytest.raises(ValueError, match="object .teapot. is not one of the registered objects"):
         make_episode(1, "teapot", 0)
     with pytest.raises(ValueError, match="seed"):
         make_episode(1, "sugar_box", -1)

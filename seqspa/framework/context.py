@@ -1,7 +1,7 @@
 """What one episode's loop works with and never changes: the episode, the method, the settings, the
 robot model, the planners, the pregrasp filter, the perception and the two interfaces of the seam.
 
-Models and planners are cached per process (one per settings or object), so that consecutive
+Models and planners are cached per process (one per settings or object entry), so that consecutive
 episodes of a campaign do not rebuild them; the reactive baselines keep state and are made fresh.
 """
 
@@ -22,6 +22,7 @@ from seqspa.framework.perception import Perception
 from seqspa.framework.settings import EpisodeSettings
 from seqspa.framework.stage import Stage
 from seqspa.framework.state import LoopState
+from seqspa.object_registry import object_entry
 
 _LOG = logging.getLogger("seqspa")
 
@@ -60,10 +61,12 @@ def _reactive_controller(name: str):
 
 
 @cache
-def _pregrasp_filter(object_name: str):
-    from seqspa.grasping import PregraspFilter, load_object, load_pregrasps
+def _pregrasp_filter(entry):
+    """The pregrasp filter of a registered object's entry (one per entry, kept)."""
+    from seqspa.grasping import PregraspFilter, load_pregrasps
+    from seqspa.object_registry import object_model
 
-    return PregraspFilter(load_pregrasps(object_name), obj=load_object(object_name))
+    return PregraspFilter(load_pregrasps(entry), obj=object_model(entry))
 
 
 @dataclass(frozen=True)
@@ -136,7 +139,7 @@ def make_context(
         planner=planner,
         trajectory_planner=trajectory_planner,
         controller=None if config.controller is None else _reactive_controller(config.controller),
-        pregrasp_filter=_pregrasp_filter(spec.object_name),
+        pregrasp_filter=_pregrasp_filter(object_entry(spec.object_name)),
         perception=Perception(config.prediction),
         timing=StageTiming.of(settings),
         h=arm.control_period_s,

@@ -2,11 +2,14 @@
 
 Offline, per object (METHOD.md sections 2-4)::
 
-    obj = load_object("mustard_bottle")              # shipped model, or any mesh file
+    obj = load_object("mustard_bottle")              # a registered object's model, or any mesh file
     db = build_database(obj, BuildSettings(seed=0))  # antipodal sampling + pybullet lifts, best 600
     save_database(db, "mustard_bottle.grasps.npz")
     clusters = cluster_grasps(db, k=10, seed=0)      # K-Means under the grasp distance
     pregrasps = make_pregrasps(db, clusters)         # backed off along -z_G, gripper open
+
+User objects (:mod:`seqspa.object_registry`): ``register_object("mug", "mug.obj", "mug.grasps.npz")``
+or ``register_folder(DIR)``; episodes and campaigns then take the name ``"mug"``.
 
 Online, every replan (section 5)::
 
@@ -41,9 +44,18 @@ from seqspa.grasping.pregrasp import (
     PregraspSettings,
     load_pregrasps,
     make_pregrasps,
+    object_database,
     shipped_database_path,
 )
 from seqspa.grasping.sampling import GraspCandidates, SamplingSettings, sample_antipodal
+from seqspa.object_registry import (
+    ObjectEntry,
+    ObjectRegistryError,
+    object_names,
+    register_folder,
+    register_object,
+    validate_object,
+)
 from seqspa.objects import (
     OBJECT_NAMES,
     YCB_MASSES_KG,
@@ -72,7 +84,9 @@ __all__ = [
     "GraspDatabase",
     "GraspEvaluator",
     "GripperModel",
+    "ObjectEntry",
     "ObjectModel",
+    "ObjectRegistryError",
     "Pregrasp",
     "PregraspFilter",
     "PregraspSettings",
@@ -91,12 +105,17 @@ __all__ = [
     "load_object",
     "load_pregrasps",
     "make_pregrasps",
+    "object_database",
     "object_from_mesh",
+    "object_names",
     "objects_dir",
     "predicted_target_pose",
     "rank_grasps",
+    "register_folder",
+    "register_object",
     "sample_antipodal",
     "save_database",
     "shipped_database_path",
+    "validate_object",
     "write_object",
 ]

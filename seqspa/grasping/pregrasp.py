@@ -17,7 +17,8 @@ from seqspa.grasping.clustering import DEFAULT_CLUSTERS, GraspClusters, cluster_
 from seqspa.grasping.database import DatabaseError, GraspDatabase, load_database
 from seqspa.grasping.diagnosis import shortfall
 from seqspa.grasping.gripper import GripperModel, load_gripper
-from seqspa.robot_description import assets_dir
+from seqspa.object_entry import ObjectEntry, build_hint, is_object_name, shipped_grasps_path
+from seqspa.object_registry import object_entry, object_model
 from seqspa.se3 import translation
 
 
@@ -100,32 +101,58 @@ def make_pregrasps(
     return tuple(out)
 
 
-GRASPS_RELPATH = "grasps"
-
-
 def shipped_database_path(name: str) -> Path:
     """``assets/grasps/<name>.grasps.npz``, the prebuilt grasp database of a shipped object."""
-    return assets_dir() / GRASPS_RELPATH / f"{name}.grasps.npz"
+    return shipped_grasps_path(name)
+
+
+def object_database(name_or_entry: str | ObjectEntry, gripper: GripperModel | None = None) -> GraspDatabase:
+    """The grasp database of a registered object (:mod:`seqspa.object_registry`), checked: this
+    gripper's, at least k = 10 grasps, and built from the object's mesh as registered (units too).
+
+    Raises:
+        ObjectRegistryError: an unknown name, a bad mesh. FileNotFoundError / DatabaseError: a missing
+            or unusable database, too few grasps, or one built from another mesh (naming the rebuild).
+    """
+    entry = name_or_entry if isinstance(name_or_entry, ObjectEntry) else object_entry(name_or_entry)
+    db = load_database(entry.grasps, gripper=gripper or load_gripper())
+    model = object_model(entry)
+    built = db.metadata.get("object", {})
+    if built.get("digest", model.digest) != model.digest:
+        raise DatabaseError(
+            f"{entry.grasps}: built from another mesh than object {entry.name!r}'s {entry.mesh} (digest "
+            f"{built.get('digest')}, extents {built.get('extents_m')} m; the mesh loads as {model.digest}, "
+            f"extents {np.round(model.extents, 6).tolist()} m, in {entry.units!r}): another file, other "
+            f"units or an edited mesh; rebuild it: {build_hint(entry.mesh, entry.grasps, entry.units)}"
+        )
+    if len(db) < DEFAULT_CLUSTERS:
+        counts = db.metadata.get("counts", {})
+        raise DatabaseError(f"{entry.grasps}: {shortfall(db.object_name, counts, len(db), DEFAULT_CLUSTERS)}")
+    return db
 
 
 def load_pregrasps(
-    name_or_path: str | Path,
+    name_or_path: str | Path | ObjectEntry,
     k: int = DEFAULT_CLUSTERS,
     seed: int = 0,
     settings: PregraspSettings | None = None,
     gripper: GripperModel | None = None,
 ) -> tuple[Pregrasp, ...]:
-    """The k pregrasps of a shipped object (by name) or of a database file: load, cluster, back off.
+    """The k pregrasps of a registered object (a name or an entry: :func:`object_database`'s checks)
+    or of a database file: load, cluster, back off.
 
     Raises:
         FileNotFoundError: no such database. DatabaseError: an unusable file (see
             :func:`load_database`), or one with fewer than k grasps (its build's lost step named).
+        ObjectRegistryError: an unknown name.
     """
     gripper = gripper or load_gripper()
     text = str(name_or_path)
-    path = shipped_database_path(text) if ("/" not in text and not text.endswith(".npz")) else Path(text)
-    db = load_database(path, gripper=gripper)
+    if isinstance(name_or_path, ObjectEntry) or (is_object_name(text) and not Path(text).is_file()):
+        db = object_database(name_or_path if isinstance(name_or_path, ObjectEntry) else text, gripper)
+    else:
+        db = load_database(text, gripper=gripper)
     if len(db) < k:
-        raise DatabaseError(f"{path}: {shortfall(db.object_name, db.metadata.get('counts', {}), len(db), k)}")
+        raise DatabaseError(f"{text}: {shortfall(db.object_name, db.metadata.get('counts', {}), len(db), k)}")
     clusters = cluster_grasps(db.T_OG, k=k, seed=seed, success_rate=db.success_rate)
     return make_pregrasps(db, clusters, settings, gripper)

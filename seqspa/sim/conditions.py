@@ -49,12 +49,14 @@ The harder conditions (issue 16; every range our choice unless stated in the iss
 from __future__ import annotations
 
 import math
+import zlib
 from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.object_registry import object_entry
 from seqspa.objects import OBJECT_NAMES
 from seqspa.sim.wander import WanderPath
 
@@ -191,7 +193,7 @@ class EpisodeSpec:
 
     Attributes:
         condition: 1..10 (:data:`CONDITIONS`).
-        object_name: one of :data:`seqspa.objects.OBJECT_NAMES`.
+        object_name: a shipped or registered object (:mod:`seqspa.object_registry`).
         seed: the episode seed.
         path: ``"linear"`` (belt along x at y = r), ``"circular"`` (a turntable ring about the base z
             axis, centre line on radius r) or ``"wander"`` (a table sliding the target along
@@ -438,21 +440,27 @@ def _wander_in_reach(path: WanderPath) -> bool:
     return float(np.linalg.norm(nearest)) >= WANDER_TABLE_BASE_CLEARANCE_M
 
 
+def _object_index(object_name: str) -> int:
+    """The object's word in the episode seed: a shipped object's index (0-4), else 5 + crc32(name)."""
+    if object_name in OBJECT_NAMES:
+        return OBJECT_NAMES.index(object_name)
+    return len(OBJECT_NAMES) + zlib.crc32(object_name.encode())
+
+
 def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
     """The seeded episode ``seed`` of working condition ``condition`` (:data:`CONDITIONS`) for one
-    object.
+    object (a name of :func:`seqspa.object_registry.object_names`: shipped or registered).
 
     Raises:
-        ValueError: an unknown condition or object name, or a negative seed.
+        ValueError: an unknown condition or object name (naming how to register an object), or a
+            negative seed.
     """
     if condition not in CONDITIONS:
         raise ValueError(f"condition must be one of {CONDITIONS}, got {condition!r}")
-    if object_name not in OBJECT_NAMES:
-        raise ValueError(f"object_name must be one of {OBJECT_NAMES}, got {object_name!r}")
+    object_entry(object_name)  # an unknown name: ObjectRegistryError (a ValueError) saying how to register
     if int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    object_index = OBJECT_NAMES.index(object_name)
-    rng = np.random.default_rng([_SEED_SALT, condition, object_index, int(seed)])
+    rng = np.random.default_rng([_SEED_SALT, condition, _object_index(object_name), int(seed)])
     yaw = rng.uniform(-math.pi, math.pi)
 
     if condition == 7:

@@ -9,8 +9,9 @@ Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). Worl
   pose and given its surface velocity (linear: (v, 0, 0); circular: angular rate v / r about z;
   wander: the path's velocity), so it moves bodies resting on it **by friction** only; bodies are
   never teleported.
-- **Target**: the object's URDF from ``assets/objects`` (convex hull collision), resting upright, started
-  at the belt's velocity.
+- **Target**: the object's URDF (:func:`seqspa.object_registry.object_urdf`: ``assets/objects`` for
+  the shipped ones; convex hull collision), resting upright, started at the belt's velocity, with the
+  registered friction (default ``WorldSettings.object_friction``).
 - **Obstacles**: static boxes (fixed), belt boxes (dynamic, carried by the belt like the target) and
   external boxes (kinematic: placed on their piecewise-constant path before every physics step; they
   collide with the robot only, so they never shove the bodies on the belt: our choice).
@@ -29,17 +30,15 @@ only; the planner must use :mod:`seqspa.sim.observations`.
 
 from __future__ import annotations
 
-import functools
 import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.objects import ObjectModel, load_object, objects_dir
+from seqspa.object_registry import object_entry, object_model, object_urdf
 from seqspa.robot import HOME_Q, Robot
 from seqspa.se3 import quaternion_xyzw, rot_z
 from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
@@ -101,12 +100,6 @@ class Contact:
     obstacle: str
     kind: str
     distance_m: float
-
-
-@functools.cache
-def _shipped_object(name: str) -> ObjectModel:
-    """The shipped object model by name, loaded once per process (its hull and bounds take ~0.1 s)."""
-    return load_object(name)
 
 
 def _pose(position: ArrayLike, quat_xyzw: Sequence[float], pybullet) -> NDArray[np.float64]:
@@ -283,11 +276,12 @@ class World(PybulletSession):
 
     def _build_target(self) -> None:
         p, c, s, spec = self._p, self._client, self.settings, self.spec
-        self.object_model = model = _shipped_object(spec.object_name)
-        path = Path(objects_dir()) / f"{spec.object_name}.urdf"
+        entry = object_entry(spec.object_name)
+        self.object_model = model = object_model(entry)  # once per process (hull and bounds: ~0.1 s)
         with silenced_output():
-            self._target = p.loadURDF(str(path), flags=self._urdf_flags, physicsClientId=c)
-        p.changeDynamics(self._target, -1, lateralFriction=s.object_friction, physicsClientId=c)
+            self._target = p.loadURDF(str(object_urdf(entry)), flags=self._urdf_flags, physicsClientId=c)
+        friction = s.object_friction if entry.friction is None else entry.friction
+        p.changeDynamics(self._target, -1, lateralFriction=friction, physicsClientId=c)
         info = p.getDynamicsInfo(self._target, -1, physicsClientId=c)
         self._target_inertial = (list(info[3]), list(info[4]))  # O_T_inertial (position, xyzw)
         self.target_half_extents = np.asarray(model.extents, dtype=np.float64) / 2
