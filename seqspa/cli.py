@@ -7,6 +7,7 @@ import math
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -34,11 +35,16 @@ def demo(args: argparse.Namespace) -> int:
     """One seeded condition-5 episode of the full method, headless: outcome, animation, trajectory plot."""
     from seqspa.demo import run_demo
 
+    try:
+        name = _one_object(args.object, args.object_dir)
+    except (ValueError, FileNotFoundError) as error:
+        print(f"seqspa demo: {error}", file=sys.stderr)
+        return 2
     frame_size = None if args.no_animation else ((240, 180) if args.test else (480, 360))
     output = run_demo(
         args.out,
         condition=args.condition,
-        object_name=args.object,
+        object_name=name,
         seed=args.seed,
         method=args.method,
         measured=args.measured,
@@ -65,6 +71,37 @@ def demo(args: argparse.Namespace) -> int:
         print(f"animation: {output.animation}")
     print(f"trajectory plot: {output.figure}")
     return 0 if r.success else 1
+
+
+def _register_dirs(folders: list[str] | None) -> None:
+    """Register the objects of every ``--object-dir`` folder (``object_registry.register_folder``)."""
+    from seqspa.object_registry import register_folder
+
+    for folder in folders or []:
+        register_folder(folder)
+
+
+def _one_object(text: str, folders: list[str] | None) -> str:
+    """The one object a name or path names (after ``--object-dir``), checked for an episode."""
+    from seqspa.object_registry import resolve_objects, validate_object
+
+    _register_dirs(folders)
+    names = resolve_objects([text])
+    if len(names) != 1:
+        raise ValueError(
+            f"{text} holds {len(names)} objects ({', '.join(names)}): pass one name with --object-dir"
+        )
+    validate_object(names[0])
+    return names[0]
+
+
+def _add_object_dir(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--object-dir",
+        action="append",
+        metavar="DIR",
+        help="a folder of user objects (<name>.grasps.npz + mesh; repeatable; also $SEQSPA_OBJECT_PATH)",
+    )
 
 
 def kinematics(args: argparse.Namespace) -> int:
@@ -133,6 +170,7 @@ def grasps_build(args: argparse.Namespace) -> int:
     from seqspa.grasping.diagnosis import GraspBuildError
     from seqspa.grasping.evaluation import EvaluationSettings
     from seqspa.grasping.sampling import SamplingSettings
+    from seqspa.object_folders import write_description
     from seqspa.objects import load_object
 
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s")
@@ -202,6 +240,9 @@ def grasps_build(args: argparse.Namespace) -> int:
             f"{timing['total_s']:.0f} s -> {out}"
         )
         print(f"  mass {obj.mass_kg:.3f} kg ({_mass_note(obj.mass_source)})")
+        if Path(name).is_file() and out.name == f"{obj.name}.grasps.npz":  # a mesh: the folder layout
+            description = write_description(out.parent, obj, name, args.units, not args.any_size)
+            print(f"  object {description}: seqspa demo --object {obj.name} --object-dir {out.parent}")
     return 0
 
 
@@ -218,18 +259,20 @@ def _mass_note(source: str) -> str:
 def grasps_show(args: argparse.Namespace) -> int:
     """Summarise a grasp database file (loads without pybullet); exit 1 if it has fewer than k grasps."""
     from seqspa.grasping.clustering import DEFAULT_CLUSTERS
-    from seqspa.grasping.database import DatabaseError, load_database
+    from seqspa.grasping.database import load_database
     from seqspa.grasping.diagnosis import shortfall
 
     try:
-        db = load_database(args.file)
-    except (DatabaseError, FileNotFoundError) as error:
+        _register_dirs(args.object_dir)
+        path = Path(args.file) if Path(args.file).is_file() else Path(_show_entry(args.file).grasps)
+        db = load_database(path)
+    except (ValueError, FileNotFoundError) as error:
         print(f"seqspa grasps show: {error}", file=sys.stderr)
         return 2
     meta = db.metadata
     gripper, seeds, counts = meta.get("gripper", {}), meta.get("seeds", {}), meta.get("counts", {})
     print(
-        f"{args.file}: {meta['format']} v{meta['version']}, object {db.object_name!r}, gripper "
+        f"{path}: {meta['format']} v{meta['version']}, object {db.object_name!r}, gripper "
         f"{gripper.get('name')!r} ({gripper.get('digest')}), seed {seeds.get('build')}"
     )
     mass, mass_source = meta.get("object", {}).get("mass_kg"), meta.get("object", {}).get("mass_source")
@@ -242,10 +285,40 @@ def grasps_show(args: argparse.Namespace) -> int:
         )
     print(f"  counts: {counts}")
     if len(db) < DEFAULT_CLUSTERS:
-        print(
-            f"seqspa grasps show: {args.file}: {shortfall(db.object_name, counts, len(db), DEFAULT_CLUSTERS)}"
-        )
+        print(f"seqspa grasps show: {path}: {shortfall(db.object_name, counts, len(db), DEFAULT_CLUSTERS)}")
         return 1
+    return 0
+
+
+def _show_entry(name: str):
+    """Print a registered object's entry; then check it as an episode would (its error is printed)."""
+    from seqspa.object_registry import object_entry, validate_object
+
+    entry = object_entry(name)
+    mass = "default" if entry.mass_kg is None else f"{entry.mass_kg:.3f} kg"
+    friction = "default" if entry.friction is None else f"{entry.friction:g}"
+    print(f"object {entry.name!r} ({entry.source}): mesh {entry.mesh} ({entry.units})")
+    print(f"  mass {mass}, friction {friction}")
+    print(f"  urdf {entry.urdf or 'generated from the mesh (convex hull)'}; grasps {entry.grasps}")
+    try:
+        validate_object(name)
+    except ValueError as error:
+        print(f"  not usable in an episode: {error}")
+    return entry
+
+
+def grasps_list(args: argparse.Namespace) -> int:
+    """List the registered objects (shipped, --object-dir, $SEQSPA_OBJECT_PATH)."""
+    from seqspa.object_registry import object_entry, object_names
+
+    try:
+        _register_dirs(args.object_dir)
+        entries = [object_entry(name) for name in object_names()]
+    except ValueError as error:
+        print(f"seqspa grasps list: {error}", file=sys.stderr)
+        return 2
+    for entry in entries:
+        print(f"{entry.name}: {entry.source}; mesh {entry.mesh}; grasps {entry.grasps}")
     return 0
 
 
@@ -266,7 +339,7 @@ def grasps_download_ycb(args: argparse.Namespace) -> int:
 def _add_grasps_commands(commands) -> None:
     from seqspa.mesh_units import UNITS
 
-    grasps = commands.add_parser("grasps", help="grasp databases: build, show, objects, download-ycb")
+    grasps = commands.add_parser("grasps", help="grasp databases: build, show, list, objects, download-ycb")
     sub = grasps.add_subparsers(dest="grasps_command", required=True)
     build = sub.add_parser("build", help="build grasp databases (physics; progress bar; resumable)")
     build.add_argument("objects", nargs="+", metavar="OBJECT", help="a shipped object name or a mesh file")
@@ -290,9 +363,13 @@ def _add_grasps_commands(commands) -> None:
     )
     build.add_argument("--verbose", action="store_true", help="log the pipeline's counts")
     build.set_defaults(handler=grasps_build)
-    show = sub.add_parser("show", help="summarise a grasp database file")
-    show.add_argument("file")
+    show = sub.add_parser("show", help="summarise a grasp database file, or a registered object's")
+    show.add_argument("file", metavar="FILE_OR_OBJECT")
+    _add_object_dir(show)
     show.set_defaults(handler=grasps_show)
+    listing = sub.add_parser("list", help="list the registered objects")
+    _add_object_dir(listing)
+    listing.set_defaults(handler=grasps_list)
     objects = sub.add_parser("objects", help="write the generated object models")
     objects.add_argument("--write", default="assets/objects", help="output folder")
     objects.add_argument("names", nargs="*", help="objects (default: all five)")
@@ -320,7 +397,7 @@ def _split(text: str) -> list[str]:
     return [item.strip() for item in text.split(",") if item.strip()]
 
 
-RUN_DEFAULTS = {
+RUN_DEFAULTS: dict[str, dict[str, Any]] = {
     "table1": {"conditions": "1-10", "methods": "all", "trials": 40},
     "faults": {"conditions": "1-5", "methods": "full", "trials": 10},
 }
@@ -346,6 +423,11 @@ def bench_run(args: argparse.Namespace) -> int:
     method_text = args.methods or defaults["methods"]
     methods = list(METHODS) if method_text == "all" else _split(method_text)
     objects = "all" if args.objects == "all" else _split(args.objects)
+    try:
+        _register_dirs(args.object_dir)
+    except ValueError as error:
+        print(f"seqspa bench run: {error}", file=sys.stderr)
+        return 2
     trials = args.trials if args.trials is not None else int(defaults["trials"])
     options = {
         "workers": args.workers,
@@ -426,7 +508,12 @@ def _add_bench_commands(commands) -> None:
         default=None,
         help="comma-separated method names, or all, baselines included (default all; faults: full)",
     )
-    run.add_argument("--objects", default="all", help="comma-separated object names, or all")
+    run.add_argument(
+        "--objects",
+        default="all",
+        help="comma-separated object names or paths (an object folder, mesh or database), or all (shipped)",
+    )
+    _add_object_dir(run)
     run.add_argument(
         "--trials", type=int, default=None, help="episodes per condition, object and method (40; faults: 10)"
     )
@@ -457,7 +544,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     demo_parser.add_argument("--out", default="demo", help="output directory (default ./demo)")
     demo_parser.add_argument("--condition", type=int, default=5, choices=CONDITIONS, help="working condition")
-    demo_parser.add_argument("--object", default="mustard_bottle", help="target object name")
+    demo_parser.add_argument(
+        "--object",
+        default="mustard_bottle",
+        help="target object: a registered name, or a path (folder, mesh)",
+    )
+    _add_object_dir(demo_parser)
     demo_parser.add_argument("--seed", type=int, default=0, help="episode seed")
     demo_parser.add_argument("--method", default="full", help="method name (full, one_grasp, ...)")
     demo_parser.add_argument(

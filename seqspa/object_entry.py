@@ -196,7 +196,7 @@ def checked_entry(entry: ObjectEntry) -> ObjectEntry:
     Raises:
         ObjectRegistryError: a file is gone or its digest differs from the entry's.
     """
-    digests = {}
+    digests: dict[str, Any] = {}
     for kind in ("mesh", "grasps", "urdf"):
         path = getattr(entry, kind)
         if path is None:

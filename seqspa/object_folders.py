@@ -134,7 +134,8 @@ def path_entry(path: Path) -> ObjectEntry:
         grasps = folder / f"{name}{GRASPS_SUFFIX}"
         if not grasps.is_file():
             raise ObjectRegistryError(
-                f"no grasp database {grasps} for mesh {path}: build it first: {build_hint(path, grasps)}"
+                f"no grasp database {grasps} for mesh {path}: build it first: {build_hint(path, grasps)} "
+                "(or into another folder with --out DIR, then pass DIR)"
             )
     return folder_entry(folder, name, f"path {path}", mesh)
 

@@ -104,7 +104,7 @@ def _conflict(existing: ObjectEntry, entry: ObjectEntry) -> str:
     return (
         f"object {entry.name!r} ({entry.source}: {entry.mesh}) would replace the {existing.source} "
         f"object of that name ({existing.mesh}): rename its files (a folder's objects are named by "
-        "their file stems), or register it with override=True"
+        "their file stems), or, from Python, register it with override=True"
     )
 
 

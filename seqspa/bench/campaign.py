@@ -38,6 +38,13 @@ of the existing keys do not change, so the old rows stay valid, and ``campaign.j
 union. It may not shrink (a rerun with fewer trials, conditions, methods or objects is refused: the
 folder would hold rows outside its stated campaign).
 
+Objects: names or paths resolve through :mod:`seqspa.object_registry`; ``campaign.json`` records
+each object's entry (``object_entries``: paths, units, mass, friction and the sha256 of its mesh,
+database and URDF), and every task carries its object's entry, so that worker processes and Ray
+workers register the same files (they must see them at the same paths). A resume whose object
+differs in what an episode simulates (a rebuilt database, an edited mesh, another mass) is refused;
+the same files at another path are only logged.
+
 Executors (:mod:`seqspa.bench.executors`): ``"process"`` (default; local processes, ``spawn``
 context: pybullet clients must not be forked; ``workers`` defaults to ``os.cpu_count()``),
 ``"serial"`` (in this process) and ``"ray"`` (``pip install 'seqspa[ray]'``; a local Ray instance
@@ -67,6 +74,8 @@ import numpy as np
 from seqspa.bench.campaign_rows import ERROR_FAILURE, CampaignError, jsonable
 from seqspa.bench.executors import processes, ray_tasks, serial
 from seqspa.framework import EpisodeSettings, MethodConfig, get_method
+from seqspa.object_entry import ObjectEntry, changed_fields
+from seqspa.object_registry import object_entry, resolve_objects, validate_object
 from seqspa.objects import OBJECT_NAMES
 from seqspa.sim.conditions import CONDITIONS
 
@@ -259,10 +268,8 @@ def _parameters(
             configs[name] = jsonable(get_method(method))
         except ValueError as error:
             raise CampaignError(f"methods: {error}") from None
-    objects = list(OBJECT_NAMES) if objects in ("all", ["all"], ("all",)) else [str(o) for o in objects]
-    for object_name in objects:
-        if object_name not in OBJECT_NAMES:
-            raise CampaignError(f"objects: {object_name!r} is not one of {OBJECT_NAMES}")
+    entries = _object_entries(objects)
+    objects = list(entries)
     for label, values in (("conditions", conditions), ("methods", names), ("objects", objects)):
         if not values:
             raise CampaignError(f"{label}: empty")
@@ -282,11 +289,49 @@ def _parameters(
         "conditions": conditions,
         "methods": names,
         "objects": objects,
+        "object_entries": {name: entry.to_dict() for name, entry in entries.items()},
         "settings": jsonable(settings),
         "method_configs": configs,
         "seqspa_version": __version__,
         "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
+
+
+def _object_entries(objects: Sequence[str]) -> dict[str, ObjectEntry]:
+    """The registry's entries of the campaign's objects (names, or paths that register objects;
+    ``"all"``: the shipped five); a user object is loaded once here, so that a bad one is an error now,
+    not an error row per episode."""
+    items = list(OBJECT_NAMES) if objects in ("all", ["all"], ("all",)) else [str(o) for o in objects]
+    try:
+        names = resolve_objects(items)
+        entries = {name: object_entry(name) for name in names}
+        for name, entry in entries.items():
+            if not entry.shipped:
+                validate_object(name)
+    except (ValueError, FileNotFoundError) as error:
+        raise CampaignError(f"objects: {error}") from None
+    if len(entries) != len(names):
+        raise CampaignError(f"objects: repeated entries in {names}")
+    return entries
+
+
+def _check_objects(stored: dict[str, Any], requested: dict[str, Any], path: Path, hint: str) -> None:
+    """Refuse a resume whose objects differ from the campaign's in what an episode simulates (files'
+    digests, units, mass, friction); files that moved are only logged."""
+    for name, new in requested["object_entries"].items():
+        old = stored.get("object_entries", {}).get(name)
+        if old is None:
+            continue
+        changed = changed_fields(old, new)
+        if changed:
+            raise CampaignError(
+                f"{path}: object {name!r} is not the campaign's any more "
+                f"({', '.join(f'{k} {old.get(k)!r} -> {new.get(k)!r}' for k in changed)}); its rows would "
+                f"mix two objects: restore its files, or {hint}"
+            )
+        moved = [k for k in ("mesh", "grasps", "urdf") if old.get(k) != new.get(k)]
+        if moved:
+            _LOG.warning("%s: object %r: the same files at another path (%s)", path, name, ", ".join(moved))
 
 
 def _changed_fields(old: dict[str, Any], new: dict[str, Any], path: Path, what: str) -> list[str]:
@@ -317,6 +362,7 @@ def _merge(stored: dict[str, Any], requested: dict[str, Any], path: Path) -> dic
             raise CampaignError(
                 f"{path}: method {name!r} was configured differently ({', '.join(changed)}); {hint}"
             )
+    _check_objects(stored, requested, path, hint)
     for label in _EXTENSIBLE:
         missing = [v for v in stored[label] if v not in requested[label]]
         if missing:
@@ -334,6 +380,7 @@ def _merge(stored: dict[str, Any], requested: dict[str, Any], path: Path) -> dic
         merged[label] = stored[label] + [v for v in requested[label] if v not in stored[label]]
     merged["trials"] = requested["trials"]
     merged["method_configs"] = {**stored["method_configs"], **requested["method_configs"]}
+    merged["object_entries"] = {**stored.get("object_entries", {}), **requested["object_entries"]}
     return merged
 
 
@@ -404,7 +451,8 @@ def run_campaign(
     Args:
         conditions: working conditions (1..7).
         methods: method names of :data:`seqspa.framework.METHODS` (or MethodConfigs, by their name).
-        objects: object names, or ``"all"``.
+        objects: object names (shipped or registered: :mod:`seqspa.object_registry`), paths of object
+            folders or files (registered here), or ``"all"`` (the shipped five).
         trials: episodes per (condition, object) and method.
         seed: the campaign seed (episode seeds derive from it).
         out_dir: the campaign folder (created if needed).
@@ -453,6 +501,7 @@ def run_campaign(
                 "episode_seed": episode_seed(parameters["seed"], key.condition, key.object_name, key.trial),
                 "method_spec": method_specs.get(key.method, key.method),
                 "settings": settings,
+                "object": requested["object_entries"].get(key.object_name),
             }
             for key in todo
         ]

@@ -29,8 +29,11 @@ def run_one(task: dict[str, Any]) -> str:
     wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
         from seqspa.framework import run_episode
+        from seqspa.object_registry import ObjectEntry, register_entry
         from seqspa.sim.conditions import make_episode
 
+        if task.get("object") is not None:  # the campaign's object, also in a fresh worker process
+            register_entry(ObjectEntry.from_dict(task["object"]), override=True)
         spec = make_episode(task["condition"], task["object_name"], task["episode_seed"])
         row = run_episode(spec, method=task["method_spec"], settings=task["settings"]).to_dict()
         row["method"] = task["method"]
