@@ -36,7 +36,6 @@ __all__ = [
     "entry_urdf",
     "is_object_name",
     "load_entry_model",
-    "make_entry",
     "shipped_entry",
     "shipped_grasps_path",
 ]
@@ -138,84 +137,49 @@ def _positive(name: str, field: str, value: Any) -> float | None:
     return float(value)
 
 
-def make_entry(
-    name: str,
-    mesh: str | Path,
-    grasps: str | Path,
-    units: str = "m",
-    mass_kg: float | None = None,
-    friction: float | None = None,
-    urdf: str | Path | None = None,
-    check_size: bool = True,
-    source: str = "register_object",
-) -> ObjectEntry:
-    """A checked :class:`ObjectEntry` (files present, digests taken); registers nothing.
+def checked_entry(entry: ObjectEntry) -> ObjectEntry:
+    """``entry`` checked, with absolute paths and its files' digests: taken now, or (where it has
+    them, e.g. a campaign task's) compared with the files'.
 
     Raises:
-        ObjectRegistryError: a bad name, unit, mass or friction, or a missing file (for a missing
-            database, the message names the build command).
+        ObjectRegistryError: a bad name, unit, mass or friction; a missing file (for the database,
+            naming the build command); a file whose digest differs from the entry's.
     """
+    name = entry.name
     if not isinstance(name, str) or not is_object_name(name):
         raise ObjectRegistryError(
             f"object name {name!r}: use letters, digits, '_' and '-' (it names rows and files; a "
             "folder's objects are named by their file stems)"
         )
-    if units not in UNITS:
-        raise ObjectRegistryError(f"object {name!r}: units must be one of {sorted(UNITS)}, got {units!r}")
-    mesh_path = Path(mesh).expanduser().resolve()
-    grasps_path = Path(grasps).expanduser().resolve()
-    if not mesh_path.is_file():
-        raise ObjectRegistryError(f"object {name!r} ({source}): mesh file {mesh_path} does not exist")
-    if not grasps_path.is_file():
+    if entry.units not in UNITS:
         raise ObjectRegistryError(
-            f"object {name!r} ({source}): no grasp database {grasps_path}; build it first: "
-            f"{build_hint(mesh_path, grasps_path, units)}"
+            f"object {name!r}: units must be one of {sorted(UNITS)}, got {entry.units!r}"
         )
-    urdf_path = None if urdf is None else Path(urdf).expanduser().resolve()
-    if urdf_path is not None and not urdf_path.is_file():
-        raise ObjectRegistryError(f"object {name!r} ({source}): URDF file {urdf_path} does not exist")
-    return ObjectEntry(
-        name=name,
-        mesh=str(mesh_path),
-        grasps=str(grasps_path),
-        units=units,
-        mass_kg=_positive(name, "mass_kg", mass_kg),
-        friction=_positive(name, "friction", friction),
-        urdf=None if urdf_path is None else str(urdf_path),
-        check_size=bool(check_size),
-        source=source,
-        mesh_sha256=_digest(mesh_path),
-        grasps_sha256=_digest(grasps_path),
-        urdf_sha256="" if urdf_path is None else _digest(urdf_path),
-    )
-
-
-def checked_entry(entry: ObjectEntry) -> ObjectEntry:
-    """``entry`` with its digests filled in, after checking that its files are there and unchanged.
-
-    Raises:
-        ObjectRegistryError: a file is gone or its digest differs from the entry's.
-    """
-    digests: dict[str, Any] = {}
+    fields: dict[str, Any] = {
+        "mass_kg": _positive(name, "mass_kg", entry.mass_kg),
+        "friction": _positive(name, "friction", entry.friction),
+        "check_size": bool(entry.check_size),
+    }
     for kind in ("mesh", "grasps", "urdf"):
-        path = getattr(entry, kind)
-        if path is None:
+        given = getattr(entry, kind)
+        if given is None:
             continue
-        if not Path(path).is_file():
-            hint = (
-                f"; build it: {build_hint(entry.mesh, entry.grasps, entry.units)}" if kind == "grasps" else ""
-            )
+        path = Path(given).expanduser().resolve()
+        if not path.is_file() and kind == "grasps":
             raise ObjectRegistryError(
-                f"object {entry.name!r} ({entry.source}): {kind} file {path} is gone{hint}"
+                f"object {name!r} ({entry.source}): no grasp database {path}; build it first: "
+                f"{build_hint(entry.mesh, path, entry.units)}"
             )
+        if not path.is_file():
+            raise ObjectRegistryError(f"object {name!r} ({entry.source}): {kind} file {path} does not exist")
         digest, stored = _digest(path), getattr(entry, f"{kind}_sha256")
         if stored and digest != stored:
             raise ObjectRegistryError(
-                f"object {entry.name!r} ({entry.source}): {kind} file {path} changed since it was "
+                f"object {name!r} ({entry.source}): {kind} file {path} changed since it was "
                 f"registered (sha256 {stored}, now {digest}); register it again"
             )
-        digests[f"{kind}_sha256"] = digest
-    return dataclasses.replace(entry, **digests)
+        fields[kind], fields[f"{kind}_sha256"] = str(path), digest
+    return dataclasses.replace(entry, **fields)
 
 
 def shipped_grasps_path(name: str) -> Path:
@@ -229,15 +193,16 @@ def shipped_entry(name: str) -> ObjectEntry:
     if name not in OBJECT_NAMES:
         raise ObjectRegistryError(f"{name!r} is not a shipped object ({', '.join(OBJECT_NAMES)})")
     info = json.loads((objects_dir() / f"{name}.json").read_text())
-    return make_entry(
-        info["name"],
-        objects_dir() / info["mesh"],
-        shipped_grasps_path(name),
+    entry = ObjectEntry(
+        name=name,
+        mesh=str(objects_dir() / info["mesh"]),
+        grasps=str(shipped_grasps_path(name)),
         units=info.get("units", "m"),
         mass_kg=float(info["mass_kg"]),
-        urdf=objects_dir() / f"{name}.urdf",
+        urdf=str(objects_dir() / f"{name}.urdf"),
         source=SHIPPED,
     )
+    return checked_entry(entry)
 
 
 def load_entry_model(entry: ObjectEntry) -> ObjectModel:

@@ -21,7 +21,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from seqspa.object_entry import GRASPS_SUFFIX, ObjectEntry, ObjectRegistryError, build_hint, make_entry
+from seqspa.object_entry import GRASPS_SUFFIX, ObjectEntry, ObjectRegistryError, build_hint, checked_entry
 from seqspa.objects import ObjectModel, mesh_object_name
 
 __all__ = [
@@ -93,17 +93,18 @@ def folder_entry(folder: Path, name: str, source: str, mesh: Path | None = None)
             )
         mesh = found[0]
     urdf = folder / info["urdf"] if "urdf" in info else folder / f"{name}.urdf"
-    return make_entry(
-        name,
-        mesh,
-        folder / f"{name}{GRASPS_SUFFIX}",
+    entry = ObjectEntry(
+        name=name,
+        mesh=str(mesh),
+        grasps=str(folder / f"{name}{GRASPS_SUFFIX}"),
         units=info.get("units", "m"),
         mass_kg=info.get("mass_kg"),
         friction=info.get("friction"),
-        urdf=urdf if ("urdf" in info or urdf.is_file()) else None,
+        urdf=str(urdf) if ("urdf" in info or urdf.is_file()) else None,
         check_size=not info.get("any_size", False),
         source=source,
     )
+    return checked_entry(entry)
 
 
 def scan_folder(folder: Path, source: str) -> list[ObjectEntry]:

@@ -39,7 +39,6 @@ from seqspa.object_entry import (
     entry_urdf,
     is_object_name,
     load_entry_model,
-    make_entry,
     shipped_entry,
 )
 from seqspa.object_folders import folder_meshes, path_entry, scan_folder
@@ -182,7 +181,8 @@ def register_object(
         ObjectRegistryError / DatabaseError (ValueErrors): bad arguments, missing files (naming the
             build command), an unreadable mesh, a database of another mesh, a name already taken.
     """
-    entry = make_entry(name, mesh, grasps, units, mass_kg, friction, urdf, check_size)
+    paths = (str(mesh), str(grasps), None if urdf is None else str(urdf))
+    entry = checked_entry(ObjectEntry(name, *paths[:2], units, mass_kg, friction, paths[2], check_size))
     if validate:
         _validate(entry)
     return register_entry(entry, override)

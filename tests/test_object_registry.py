@@ -32,7 +32,7 @@ from seqspa.bench.campaign_rows import jsonable
 from seqspa.cli import main
 from seqspa.framework import EpisodeResult, EpisodeSettings, run_episode
 from seqspa.grasping import DatabaseError, load_database, load_pregrasps
-from seqspa.object_entry import ObjectEntry, make_entry
+from seqspa.object_entry import ObjectEntry
 from seqspa.object_registry import (
     OBJECT_PATH_ENV,
     ObjectRegistryError,
@@ -131,7 +131,6 @@ def test_the_build_writes_a_folder_that_registers_the_scan(scan: Path) -> None:
 def test_one_deterministic_episode_of_the_scan_through_run_episode_and_the_cli(
     scan: Path, episode: EpisodeResult, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    print(f"episode: success {episode.success}, {episode.failure}, grasp time {episode.grasp_time_s} s")
     assert episode.object_name == NAME and episode.success, episode.detail
     arguments = ["demo", "--object", NAME, "--object-dir", str(scan), "--condition", "1"]
     arguments += ["--seed", str(episode.seed), "--no-animation", "--out", str(tmp_path)]
@@ -212,7 +211,7 @@ def test_unknown_names_and_missing_databases_say_what_to_do(scan: Path, tmp_path
     with pytest.raises(ObjectRegistryError, match="object folder .* does not exist"):
         register_folder(tmp_path / "nowhere")
     with pytest.raises(ObjectRegistryError, match="object name 'my.mug'"):
-        make_entry("my.mug", meshes / "mug.obj", meshes / "mug.obj")
+        register_object("my.mug", meshes / "mug.obj", meshes / "mug.obj")
 
 
 def test_unreadable_meshes_and_databases_of_another_mesh_are_refused(scan: Path, tmp_path: Path) -> None:
