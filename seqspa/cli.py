@@ -257,14 +257,20 @@ def _mass_note(source: str) -> str:
 
 
 def grasps_show(args: argparse.Namespace) -> int:
-    """Summarise a grasp database file (loads without pybullet); exit 1 if it has fewer than k grasps."""
+    """Summarise a grasp database file, or a registered object's entry and database (loads without
+    pybullet); exit 1 if it has fewer than k grasps or the object cannot run an episode."""
     from seqspa.grasping.clustering import DEFAULT_CLUSTERS
     from seqspa.grasping.database import load_database
     from seqspa.grasping.diagnosis import shortfall
 
     try:
         _register_dirs(args.object_dir)
-        path = Path(args.file) if Path(args.file).is_file() else Path(_show_entry(args.file).grasps)
+        usable = True
+        if Path(args.file).is_file():
+            path = Path(args.file)
+        else:
+            entry, usable = _show_entry(args.file)
+            path = Path(entry.grasps)
         db = load_database(path)
     except (ValueError, FileNotFoundError) as error:
         print(f"seqspa grasps show: {error}", file=sys.stderr)
@@ -287,11 +293,11 @@ def grasps_show(args: argparse.Namespace) -> int:
     if len(db) < DEFAULT_CLUSTERS:
         print(f"seqspa grasps show: {path}: {shortfall(db.object_name, counts, len(db), DEFAULT_CLUSTERS)}")
         return 1
-    return 0
+    return 0 if usable else 1
 
 
 def _show_entry(name: str):
-    """Print a registered object's entry; then check it as an episode would (its error is printed)."""
+    """Print a registered object's entry and check it as an episode would: (entry, usable)."""
     from seqspa.object_registry import object_entry, validate_object
 
     entry = object_entry(name)
@@ -304,7 +310,8 @@ def _show_entry(name: str):
         validate_object(name)
     except ValueError as error:
         print(f"  not usable in an episode: {error}")
-    return entry
+        return entry, False
+    return entry, True
 
 
 def grasps_list(args: argparse.Namespace) -> int:

@@ -29,6 +29,7 @@ __all__ = [
     "MESH_SUFFIXES",
     "folder_entry",
     "folder_meshes",
+    "folder_names",
     "path_entry",
     "scan_folder",
     "write_description",
@@ -107,10 +108,14 @@ def folder_entry(folder: Path, name: str, source: str, mesh: Path | None = None)
     return checked_entry(entry)
 
 
+def folder_names(folder: Path) -> list[str]:
+    """The names of a folder's objects (one per ``<name>.grasps.npz``), sorted."""
+    return sorted(p.name[: -len(GRASPS_SUFFIX)] for p in folder.glob(f"*{GRASPS_SUFFIX}"))
+
+
 def scan_folder(folder: Path, source: str) -> list[ObjectEntry]:
-    """Every object of a folder (one per ``<name>.grasps.npz``), by name."""
-    names = sorted(p.name[: -len(GRASPS_SUFFIX)] for p in folder.glob(f"*{GRASPS_SUFFIX}"))
-    return [folder_entry(folder, name, source) for name in names]
+    """Every object of a folder, by name."""
+    return [folder_entry(folder, name, source) for name in folder_names(folder)]
 
 
 def folder_meshes(folder: Path) -> list[str]:

@@ -41,7 +41,7 @@ from seqspa.object_entry import (
     load_entry_model,
     shipped_entry,
 )
-from seqspa.object_folders import folder_meshes, path_entry, scan_folder
+from seqspa.object_folders import folder_entry, folder_meshes, folder_names, path_entry, scan_folder
 from seqspa.objects import OBJECT_NAMES, ObjectModel
 
 log = logging.getLogger("seqspa")
@@ -67,27 +67,35 @@ OBJECT_PATH_ENV = "SEQSPA_OBJECT_PATH"
 """Environment variable: folders of user objects, ``os.pathsep``-separated."""
 
 _registered: dict[str, ObjectEntry] = {}
-_environment: dict[str, Any] = {"value": None, "entries": {}}
+_environment: dict[str, Any] = {"value": None, "entries": {}, "broken": {}}
 
 
 def _environment_entries() -> dict[str, ObjectEntry]:
-    """The objects of the folders in ``SEQSPA_OBJECT_PATH`` (rescanned when the variable changes)."""
+    """The objects of the folders in ``SEQSPA_OBJECT_PATH`` (rescanned when the variable changes).
+
+    An object there that cannot be registered (a missing file, a shipped object's name) is left out
+    with a warning; looking it up raises its error (so that one bad file does not stop the others)."""
     value = os.environ.get(OBJECT_PATH_ENV, "")
     if value == _environment["value"]:
         return _environment["entries"]
     entries: dict[str, ObjectEntry] = {}
+    broken: dict[str, str] = {}
     for folder in (Path(f).expanduser().resolve() for f in value.split(os.pathsep) if f):
         if not folder.is_dir():
             log.warning("%s: %s is not a folder; skipped", OBJECT_PATH_ENV, folder)
             continue
-        for entry in scan_folder(folder, f"{OBJECT_PATH_ENV} {folder}"):
-            other = entries.get(entry.name)
-            if other is None and entry.name in OBJECT_NAMES:
-                other = shipped_entry(entry.name)
-            if other is not None and not _same(other, entry):
-                raise ObjectRegistryError(f"{_conflict(other, entry)} (set in {OBJECT_PATH_ENV})")
-            entries[entry.name] = entry
-    _environment.update(value=value, entries=entries)
+        for name in folder_names(folder):
+            try:
+                entry = folder_entry(folder, name, f"{OBJECT_PATH_ENV} {folder}")
+                other = entries.get(name) or (shipped_entry(name) if name in OBJECT_NAMES else None)
+                if other is not None and not _same(other, entry):
+                    raise ObjectRegistryError(f"{_conflict(other, entry)} (set in {OBJECT_PATH_ENV})")
+            except ObjectRegistryError as error:
+                broken[name] = str(error)
+                log.warning("%s: object %r left out: %s", OBJECT_PATH_ENV, name, error)
+                continue
+            entries[name] = entry
+    _environment.update(value=value, entries=entries, broken=broken)
     return entries
 
 
@@ -121,6 +129,8 @@ def object_entry(name: str) -> ObjectEntry:
     user = _user_entries()
     if name in user:
         return user[name]
+    if name in _environment["broken"]:
+        raise ObjectRegistryError(_environment["broken"][name])
     if name in OBJECT_NAMES:
         return shipped_entry(name)
     raise ObjectRegistryError(

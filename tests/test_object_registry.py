@@ -122,6 +122,7 @@ def test_the_build_writes_a_folder_that_registers_the_scan(scan: Path) -> None:
     assert ObjectEntry.from_dict(json.loads(json.dumps(entry.to_dict()))) == entry
     model = object_model(NAME)
     assert model.digest == db.metadata["object"]["digest"]  # the episode's object is the one built
+    assert main(["grasps", "show", NAME]) == 0
     assert model.mass_kg == pytest.approx(description["mass_kg"])
     assert len(load_pregrasps(NAME)) == 10
     urdf = object_urdf(entry)
@@ -214,7 +215,9 @@ def test_unknown_names_and_missing_databases_say_what_to_do(scan: Path, tmp_path
         register_object("my.mug", meshes / "mug.obj", meshes / "mug.obj")
 
 
-def test_unreadable_meshes_and_databases_of_another_mesh_are_refused(scan: Path, tmp_path: Path) -> None:
+def test_unreadable_meshes_and_databases_of_another_mesh_are_refused(
+    scan: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     folder = _copy_object(scan, tmp_path / "bad", "garbage", mesh=b"this is not a mesh\n")
     with pytest.raises(ObjectRegistryError, match=r"object 'garbage' .*(could not be read|empty)"):
         register_object("garbage", folder / "garbage.obj", folder / "garbage.grasps.npz")
@@ -229,6 +232,9 @@ def test_unreadable_meshes_and_databases_of_another_mesh_are_refused(scan: Path,
     (entry,) = register_folder(folder)  # a folder registers without loading: the episode refuses it
     with pytest.raises(DatabaseError, match="built from another mesh"):
         validate_object("edited")
+    capsys.readouterr()
+    assert main(["grasps", "show", "edited"]) == 1
+    assert "not usable in an episode: " in capsys.readouterr().out
     with pytest.raises(DatabaseError, match="built from another mesh"):
         load_pregrasps(entry)
 
@@ -251,9 +257,17 @@ def test_names_of_shipped_objects_are_refused_unless_overriding(scan: Path, tmp_
 
 
 def test_the_environment_variable_and_the_json_description(scan: Path, tmp_path: Path, monkeypatch) -> None:
-    monkeypatch.setenv(OBJECT_PATH_ENV, os.pathsep.join([str(scan), str(tmp_path / "missing")]))
-    assert NAME in object_names()
+    clash = _copy_object(scan, tmp_path / "clash", "mustard_bottle")
+    folders = [str(scan), str(tmp_path / "missing"), str(clash)]
+    monkeypatch.setenv(OBJECT_PATH_ENV, os.pathsep.join(folders))
+    assert NAME in object_names()  # a missing folder and a clashing object leave the others alone
     assert object_entry(NAME).source == f"{OBJECT_PATH_ENV} {scan.resolve()}"
+    assert make_episode(1, "sugar_box", 0).object_name == "sugar_box"
+    with pytest.raises(
+        ObjectRegistryError, match=f"would replace the shipped object .*set in {OBJECT_PATH_ENV}"
+    ):
+        object_entry("mustard_bottle")  # asked for: the clash is an error, not the shipped object
+    monkeypatch.setenv(OBJECT_PATH_ENV, str(scan))
     folder = _copy_object(scan, tmp_path / "described", "can")
     description = folder / "can.json"
     description.write_text(json.dumps({"mesh": "can.obj", "mass": 0.2}))
