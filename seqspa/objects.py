@@ -451,7 +451,9 @@ def load_object(
     text = str(name_or_path)
     if is_object_name(text) and not Path(text).is_file():
         entry = object_entry(text)
-        return load_entry_model(entry if mass_kg is None else dataclasses.replace(entry, mass_kg=mass_kg))
+        if mass_kg is not None:  # a given mass (mass_source "given", also for a shipped object)
+            entry = dataclasses.replace(entry, mass_kg=mass_kg, source=f"{entry.source}, mass given")
+        return load_entry_model(entry)
     path = Path(text)
     if not path.is_file():
         raise FileNotFoundError(f"{text!r} is neither an object name nor a mesh file")
