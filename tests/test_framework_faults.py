@@ -233,3 +233,15 @@ def test_obstacle_outliers_neither_move_a_static_box_nor_fold_an_evasion_into_th
         result = run_episode(make_episode(condition, object_name, seed), "full", settings=settings)
         assert result.faults["outliers"] > 0
         assert result.failure not in ("collision", "self_collision"), (condition, result.detail)
+
+
+def test_a_belt_box_seen_again_after_a_gap_is_not_taken_for_resting():
+    """Found by the fault campaign (seed 23, condition 5, all frames lost for 0.9 s): the belt box's
+    predictor restarted, the loop took the box as resting where it was seen again, and the belt
+    drove it into the braked gripper. Moved on at its measured velocity, it is evaded."""
+    from seqspa.bench.fault_campaign import FAULT_CLASSES
+
+    settings = dataclasses.replace(FIXED, faults=FAULT_CLASSES["drop_all"])
+    result = run_episode(make_episode(5, "potted_meat_can", 957363661), "full", settings=settings)
+    assert result.faults["stale_stops"] >= 1
+    assert result.failure not in ("collision", "self_collision"), result.detail

@@ -164,3 +164,19 @@ def test_a_static_box_observed_far_off_once_stays_where_it_was_and_a_real_move_i
     for frame in range(6, 11):
         see(frame, moved)
     assert np.allclose(perception.latest["static_0"].position, moved) and perception.rejected == 5
+
+
+def test_a_moving_box_not_predicted_yet_moves_on_at_its_measured_velocity() -> None:
+    """Before its predictor is ready (a first frame, or frames again after a gap) a belt box is not
+    handed to the planner at rest: it moves on at the finite-difference velocity."""
+    perception = Perception("bezier")
+    velocity = np.array([0.1, 0.0, 0.0])
+    for frame in range(2):
+        stamp = 0.05 * frame
+        position = np.array([0.0, 0.45, 0.05]) + velocity * stamp
+        perception.update(
+            [Observation("belt_0", "belt", frame, stamp, stamp, position, np.eye(3), np.ones(3))]
+        )
+    assert perception.predictors["belt_0"].motion is None  # not ready after two frames
+    motion = perception.obstacles(0.05)[0][4]
+    np.testing.assert_allclose(motion.position(1.05), [0.1 * 1.05, 0.45, 0.05], atol=1e-9)

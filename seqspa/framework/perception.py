@@ -126,7 +126,8 @@ class Perception:
 
     def motion(self, name: str, t: float):
         """The body's Motion for planning: its Bezier prediction, the target moved on at constant
-        velocity, or (no prediction, not predicted yet, static boxes) at rest where last seen."""
+        velocity, a moving box not predicted (yet, or again) moved on at its measured velocity, or
+        (no prediction, static boxes, the target not predicted yet) at rest where last seen."""
         from seqspa.prediction import Motion
 
         obs = self.latest[name]
@@ -134,6 +135,10 @@ class Perception:
         if self.use_prediction and predictor is not None and predictor.motion is not None:
             return predictor.motion
         if self.prediction == "constant_velocity" and name == "target":
+            return self._moved_on(name)
+        if self.use_prediction and obs.kind in ("belt", "external"):
+            # a moving box whose predictor (re)starts, after a gap in its frames: moved on at its
+            # measured velocity, not at rest where last seen (it would drive into a resting arm)
             return self._moved_on(name)
         # "none" (METHOD 7.3's static case): zero velocity, so the planner's end velocity is zero too
         return Motion.static(obs.position, obs.stamp_s, yaw=yaw_of(obs.rotation))
