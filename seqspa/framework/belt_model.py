@@ -1,6 +1,6 @@
 """The planner's model of the conveyor: boxes whose tops lie in the belt surface (z = 0).
 
-The linear belt is one box along x at y = r, condition 10's table one box under the wander path
+The linear belt is one box along x at y = r (a user's belt: one box at its pose, :func:`posed_belt_box`), condition 10's table one box under the wander path
 (:meth:`~seqspa.sim.wander.WanderPath.table`). The turntable ring of the circular condition is cut
 into ``RING_PLANNING_SEGMENTS`` chord boxes; only the ones near the arm and the target are planned
 against (the rest of the ring is out of the arm's way and would only slow the cost down). Each
@@ -18,6 +18,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from seqspa.planning.obstacles import Obstacle
+from seqspa.sim.belt_pose import BeltPose
 
 SLAB_HALF_THICKNESS_M = 0.02  # the modelled slab under the surface, m
 GRIPPER_CLEARANCE_M = 0.01  # the gripper's clearance from the belt, m (the arm's is the caller's)
@@ -50,6 +51,20 @@ def linear_belt_box(
     """The linear belt: a slab of width belt_width_m along x over |x| <= belt_end_x_m, centred on
     y = belt_y_m (m); the arm keeps clearance_m (m) from it."""
     return _slab((0.0, belt_y_m), (belt_end_x_m, belt_width_m / 2), None, clearance_m)
+
+
+def posed_belt_box(belt: BeltPose, clearance_m: float, belt_width_m: float, belt_end_x_m: float) -> Obstacle:
+    """A user's linear belt at ``belt`` (a resolved :class:`~seqspa.sim.belt_pose.BeltPose`): the slab
+    of width belt_width_m over |x_B| <= belt_end_x_m (m) of the belt frame, its top in the belt's top
+    plane; the arm keeps clearance_m (m) from it."""
+    centre = belt.origin - SLAB_HALF_THICKNESS_M * belt.normal
+    return Obstacle.box(
+        centre,
+        [belt_end_x_m, belt_width_m / 2, SLAB_HALF_THICKNESS_M],
+        None if belt.level_along_x else belt.rotation,
+        clearance_m=clearance_m,
+        gripper_clearance_m=GRIPPER_CLEARANCE_M,
+    )
 
 
 def table_box(centre_xy: tuple[float, float], half_xy: tuple[float, float], clearance_m: float) -> Obstacle:

@@ -14,7 +14,7 @@ along x at a fixed height, so moving inward, along, or under it clears it):
 
 - lower by up to 3 cm or higher by 10 cm;
 - toward the robot's base by up to 0.2 m;
-- along the belt (world x) by up to 0.2 m.
+- along the belt (world x on the default belt) by up to 0.2 m.
 """
 
 from __future__ import annotations
@@ -33,10 +33,12 @@ _INWARD_M = (0.0, 0.1, 0.2)  # offsets toward the base (horizontal), m
 _ALONG_M = (0.0, 0.1, -0.1, 0.2, -0.2)  # offsets along world x, m
 
 
-def evasive_positions(nominal: ArrayLike) -> list[NDArray[np.float64]]:
+def evasive_positions(nominal: ArrayLike, along: ArrayLike | None = None) -> list[NDArray[np.float64]]:
     """Candidate held TCP positions (3,) m around ``nominal`` (world frame), nearest first; the
-    nominal itself is not among them."""
+    nominal itself is not among them. ``along``: the horizontal unit direction (3,) of the belt
+    (default world x)."""
     nominal = np.asarray(nominal, dtype=np.float64).reshape(3)
+    axis = None if along is None else np.asarray(along, dtype=np.float64).reshape(3)
     radial = nominal[:2]
     norm = float(np.linalg.norm(radial))
     inward = np.zeros(3) if norm < 1e-9 else np.append(-radial / norm, 0.0)
@@ -44,7 +46,10 @@ def evasive_positions(nominal: ArrayLike) -> list[NDArray[np.float64]]:
     for up, ins, along in itertools.product(_UP_M, _INWARD_M, _ALONG_M):
         if up == 0.0 and ins == 0.0 and along == 0.0:
             continue
-        out.append(nominal + np.array([along, 0.0, up]) + ins * inward)
+        if axis is None:
+            out.append(nominal + np.array([along, 0.0, up]) + ins * inward)
+        else:
+            out.append(nominal + along * axis + np.array([0.0, 0.0, up]) + ins * inward)
     out.sort(key=lambda p: float(np.linalg.norm(p - nominal)))
     return out
 

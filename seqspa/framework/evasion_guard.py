@@ -81,7 +81,11 @@ def clear_move(
     every = box_obstacles(ctx, t)
     best, best_hit = None, -math.inf if configs is None else first_hit(ctx, configs, every)
     p_now = nominal.position(t)
-    for goal in evasive_positions(nominal.p1):
+    spec, along = ctx.spec, None
+    if spec.path == "linear" and not spec.belt_canonical:  # along a user's belt, level
+        yaw = spec.belt.yaw_rad
+        along = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    for goal in evasive_positions(nominal.p1, along):
         if goal[2] < min_z - 1e-9:
             continue
         duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))

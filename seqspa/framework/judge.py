@@ -12,9 +12,10 @@ clear). The verdicts, checked at the start of every control period:
 - **success**: the target's lowest point >= ``success_height_m`` above the belt for ``success_hold_s``.
 - **dropped**: it reached that height but fell below it within the hold; **missed**: HOLD lasted
   ``success_hold_s`` without it reaching the height, or more than ``max_aborts`` aborts.
-- **knocked_over**: the target tilts more than ``knocked_over_tilt_rad``, or falls off the belt,
-  before it is lifted.
-- **timeout**: the time limit, or the target passing the linear belt's end while a plan existed;
+- **knocked_over**: the target tilts more than ``knocked_over_tilt_rad`` (from the belt's normal), or
+  falls off the belt, before it is lifted.
+- **timeout**: the time limit, or the target passing the linear belt's end (in the belt's frame:
+  :attr:`~seqspa.sim.conditions.EpisodeSpec.belt`) while a plan existed;
   **no_ik** / **no_plan** instead when the loop never got a feasible trajectory.
 """
 
@@ -96,6 +97,8 @@ class OutcomeJudge:
         else:
             tilt = truth.target_tilt()
             position = truth.target_pose()[:3, 3]
+            if ctx.spec.path == "linear" and not ctx.spec.belt_canonical:  # in the belt's frame
+                position = ctx.spec.belt.to_belt(position)
             if tilt > s.knocked_over_tilt_rad or position[2] < -0.05:
                 return episode_result(ctx, st, "knocked_over", t, f"target tilted {tilt:.2f} rad")
             if st.stage in PLANNING:

@@ -18,7 +18,7 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from seqspa.framework.belt_model import linear_belt_box, ring_belt_boxes, table_box
+from seqspa.framework.belt_model import linear_belt_box, posed_belt_box, ring_belt_boxes, table_box
 from seqspa.framework.checks import box_obstacles
 from seqspa.framework.context import LoopContext, set_stage
 from seqspa.framework.grasp_stages import first_clear_candidate
@@ -50,7 +50,9 @@ def planning_obstacles(ctx: LoopContext, t: float, q0: NDArray[np.float64]) -> l
     from seqspa.planning.obstacles import Obstacle
 
     s, spec, perception = ctx.settings, ctx.spec, ctx.perception
-    if spec.path == "linear":
+    if spec.path == "linear" and not spec.belt_canonical:
+        obstacles = [posed_belt_box(spec.belt, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)]
+    elif spec.path == "linear":
         obstacles = [
             linear_belt_box(spec.belt_radius_m, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
         ]
@@ -116,9 +118,11 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
         )
     else:
         oriented = None
+    spec = ctx.spec
+    support = None if spec.path != "linear" or spec.belt_canonical else spec.belt.frame()
     r.call_start = len(tally.planning_times)
     wall0 = time.perf_counter()
-    ranked = ctx.pregrasp_filter.filter_and_rank(T_WO, oriented, ctx.robot.fk(q0), q0, ctx.robot)
+    ranked = ctx.pregrasp_filter.filter_and_rank(T_WO, oriented, ctx.robot.fk(q0), q0, ctx.robot, support)
     plan: Plan | None = None
     if len(ranked) == 0:
         tally.last_failure = "no_ik" if "ik" in ranked.rejected.values() else "no_plan"

@@ -207,6 +207,7 @@ class PregraspFilter:
         ee_pose: ArrayLike | None = None,
         q_seed: ArrayLike | None = None,
         robot=None,
+        support: ArrayLike | None = None,
     ) -> RankResult:
         """Place the pregrasps on the target, drop the colliding / unreachable ones, rank the rest.
 
@@ -217,6 +218,9 @@ class PregraspFilter:
             ee_pose: (4, 4) the current (or commanded) TCP pose; default: no distance terms.
             q_seed: (6,) joint values for ``ik_nearest``, rad (default the robot's home).
             robot: a :class:`seqspa.Robot` for the IK test; None skips it.
+            support: (4, 4) the belt's top-plane frame in the world (z its normal, the top at its
+                z = 0; a turned, raised or sloped belt: :meth:`seqspa.sim.belt_pose.BeltPose.frame`),
+                replacing ``settings.belt_height_m``; None: the plane z = ``belt_height_m``.
 
         Returns:
             :class:`RankResult`, survivors sorted by f (ties: pregrasp index).
@@ -241,8 +245,18 @@ class PregraspFilter:
         else:
             o_c, o_R, o_h = _NO_BOXES
         belt_top = math.nan if s.belt_height_m is None else s.belt_height_m + s.belt_margin_m
+        T_test = T
+        if support is not None:  # test in the support's frame, where the belt's top is z = 0
+            B = np.asarray(support, dtype=np.float64)
+            if B.shape != (4, 4) or not np.isfinite(B).all():
+                raise ValueError(f"support must be a finite 4x4 pose, got shape {B.shape}")
+            R_B, p_B = B[:3, :3], B[:3, 3]
+            T_test = np.eye(4)
+            T_test[:3, :3], T_test[:3, 3] = R_B.T @ T[:3, :3], R_B.T @ (T[:3, 3] - p_B)
+            o_c, o_R = (o_c - p_B) @ R_B, np.matmul(R_B.T, o_R)
+            belt_top = math.nan if s.belt_height_m is None else s.belt_margin_m
         # the gripper boxes on the target against the belt's top and the inflated obstacles (C++)
-        blocked = self._boxes.blocked(T, o_c, o_R, o_h, belt_top, alive.tolist())
+        blocked = self._boxes.blocked(T_test, o_c, o_R, o_h, belt_top, alive.tolist())
         for i in np.flatnonzero(blocked):
             rejected[int(self._index[i])] = REJECT_BELT if blocked[i] == 1 else REJECT_OBSTACLE
         alive &= blocked == 0

@@ -48,6 +48,7 @@ The harder conditions (issue 16; every range our choice unless stated in the iss
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import zlib
 from dataclasses import dataclass
@@ -58,6 +59,7 @@ from numpy.typing import NDArray
 
 from seqspa.object_registry import object_entry
 from seqspa.objects import OBJECT_NAMES
+from seqspa.sim.belt_pose import BeltPose
 from seqspa.sim.wander import WanderPath
 
 CONDITIONS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10)
@@ -168,8 +170,12 @@ class ObstacleSpec:
         half_extents: (3,) half sizes along the box axes, m.
         start: (3,) centre at t = 0, m (belt boxes: resting on the belt, z = half height).
         yaw: rotation about world z, rad.
-        profile: the external box's speed along world x (None for the others; belt boxes move with
-            the belt's profile).
+        profile: the external box's speed along :attr:`direction` (None for the others; belt boxes
+            move with the belt's profile).
+        direction: (3,) the unit direction an external box flies along (the belt's direction; world
+            x on the default belt).
+        pitch_rad: rotation about the box's own y axis after the yaw, rad (a box riding a sloped
+            belt; 0 otherwise).
     """
 
     kind: str
@@ -178,12 +184,17 @@ class ObstacleSpec:
     start: tuple[float, float, float]
     yaw: float = 0.0
     profile: SpeedProfile | None = None
+    direction: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    pitch_rad: float = 0.0
 
     def nominal_center(self, t: float) -> NDArray[np.float64]:
         """Centre (3,) at time t (s), m, for static and external boxes (belt boxes: see the world)."""
         center = np.array(self.start, dtype=np.float64)
         if self.profile is not None:
-            center[0] += self.profile.distance(t)
+            if self.direction == (1.0, 0.0, 0.0):
+                center[0] += self.profile.distance(t)
+            else:
+                center += self.profile.distance(t) * np.asarray(self.direction, dtype=np.float64)
         return center
 
 
@@ -195,14 +206,14 @@ class EpisodeSpec:
         condition: 1..10 (:data:`CONDITIONS`).
         object_name: a shipped or registered object (:mod:`seqspa.object_registry`).
         seed: the episode seed.
-        path: ``"linear"`` (belt along x at y = r), ``"circular"`` (a turntable ring about the base z
+        path: ``"linear"`` (belt along x at y = r, or at :attr:`belt_pose`), ``"circular"`` (a turntable ring about the base z
             axis, centre line on radius r) or ``"wander"`` (a table sliding the target along
             :attr:`wander`).
         belt_radius_m: r, m (linear: the belt centre line's y; circular: the ring's centre radius;
             wander: the curve centre's distance from the base).
         start_offset_m: l, m, the linear start distance (x0 = -sign(v) l); 0 for circular.
         start_angle_rad: the circular start azimuth, rad; 0 for linear.
-        target_start: (x, y) of the target at t = 0, m (its bottom rests on the belt, z = 0).
+        target_start: (x, y) of the target at t = 0, m (its bottom rests on the belt's top).
         target_yaw_rad: the target's yaw at t = 0, rad.
         profile: the belt's speed profile (signed; wander: the mean speed, the table follows
             :attr:`wander`).
@@ -213,6 +224,8 @@ class EpisodeSpec:
         belt_length_m: the linear belt's length along x, centred on x = 0, m; the episode ends when
             the target passes its end (:attr:`belt_end_x_m`).
         wander: the wander path (path ``"wander"``), else None.
+        belt_pose: the linear belt's pose in the base frame (:class:`~seqspa.sim.belt_pose.BeltPose`;
+            the default: along x at y = r, top at z = 0); :attr:`belt` resolves its centre.
     """
 
     condition: int
@@ -230,11 +243,22 @@ class EpisodeSpec:
     belt_width_m: float = BELT_WIDTH_M
     belt_length_m: float = BELT_LENGTH_M
     wander: WanderPath | None = None
+    belt_pose: BeltPose = BeltPose()
 
     @property
     def belt_end_x_m(self) -> float:
-        """|x| of the linear belt's ends, m."""
+        """|x| of the linear belt's ends in the belt frame (world x on the default belt), m."""
         return self.belt_length_m / 2
+
+    @property
+    def belt(self) -> BeltPose:
+        """The linear belt's pose with its centre resolved (:meth:`BeltPose.resolved`)."""
+        return self.belt_pose.resolved(self.belt_radius_m)
+
+    @property
+    def belt_canonical(self) -> bool:
+        """Whether the belt is the default one (along x at y = r, top at z = 0)."""
+        return self.belt_pose.is_canonical(self.belt_radius_m)
 
     def belt_point(self, start_xy: tuple[float, float], t: float) -> NDArray[np.float64]:
         """Where the belt surface carries a point that starts at (x, y) at t = 0, at time t (s): (2,) m.
@@ -245,6 +269,10 @@ class EpisodeSpec:
         if self.wander is not None:
             return np.array([x, y]) + self.wander.position(t) - self.wander.position(0.0)
         s = self.profile.distance(t)
+        if self.path == "linear" and not self.belt_canonical:
+            belt = self.belt
+            start = np.array([x, y, belt.surface_z(start_xy)])
+            return (start + s * belt.direction)[:2]
         if self.path == "linear":
             return np.array([x + s, y])
         angle = s / self.belt_radius_m
@@ -270,8 +298,21 @@ def _home_boxes() -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return boxes.centers - reach, boxes.centers + reach
 
 
-def _static_clear_of_arm(center_xy: NDArray[np.float64], height: float) -> bool:
+def _home_boxes_in(belt: BeltPose | None, r: float, upright: bool):
+    """The arm's home-pose boxes' bounds (lower (n, 3), upper (n, 3)) in the canonical frame of a belt
+    (r = belt radius, m): the bounds of the mapped corners; the world's bounds on the default belt."""
     lower, upper = _home_boxes()
+    if belt is None:
+        return lower, upper
+    corners = np.stack(
+        [np.where(np.array(bits, dtype=bool), upper, lower) for bits in np.ndindex(2, 2, 2)], axis=1
+    )  # (n, 8, 3)
+    mapped = belt.unmap(corners, r, upright)
+    return mapped.min(axis=1), mapped.max(axis=1)
+
+
+def _static_clear_of_arm(center_xy: NDArray[np.float64], height: float, arm) -> bool:
+    lower, upper = arm
     half = STATIC_SIDE_M / 2 + STATIC_ARM_CLEARANCE_M
     box_lower = np.array([center_xy[0] - half, center_xy[1] - half, 0.0])
     box_upper = np.array([center_xy[0] + half, center_xy[1] + half, height + STATIC_ARM_CLEARANCE_M])
@@ -279,14 +320,14 @@ def _static_clear_of_arm(center_xy: NDArray[np.float64], height: float) -> bool:
     return not bool(np.any(overlap[1:]))  # the base link sits at the origin, far from the annulus
 
 
-def _static_box(rng: np.random.Generator, region: int, r: float, name: str) -> ObstacleSpec:
+def _static_box(rng: np.random.Generator, region: int, r: float, name: str, arm) -> ObstacleSpec:
     sector = STATIC_SECTORS_DEG[region]
     while True:
         azimuth = math.radians(rng.uniform(*sector))
         radius = rng.uniform(*STATIC_ANNULUS_M)
         height = rng.uniform(*STATIC_HEIGHT_M)
         center = np.array([radius * math.cos(azimuth), radius * math.sin(azimuth)])
-        if abs(center[1] - r) > STATIC_BELT_KEEPOUT_M and _static_clear_of_arm(center, height):
+        if abs(center[1] - r) > STATIC_BELT_KEEPOUT_M and _static_clear_of_arm(center, height, arm):
             break
     half = STATIC_SIDE_M / 2
     return ObstacleSpec("static", name, (half, half, height / 2), (center[0], center[1], height / 2))
@@ -342,10 +383,10 @@ def _overlap(lower_a, upper_a, lower_b, upper_b) -> NDArray[np.bool_]:
 
 
 def _clutter_box_ok(
-    lower: NDArray[np.float64], upper: NDArray[np.float64], sweeping: bool, r: float, placed: list
+    lower: NDArray[np.float64], upper: NDArray[np.float64], sweeping: bool, r: float, placed: list, arm
 ) -> bool:
     """Condition 9's placement rules for a box of bounds (3,) + (3,), m (see the module docstring)."""
-    arm_lower, arm_upper = _home_boxes()
+    arm_lower, arm_upper = arm
     grow = CLUTTER_ARM_CLEARANCE_M
     track_lower, track_upper = lower - grow, upper + grow
     if sweeping:  # its whole track along x
@@ -361,7 +402,7 @@ def _clutter_box_ok(
     return not any(_overlap(lower - gap, upper + gap, lo, up) for lo, up in placed)
 
 
-def _clutter(rng: np.random.Generator, r: float) -> list[ObstacleSpec]:
+def _clutter(rng: np.random.Generator, r: float, arm) -> list[ObstacleSpec]:
     """Condition 9's boxes: static ones first, then the sweeping ones (as ``external``)."""
     count = int(rng.integers(CLUTTER_BOXES[0], CLUTTER_BOXES[1] + 1))
     n_static = int(rng.integers(1, count))
@@ -375,7 +416,7 @@ def _clutter(rng: np.random.Generator, r: float) -> list[ObstacleSpec]:
             centre = np.array(
                 [rng.uniform(*CLUTTER_X_M), r + rng.uniform(*CLUTTER_DY_M), rng.uniform(*z_range)]
             )
-            if _clutter_box_ok(centre - half, centre + half, sweeping, r, placed):
+            if _clutter_box_ok(centre - half, centre + half, sweeping, r, placed, arm):
                 break
         else:  # pragma: no cover - the rules leave most of the region free
             raise RuntimeError("condition 9: could not place a clutter box")
@@ -447,16 +488,24 @@ def _object_index(object_name: str) -> int:
     return len(OBJECT_NAMES) + zlib.crc32(object_name.encode())
 
 
-def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
+def make_episode(condition: int, object_name: str, seed: int, belt: BeltPose | None = None) -> EpisodeSpec:
     """The seeded episode ``seed`` of working condition ``condition`` (:data:`CONDITIONS`) for one
     object (a name of :func:`seqspa.object_registry.object_names`: shipped or registered).
 
+    ``belt`` puts a linear condition's belt at a user's pose (:class:`~seqspa.sim.belt_pose.BeltPose`):
+    the episode is drawn on the default belt (the same random numbers) and its target, belt boxes,
+    external boxes' lines and static boxes are mapped with the belt; the static boxes' arm clearance
+    is checked where the arm is. None (or the default pose): the default belt, exactly as before.
+
     Raises:
-        ValueError: an unknown condition or object name (naming how to register an object), or a
-            negative seed.
+        ValueError: an unknown condition or object name (naming how to register an object), a
+            negative seed, a belt pose for the circular or wander condition, or a belt pose through
+            the robot's base or out of the arm's reach (naming the field).
     """
     if condition not in CONDITIONS:
         raise ValueError(f"condition must be one of {CONDITIONS}, got {condition!r}")
+    if belt is not None and condition in (7, 10) and belt != BeltPose():
+        raise ValueError(f"belt: condition {condition} ({CONDITION_NAMES[condition]}) has no linear belt")
     object_entry(object_name)  # an unknown name: ObjectRegistryError (a ValueError) saying how to register
     if int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
@@ -485,6 +534,10 @@ def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
         return _wander_episode(rng, object_name, int(seed), float(yaw))
 
     r = rng.uniform(*LINEAR_RADIUS_M)
+    pose = None
+    if belt is not None and not belt.is_canonical(float(r)):
+        pose = belt.resolved(float(r))
+        pose.check(BELT_LENGTH_M, BELT_WIDTH_M)
     length = rng.uniform(*(FAST_START_M if condition == 8 else LINEAR_START_M))
     speed = rng.uniform(*(FAST_SPEED_M_S if condition == 8 else LINEAR_SPEED_M_S)) * rng.choice([-1.0, 1.0])
     x0 = -math.copysign(length, speed)
@@ -496,10 +549,11 @@ def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
             speeds.append(math.copysign(float(rng.uniform(*LINEAR_SPEED_M_S)), speed))
 
     obstacles: list[ObstacleSpec] = []
+    arm = _home_boxes_in(pose, float(r), upright=True)
     if condition == 2:
-        obstacles += [_static_box(rng, region, r, f"static_{region}") for region in range(3)]
+        obstacles += [_static_box(rng, region, r, f"static_{region}", arm) for region in range(3)]
     if condition in (5, 8):
-        obstacles.append(_static_box(rng, int(rng.integers(0, 3)), r, "static_0"))
+        obstacles.append(_static_box(rng, int(rng.integers(0, 3)), r, "static_0", arm))
     if condition in (3, 5, 8):
         obstacles.append(_belt_box(rng, target, "belt_0"))
     if condition in (4, 5):
@@ -507,8 +561,8 @@ def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
     if condition == 8:
         obstacles.append(_external_box(rng, x0, r, "external_0", FAST_EXTERNAL_SPEED_M_S))
     if condition == 9:
-        obstacles += _clutter(rng, r)
-    return EpisodeSpec(
+        obstacles += _clutter(rng, r, _home_boxes_in(pose, float(r), upright=False))
+    spec = EpisodeSpec(
         condition=condition,
         object_name=object_name,
         seed=int(seed),
@@ -520,6 +574,34 @@ def make_episode(condition: int, object_name: str, seed: int) -> EpisodeSpec:
         target_yaw_rad=float(yaw),
         profile=SpeedProfile(tuple(times), tuple(speeds)),
         obstacles=tuple(obstacles),
+    )
+    return spec if pose is None else _on_belt(spec, pose)
+
+
+def _on_belt(spec: EpisodeSpec, belt: BeltPose) -> EpisodeSpec:
+    """A linear episode drawn on the default belt, mapped to the belt at ``belt`` (a resolved pose):
+    the target and what rides the belt follow its slope, the static boxes stand upright."""
+    r = spec.belt_radius_m
+    direction = tuple(float(v) for v in belt.direction)
+    target = belt.map([*spec.target_start, 0.0], r)
+    obstacles = []
+    for o in spec.obstacles:
+        static = o.kind == "static" and spec.condition != 9  # condition 9's boxes sit relative to the belt
+        centre = belt.map_upright(o.start, r) if static else belt.map(o.start, r)
+        moved = dataclasses.replace(
+            o,
+            start=(float(centre[0]), float(centre[1]), float(centre[2])),
+            yaw=o.yaw + belt.yaw_rad,
+            pitch_rad=-belt.slope_rad if o.kind == "belt" else 0.0,
+            direction=direction if o.kind == "external" else o.direction,
+        )
+        obstacles.append(moved)
+    return dataclasses.replace(
+        spec,
+        target_start=(float(target[0]), float(target[1])),
+        target_yaw_rad=spec.target_yaw_rad + belt.yaw_rad,
+        obstacles=tuple(obstacles),
+        belt_pose=belt,
     )
 
 

@@ -1,12 +1,13 @@
 """The pybullet world of one episode: UR5 + gripper, conveyor, target object and obstacles.
 
 Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). World frame = UR5
-``base_link`` (z up), belt top at z = 0, SI units; poses are 4x4 matrices.
+``base_link`` (z up), belt top at z = 0 (a linear belt at a user's pose:
+:attr:`~seqspa.sim.conditions.EpisodeSpec.belt`, its top plane there), SI units; poses are 4x4 matrices.
 
 - **Conveyor**: a heavy dynamic slab (linear: 2.0 x 0.30 m along x at y = r; circular: a ring of box
   segments about the base z axis, centre radius r, width 0.30 m; wander: a table under the wander
   path, :meth:`~seqspa.sim.wander.WanderPath.table`). Before every physics step it is put back at its
-  pose and given its surface velocity (linear: (v, 0, 0); circular: angular rate v / r about z;
+  pose and given its surface velocity (linear: v along the belt's direction, (v, 0, 0) by default; circular: angular rate v / r about z;
   wander: the path's velocity), so it moves bodies resting on it **by friction** only; bodies are
   never teleported.
 - **Target**: the object's URDF (:func:`seqspa.object_registry.object_urdf`: ``assets/objects`` for
@@ -40,7 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from seqspa.object_registry import object_entry, object_model, object_urdf
 from seqspa.robot import HOME_Q, Robot
-from seqspa.se3 import quaternion_xyzw, rot_z
+from seqspa.se3 import quaternion_xyzw, rot_y, rot_z
 from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
 from seqspa.sim.observations import BodyState, Camera
 from seqspa.sim.pybullet_utils import (
@@ -159,6 +160,7 @@ class World(PybulletSession):
         floor_shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self._floor = p.createMultiBody(0.0, floor_shape, basePosition=(0, 0, s.floor_z_m), physicsClientId=c)
         self._build_robot(q_start)
+        self._belt_direction = spec.belt.direction if spec.path == "linear" else np.array([1.0, 0.0, 0.0])
         self._build_belt()
         self._names: dict[int, tuple[str, str]] = {self._floor: ("floor", "floor")}
         for belt in self._belts:
@@ -202,6 +204,7 @@ class World(PybulletSession):
         half_t = BELT_THICKNESS_M / 2
         half_width = spec.belt_width_m / 2
         self._belts: list[int] = []
+        self._belt_quaternion: list[float] = [0.0, 0.0, 0.0, 1.0]
         if spec.path in ("linear", "wander"):
             centre_xy = (0.0, spec.belt_radius_m)
             if spec.wander is not None:
@@ -212,8 +215,19 @@ class World(PybulletSession):
                 p.GEOM_BOX, halfExtents=half, rgbaColor=[0.2, 0.2, 0.2, 1], physicsClientId=c
             )
             self._belt_position = [*centre_xy, -half_t]
+            if spec.wander is None and not spec.belt_canonical:  # a user's belt: its pose
+                belt = spec.belt
+                self._belt_position = (belt.origin - half_t * belt.normal).tolist()
+                self._belt_quaternion = list(quaternion_xyzw(belt.rotation))
             self._belts.append(
-                p.createMultiBody(s.belt_mass_kg, shape, visual, self._belt_position, physicsClientId=c)
+                p.createMultiBody(
+                    s.belt_mass_kg,
+                    shape,
+                    visual,
+                    self._belt_position,
+                    self._belt_quaternion,
+                    physicsClientId=c,
+                )
             )
         else:
             r = spec.belt_radius_m
@@ -263,6 +277,8 @@ class World(PybulletSession):
         if self.spec.wander is not None:
             return np.array([*self.spec.wander.velocity(t), 0.0])
         v = self.spec.profile.speed(t)
+        if self.spec.path == "linear" and not self.spec.belt_canonical:
+            return v * self._belt_direction
         if self.spec.path == "linear":
             return np.array([v, 0.0, 0.0])
         omega = v / self.spec.belt_radius_m
@@ -288,6 +304,12 @@ class World(PybulletSession):
         pose = np.eye(4)
         pose[:3, :3] = rot_z(spec.target_yaw_rad)
         pose[:3, 3] = [*spec.target_start, -model.bottom_z + 5e-4]
+        if spec.path == "linear" and not spec.belt_canonical:  # upright on the belt's top, on its slope
+            belt = spec.belt
+            tilt = rot_y(-belt.slope_rad) if belt.slope_rad else np.eye(3)
+            pose[:3, :3] = rot_z(belt.yaw_rad) @ tilt @ rot_z(spec.target_yaw_rad - belt.yaw_rad)
+            surface = np.array([*spec.target_start, belt.surface_z(spec.target_start)])
+            pose[:3, 3] = surface + (-model.bottom_z + 5e-4) * belt.normal
         self.set_target_pose(pose)
         self._names[self._target] = ("target", "target")
 
@@ -299,11 +321,13 @@ class World(PybulletSession):
         visual = p.createVisualShape(
             p.GEOM_BOX, halfExtents=half, rgbaColor=color[obstacle.kind], physicsClientId=c
         )
-        quat = p.getQuaternionFromEuler([0.0, 0.0, obstacle.yaw])
+        quat = p.getQuaternionFromEuler([0.0, obstacle.pitch_rad, obstacle.yaw])  # R = Rz(yaw) Ry(pitch)
         mass = s.belt_box_mass_kg if obstacle.kind == "belt" else 0.0
         start = list(obstacle.start)
-        if obstacle.kind == "belt":
+        if obstacle.kind == "belt" and self.spec.belt_canonical:
             start[2] += 5e-4
+        elif obstacle.kind == "belt":  # lifted off the belt along its normal
+            start = (np.asarray(start) + 5e-4 * self.spec.belt.normal).tolist()
         body = p.createMultiBody(mass, shape, visual, start, quat, physicsClientId=c)
         if obstacle.kind == "belt":
             p.changeDynamics(body, -1, lateralFriction=s.object_friction, physicsClientId=c)
@@ -359,9 +383,11 @@ class World(PybulletSession):
             vx, vy = spec.wander.velocity(t)
             linear = [float(vx), float(vy), 0.0]
         else:
-            linear = [float(spec.profile.speed(t)), 0.0, 0.0]
+            linear = [float(v) for v in self._surface_velocity(self._belt_position[:2], t)]
         for belt in self._belts:
-            p.resetBasePositionAndOrientation(belt, self._belt_position, [0, 0, 0, 1], physicsClientId=c)
+            p.resetBasePositionAndOrientation(
+                belt, self._belt_position, self._belt_quaternion, physicsClientId=c
+            )
             p.resetBaseVelocity(belt, linear, angular, physicsClientId=c)
 
     def _drive_externals(self, t: float) -> None:
@@ -507,14 +533,22 @@ class World(PybulletSession):
         return np.asarray(self._p.getBaseVelocity(self._target, physicsClientId=self._client)[0])
 
     def target_height_above_belt(self) -> float:
-        """Height of the target's lowest point (its convex hull) above the belt top z = 0, m."""
+        """Height of the target's lowest point (its convex hull) above the belt's top plane, m (along
+        the plane's normal; the default belt: above z = 0)."""
         pose = self.target_pose()
-        return float(np.min(self.object_model.hull_vertices @ pose[2, :3] + pose[2, 3]))
+        if self.spec.path != "linear" or self.spec.belt_canonical:
+            return float(np.min(self.object_model.hull_vertices @ pose[2, :3] + pose[2, 3]))
+        belt = self.spec.belt
+        normal = belt.normal
+        heights = self.object_model.hull_vertices @ (normal @ pose[:3, :3]) + normal @ (pose[:3, 3] - belt.origin)
+        return float(np.min(heights))
 
     def target_tilt(self) -> float:
-        """Angle between the target's z axis and world z, rad (knocked over when large)."""
+        """Angle between the target's z axis and the belt's normal (world z on the default belt), rad
+        (knocked over when large)."""
         z_axis = self.target_pose()[:3, 2]
-        return float(math.acos(max(-1.0, min(1.0, z_axis[2]))))
+        up = z_axis[2] if self.spec.path != "linear" or self.spec.belt_canonical else z_axis @ self.spec.belt.normal
+        return float(math.acos(max(-1.0, min(1.0, float(up)))))
 
     def obstacle_pose(self, name: str) -> NDArray[np.float64]:
         """True pose (4, 4) of an obstacle's box centre."""
