@@ -436,6 +436,11 @@ def bench_run(args: argparse.Namespace) -> int:
         print(f"seqspa bench run: {error}", file=sys.stderr)
         return 2
     trials = args.trials if args.trials is not None else int(defaults["trials"])
+    try:
+        belt = _belt_pose(args)
+    except ValueError as error:
+        print(f"seqspa bench run: {error}", file=sys.stderr)
+        return 2
     options = {
         "workers": args.workers,
         "executor": args.executor,
@@ -465,6 +470,7 @@ def bench_run(args: argparse.Namespace) -> int:
             seed=args.seed,
             out_dir=args.out,
             settings=settings,
+            belt=belt,
             **options,
         )
     except (CampaignError, ValueError) as error:
@@ -477,6 +483,29 @@ def bench_run(args: argparse.Namespace) -> int:
     )
     print(f"report: seqspa bench report {args.out}")
     return 0
+
+
+def _belt_pose(args: argparse.Namespace):
+    """The --belt-* flags as a :class:`~seqspa.sim.belt_pose.BeltPose`, or None when none is given."""
+    from seqspa.sim.belt_pose import BeltPose
+
+    given = (args.belt_yaw_deg, args.belt_height, args.belt_slope_deg, args.belt_center)
+    if all(v is None for v in given):
+        return None
+    centre = None
+    if args.belt_center is not None:
+        parts = args.belt_center.split(",")
+        try:
+            x, y = (float(v) for v in parts)
+        except ValueError:
+            raise ValueError(f"--belt-center: expected X,Y in m, got {args.belt_center!r}") from None
+        centre = (x, y)
+    return BeltPose(
+        yaw_rad=math.radians(args.belt_yaw_deg or 0.0),
+        height_m=float(args.belt_height or 0.0),
+        slope_rad=math.radians(args.belt_slope_deg or 0.0),
+        center_xy=centre,
+    )
 
 
 def bench_report(args: argparse.Namespace) -> int:
@@ -534,6 +563,19 @@ def _add_bench_commands(commands) -> None:
         "--deterministic", action="store_true", help="charge a fixed planning time (reproducible rows)"
     )
     run.add_argument("--time-limit", type=float, default=None, help="episode time limit, s (default 30)")
+    run.add_argument(
+        "--belt-yaw-deg", type=float, default=None, help="linear belt's direction about the base z axis, deg"
+    )
+    run.add_argument("--belt-height", type=float, default=None, help="linear belt's top height, m (default 0)")
+    run.add_argument(
+        "--belt-slope-deg", type=float, default=None, help="linear belt's rise along its direction, deg"
+    )
+    run.add_argument(
+        "--belt-center",
+        default=None,
+        metavar="X,Y",
+        help="linear belt's centre in the base frame, m (default: the condition's (0, r) turned by the yaw)",
+    )
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.set_defaults(handler=bench_run)
     report = sub.add_parser("report", help="Table 1 (Markdown + CSV), summary.json and plots of a campaign")

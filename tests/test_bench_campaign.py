@@ -472,3 +472,29 @@ def test_make_report_on_synthetic_rows_without_successes(tmp_path: Path) -> None
     (tmp_path / EPISODES_FILE).write_text("")
     with pytest.raises(CampaignError, match="no episodes yet"):
         make_report(tmp_path)
+
+
+# -- a user's belt ----------------------------------------------------------------------------------
+
+
+def test_a_campaign_on_a_users_belt_records_it_runs_on_it_and_refuses_another(tmp_path: Path) -> None:
+    import math
+
+    from seqspa.cli import main
+    from seqspa.sim.belt_pose import BeltPose
+
+    out = tmp_path / "belt"
+    args = ["bench", "run", "--conditions", "1", "--methods", "full", "--objects", OBJECT, "--trials", "1"]
+    args += ["--deterministic", "--executor", "serial", "--no-progress", "--time-limit", str(TIME_LIMIT_S)]
+    assert main([*args, "--out", str(out), "--belt-yaw-deg", "60", "--belt-height", "0.2"]) == 0
+    stored = json.loads((out / "campaign.json").read_text())["belt"]
+    assert stored == {"yaw_rad": math.radians(60.0), "height_m": 0.2, "slope_rad": 0.0, "center_xy": None}
+    (row,) = read_episodes(out / "episodes.jsonl")
+    assert row["failure"] != "error", row.get("detail")
+    with pytest.raises(CampaignError, match="made with belt"):  # the same folder, the default belt
+        run_campaign([1], ["full"], [OBJECT], 1, 0, out, executor="serial", settings=FAST, progress=False)
+    with pytest.raises(CampaignError, match="no linear belt"):
+        run_campaign([1, 7], ["full"], [OBJECT], 1, 0, tmp_path / "c7", belt=BeltPose(yaw_rad=1.0), progress=False)
+    with pytest.raises(CampaignError, match="through the base"):
+        run_campaign([1], ["full"], [OBJECT], 1, 0, tmp_path / "bad", belt=BeltPose(center_xy=(0.0, 0.05)))
+    assert main([*args, "--out", str(tmp_path / "parse"), "--belt-center", "0.4"]) == 2

@@ -193,3 +193,35 @@ def test_the_pregrasp_box_test_agrees_with_coal_and_the_belt_formula_on_random_b
     assert not boxes.blocked(T, *none, 10.0, [False] * n).any()
     with pytest.raises(ValueError, match="owners"):
         _core.PregraspBoxes(ca[:2], Ra[:2], ha[:2], [1, 0], 2)
+
+
+def test_the_support_plane_of_a_raised_or_sloped_belt_rejects_what_the_belt_rejects_at_z_0(can, pregrasps):
+    """The filter's belt test in the support's frame: a target sunk into a raised belt loses the same
+    pregrasps as on the default belt (settings.belt_height_m), and a whole scene turned and tilted onto a
+    sloped belt (target, support and a box together) keeps the same verdicts."""
+    from seqspa.sim.belt_pose import BeltPose
+
+    grasp_filter = PregraspFilter(pregrasps, obj=can)
+    sunk = _target()
+    sunk[2, 3] -= 0.03  # low enough for the side pregrasps to reach below the belt
+    box = _boxes(CAN_CENTER + (0.0, 0.0, 0.30), (0.05, 0.05, 0.05))
+    plain = grasp_filter.filter_and_rank(sunk, box)
+    assert "belt" in plain.rejected.values() and "obstacle" in plain.rejected.values()
+    raised = PregraspFilter(pregrasps, obj=can, settings=FilterSettings(belt_height_m=0.2))
+    lifted = sunk.copy()
+    lifted[2, 3] += 0.2
+    lifted_box = _boxes(CAN_CENTER + (0.0, 0.0, 0.50), (0.05, 0.05, 0.05))
+    assert raised.filter_and_rank(lifted, lifted_box).rejected == plain.rejected
+    for belt in (BeltPose(height_m=0.2, center_xy=(0.0, 0.5)), BeltPose(0.7, 0.1, 0.15, (0.2, 0.4))):
+        B = belt.frame()
+        turned_box = OrientedBoxes(
+            (B[:3, :3] @ box.centers[0] + B[:3, 3])[None],
+            (B[:3, :3] @ box.rotations[0])[None],
+            box.half_extents,
+            box.bodies,
+        )
+        result = grasp_filter.filter_and_rank(B @ sunk, turned_box, support=B)
+        assert result.rejected == plain.rejected
+        assert grasp_filter.filter_and_rank(B @ sunk, turned_box).rejected != plain.rejected or belt.height_m == 0
+    with pytest.raises(ValueError, match="support"):
+        grasp_filter.filter_and_rank(sunk, support=np.eye(3))

@@ -77,7 +77,8 @@ from seqspa.framework import EpisodeSettings, MethodConfig, get_method
 from seqspa.object_entry import ObjectEntry, changed_fields
 from seqspa.object_registry import object_entry, resolve_objects, validate_object
 from seqspa.objects import OBJECT_NAMES
-from seqspa.sim.conditions import CONDITIONS
+from seqspa.sim.belt_pose import BeltPose
+from seqspa.sim.conditions import BELT_LENGTH_M, BELT_WIDTH_M, CONDITIONS, LINEAR_RADIUS_M
 
 _LOG = logging.getLogger("seqspa")
 
@@ -352,6 +353,10 @@ def _merge(stored: dict[str, Any], requested: dict[str, Any], path: Path) -> dic
         raise CampaignError(f"{path}: campaign format version {stored.get('version')}, expected 1")
     if stored["seed"] != requested["seed"]:
         raise CampaignError(f"{path}: made with seed {stored['seed']}, not {requested['seed']}; {hint}")
+    if stored.get("belt") != requested.get("belt"):
+        raise CampaignError(
+            f"{path}: made with belt {stored.get('belt')}, not {requested.get('belt')} (None: the default); {hint}"
+        )
     changed = _changed_fields(stored["settings"], requested["settings"], path, "episode settings")
     if changed:
         raise CampaignError(f"{path}: made with other episode settings ({', '.join(changed)}); {hint}")
@@ -445,6 +450,7 @@ def run_campaign(
     settings: EpisodeSettings | None = None,
     progress: bool = True,
     ray_address: str | None = None,
+    belt: BeltPose | None = None,
 ) -> CampaignSummary:
     """Run (or resume, or extend) a campaign into ``out_dir`` (see the module docstring).
 
@@ -461,6 +467,8 @@ def run_campaign(
         settings: episode settings (default :class:`EpisodeSettings`(), planning time measured).
         progress: show a tqdm progress bar on stderr.
         ray_address: a Ray cluster address (``executor="ray"``; None: a local instance).
+        belt: the linear conditions' belt at a user's pose (recorded in ``campaign.json`` as
+            ``belt``; the circular and wander conditions are refused with it); None: the default belt.
 
     Returns:
         What this call did (:class:`CampaignSummary`).
@@ -481,6 +489,16 @@ def run_campaign(
     if isinstance(methods, str):
         methods = methods.split(",")
     requested = _parameters(conditions, methods, objects, trials, seed, settings)
+    if belt is not None and belt != BeltPose():
+        no_belt = [c for c in requested["conditions"] if c in (7, 10)]
+        if no_belt:
+            raise CampaignError(f"belt: conditions {no_belt} have no linear belt")
+        for radius in LINEAR_RADIUS_M:  # the layout's belt radii bound where a turned belt goes
+            try:
+                belt.resolved(radius).check(BELT_LENGTH_M, BELT_WIDTH_M)
+            except ValueError as error:
+                raise CampaignError(f"belt: {error}") from None
+        requested["belt"] = jsonable(belt)
     method_specs = dict(zip(requested["methods"], methods, strict=True))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -502,6 +520,7 @@ def run_campaign(
                 "method_spec": method_specs.get(key.method, key.method),
                 "settings": settings,
                 "object": requested["object_entries"].get(key.object_name),
+                "belt": belt,
             }
             for key in todo
         ]

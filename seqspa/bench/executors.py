@@ -34,7 +34,7 @@ def run_one(task: dict[str, Any]) -> str:
 
         if task.get("object") is not None:  # the campaign's object, also in a fresh worker process
             register_entry(ObjectEntry.from_dict(task["object"]), override=True)
-        spec = make_episode(task["condition"], task["object_name"], task["episode_seed"])
+        spec = make_episode(task["condition"], task["object_name"], task["episode_seed"], task.get("belt"))
         row = run_episode(spec, method=task["method_spec"], settings=task["settings"]).to_dict()
         row["method"] = task["method"]
     except Exception as error:  # an episode that raises is a row, not the end of the campaign

@@ -49,7 +49,15 @@ class BeltPose:
     center_xy: tuple[float, float] | None = None
 
     def resolved(self, radius_m: float) -> BeltPose:
-        """This pose with ``center_xy`` filled in for a condition of belt radius r = radius_m (m)."""
+        """This pose with ``center_xy`` filled in for a condition of belt radius r = radius_m (m).
+
+        Raises:
+            ValueError: a non-finite field (naming it).
+        """
+        for name in ("yaw_rad", "height_m", "slope_rad"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise ValueError(f"BeltPose.{name} must be finite, got {value!r}")
         if self.center_xy is not None:
             return self
         if self.yaw_rad == 0.0:
@@ -139,10 +147,7 @@ class BeltPose:
         Raises:
             ValueError: naming the field and the value.
         """
-        for name in ("yaw_rad", "height_m", "slope_rad"):
-            value = getattr(self, name)
-            if not math.isfinite(value):
-                raise ValueError(f"BeltPose.{name} must be finite, got {value!r}")
+        self.resolved(0.0)  # the finite checks
         if abs(self.slope_rad) > MAX_SLOPE_RAD:
             raise ValueError(
                 f"BeltPose.slope_rad = {self.slope_rad:.3f} rad: at most {MAX_SLOPE_RAD:.3f} rad "
