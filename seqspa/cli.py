@@ -566,7 +566,9 @@ def _add_bench_commands(commands) -> None:
     run.add_argument(
         "--belt-yaw-deg", type=float, default=None, help="linear belt's direction about the base z axis, deg"
     )
-    run.add_argument("--belt-height", type=float, default=None, help="linear belt's top height, m (default 0)")
+    run.add_argument(
+        "--belt-height", type=float, default=None, help="linear belt's top height, m (default 0)"
+    )
     run.add_argument(
         "--belt-slope-deg", type=float, default=None, help="linear belt's rise along its direction, deg"
     )

@@ -494,7 +494,9 @@ def test_a_campaign_on_a_users_belt_records_it_runs_on_it_and_refuses_another(tm
     with pytest.raises(CampaignError, match="made with belt"):  # the same folder, the default belt
         run_campaign([1], ["full"], [OBJECT], 1, 0, out, executor="serial", settings=FAST, progress=False)
     with pytest.raises(CampaignError, match="no linear belt"):
-        run_campaign([1, 7], ["full"], [OBJECT], 1, 0, tmp_path / "c7", belt=BeltPose(yaw_rad=1.0), progress=False)
+        run_campaign(
+            [1, 7], ["full"], [OBJECT], 1, 0, tmp_path / "c7", belt=BeltPose(yaw_rad=1.0), progress=False
+        )
     with pytest.raises(CampaignError, match="through the base"):
         run_campaign([1], ["full"], [OBJECT], 1, 0, tmp_path / "bad", belt=BeltPose(center_xy=(0.0, 0.05)))
     assert main([*args, "--out", str(tmp_path / "parse"), "--belt-center", "0.4"]) == 2

@@ -222,6 +222,9 @@ def test_the_support_plane_of_a_raised_or_sloped_belt_rejects_what_the_belt_reje
         )
         result = grasp_filter.filter_and_rank(B @ sunk, turned_box, support=B)
         assert result.rejected == plain.rejected
-        assert grasp_filter.filter_and_rank(B @ sunk, turned_box).rejected != plain.rejected or belt.height_m == 0
+        assert (
+            grasp_filter.filter_and_rank(B @ sunk, turned_box).rejected != plain.rejected
+            or belt.height_m == 0
+        )
     with pytest.raises(ValueError, match="support"):
         grasp_filter.filter_and_rank(sunk, support=np.eye(3))

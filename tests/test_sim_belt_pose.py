@@ -16,8 +16,8 @@ from seqspa.framework import EpisodeSettings, run_episode
 from seqspa.framework.belt_model import SLAB_HALF_THICKNESS_M, posed_belt_box
 from seqspa.framework.trace import EpisodeTrace
 from seqspa.objects import OBJECT_NAMES
-from seqspa.sim.belt_pose import BeltPose
 from seqspa.se3 import rot_z
+from seqspa.sim.belt_pose import BeltPose
 from seqspa.sim.conditions import (
     BELT_LENGTH_M,
     BELT_WIDTH_M,
@@ -29,7 +29,9 @@ from seqspa.sim.conditions import (
 from seqspa.sim.world import World
 
 TURNED = BeltPose(yaw_rad=math.radians(60.0), height_m=0.2)
-SLOPED = BeltPose(yaw_rad=math.radians(-30.0), height_m=0.1, slope_rad=math.radians(8.0), center_xy=(0.3, 0.4))
+SLOPED = BeltPose(
+    yaw_rad=math.radians(-30.0), height_m=0.1, slope_rad=math.radians(8.0), center_xy=(0.3, 0.4)
+)
 
 
 @pytest.mark.parametrize("condition", range(1, 11))
@@ -141,7 +143,10 @@ def test_the_planners_slab_is_the_simulated_belt(belt: BeltPose) -> None:
         # rays down onto the slab's top face (inside its footprint) hit the simulated belt there
         rng = np.random.default_rng(0)
         local = np.column_stack(
-            [rng.uniform(-0.98, 0.98, 200) * slab.half_extents[0], rng.uniform(-0.95, 0.95, 200) * slab.half_extents[1]]
+            [
+                rng.uniform(-0.98, 0.98, 200) * slab.half_extents[0],
+                rng.uniform(-0.95, 0.95, 200) * slab.half_extents[1],
+            ]
         )
         tops = [spec.belt.origin + slab.rotation[:, :2] @ uv for uv in local]
         starts = [(top + [0.0, 0.0, 0.02]).tolist() for top in tops]
@@ -152,7 +157,9 @@ def test_the_planners_slab_is_the_simulated_belt(belt: BeltPose) -> None:
         for top, hit in on_belt:
             assert np.allclose(hit[3], top, atol=1e-5)
         # just beyond the slab's ends the rays miss the belt
-        beyond = [spec.belt.origin + slab.rotation[:, 0] * sign * (slab.half_extents[0] + 0.01) for sign in (-1, 1)]
+        beyond = [
+            spec.belt.origin + slab.rotation[:, 0] * sign * (slab.half_extents[0] + 0.01) for sign in (-1, 1)
+        ]
         misses = p.rayTestBatch(
             [(b + [0, 0, 0.02]).tolist() for b in beyond],
             [(b - [0, 0, 0.1]).tolist() for b in beyond],

@@ -355,7 +355,8 @@ def _merge(stored: dict[str, Any], requested: dict[str, Any], path: Path) -> dic
         raise CampaignError(f"{path}: made with seed {stored['seed']}, not {requested['seed']}; {hint}")
     if stored.get("belt") != requested.get("belt"):
         raise CampaignError(
-            f"{path}: made with belt {stored.get('belt')}, not {requested.get('belt')} (None: the default); {hint}"
+            f"{path}: made with belt {stored.get('belt')}, not {requested.get('belt')} "
+            f"(None: the default); {hint}"
         )
     changed = _changed_fields(stored["settings"], requested["settings"], path, "episode settings")
     if changed:

@@ -1,6 +1,7 @@
 """The planner's model of the conveyor: boxes whose tops lie in the belt surface (z = 0).
 
-The linear belt is one box along x at y = r (a user's belt: one box at its pose, :func:`posed_belt_box`), condition 10's table one box under the wander path
+The linear belt is one box along x at y = r (a user's belt: one box at its pose,
+:func:`posed_belt_box`), condition 10's table one box under the wander path
 (:meth:`~seqspa.sim.wander.WanderPath.table`). The turntable ring of the circular condition is cut
 into ``RING_PLANNING_SEGMENTS`` chord boxes; only the ones near the arm and the target are planned
 against (the rest of the ring is out of the arm's way and would only slow the cost down). Each

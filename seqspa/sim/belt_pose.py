@@ -24,8 +24,12 @@ from seqspa.se3 import rot_y, rot_z
 
 __all__ = ["BASE_KEEPOUT_M", "BELT_REACH_M", "MAX_SLOPE_RAD", "BeltPose"]
 
-BASE_KEEPOUT_M = 0.12  # the belt's footprint keeps this far from the base's z axis (the base's radius + margin), m
-BELT_REACH_M = 0.85  # some point of the belt's centre line must lie within this of the shoulder, m (UR5 reach)
+BASE_KEEPOUT_M = (
+    0.12  # the belt's footprint keeps this far from the base's z axis (the base's radius + margin), m
+)
+BELT_REACH_M = (
+    0.85  # some point of the belt's centre line must lie within this of the shoulder, m (UR5 reach)
+)
 SHOULDER_Z_M = 0.089  # height of the UR5 shoulder above the base frame, m
 MAX_SLOPE_RAD = math.radians(20.0)  # steeper belts are refused (the target would slide), rad
 HEIGHT_RANGE_M = (-0.30, 0.60)  # belt top heights at the centre accepted, m (the floor is at -0.4 m)
@@ -155,7 +159,8 @@ class BeltPose:
             )
         if not HEIGHT_RANGE_M[0] <= self.height_m <= HEIGHT_RANGE_M[1]:
             raise ValueError(
-                f"BeltPose.height_m = {self.height_m} m: must lie in [{HEIGHT_RANGE_M[0]}, {HEIGHT_RANGE_M[1]}] m"
+                f"BeltPose.height_m = {self.height_m} m: must lie in "
+                f"[{HEIGHT_RANGE_M[0]}, {HEIGHT_RANGE_M[1]}] m"
             )
         cx, cy = self.center
         if not (math.isfinite(cx) and math.isfinite(cy)):

@@ -206,9 +206,9 @@ class EpisodeSpec:
         condition: 1..10 (:data:`CONDITIONS`).
         object_name: a shipped or registered object (:mod:`seqspa.object_registry`).
         seed: the episode seed.
-        path: ``"linear"`` (belt along x at y = r, or at :attr:`belt_pose`), ``"circular"`` (a turntable ring about the base z
-            axis, centre line on radius r) or ``"wander"`` (a table sliding the target along
-            :attr:`wander`).
+        path: ``"linear"`` (belt along x at y = r, or at :attr:`belt_pose`), ``"circular"`` (a
+            turntable ring about the base z axis, centre line on radius r) or ``"wander"`` (a table
+            sliding the target along :attr:`wander`).
         belt_radius_m: r, m (linear: the belt centre line's y; circular: the ring's centre radius;
             wander: the curve centre's distance from the base).
         start_offset_m: l, m, the linear start distance (x0 = -sign(v) l); 0 for circular.
@@ -582,7 +582,8 @@ def _on_belt(spec: EpisodeSpec, belt: BeltPose) -> EpisodeSpec:
     """A linear episode drawn on the default belt, mapped to the belt at ``belt`` (a resolved pose):
     the target and what rides the belt follow its slope, the static boxes stand upright."""
     r = spec.belt_radius_m
-    direction = tuple(float(v) for v in belt.direction)
+    dx, dy, dz = (float(v) for v in belt.direction)
+    direction = (dx, dy, dz)
     target = belt.map([*spec.target_start, 0.0], r)
     obstacles = []
     for o in spec.obstacles:

@@ -2,14 +2,15 @@
 
 Built from an :class:`~seqspa.sim.conditions.EpisodeSpec` (METHOD.md 12.1). World frame = UR5
 ``base_link`` (z up), belt top at z = 0 (a linear belt at a user's pose:
-:attr:`~seqspa.sim.conditions.EpisodeSpec.belt`, its top plane there), SI units; poses are 4x4 matrices.
+:attr:`~seqspa.sim.conditions.EpisodeSpec.belt`, its top plane there), SI units; poses are 4x4
+matrices.
 
-- **Conveyor**: a heavy dynamic slab (linear: 2.0 x 0.30 m along x at y = r; circular: a ring of box
-  segments about the base z axis, centre radius r, width 0.30 m; wander: a table under the wander
-  path, :meth:`~seqspa.sim.wander.WanderPath.table`). Before every physics step it is put back at its
-  pose and given its surface velocity (linear: v along the belt's direction, (v, 0, 0) by default; circular: angular rate v / r about z;
-  wander: the path's velocity), so it moves bodies resting on it **by friction** only; bodies are
-  never teleported.
+- **Conveyor**: a heavy dynamic slab (linear: 2.0 x 0.30 m along x at y = r, or at the belt's pose;
+  circular: a ring of box segments about the base z axis, centre radius r, width 0.30 m; wander: a
+  table under the wander path, :meth:`~seqspa.sim.wander.WanderPath.table`). Before every physics
+  step it is put back at its pose and given its surface velocity (linear: v along the belt's
+  direction, (v, 0, 0) by default; circular: angular rate v / r about z; wander: the path's
+  velocity), so it moves bodies resting on it **by friction** only; bodies are never teleported.
 - **Target**: the object's URDF (:func:`seqspa.object_registry.object_urdf`: ``assets/objects`` for
   the shipped ones; convex hull collision), resting upright, started at the belt's velocity, with the
   registered friction (default ``WorldSettings.object_friction``).
@@ -216,9 +217,9 @@ class World(PybulletSession):
             )
             self._belt_position = [*centre_xy, -half_t]
             if spec.wander is None and not spec.belt_canonical:  # a user's belt: its pose
-                belt = spec.belt
-                self._belt_position = (belt.origin - half_t * belt.normal).tolist()
-                self._belt_quaternion = list(quaternion_xyzw(belt.rotation))
+                pose = spec.belt
+                self._belt_position = (pose.origin - half_t * pose.normal).tolist()
+                self._belt_quaternion = list(quaternion_xyzw(pose.rotation))
             self._belts.append(
                 p.createMultiBody(
                     s.belt_mass_kg,
@@ -540,14 +541,20 @@ class World(PybulletSession):
             return float(np.min(self.object_model.hull_vertices @ pose[2, :3] + pose[2, 3]))
         belt = self.spec.belt
         normal = belt.normal
-        heights = self.object_model.hull_vertices @ (normal @ pose[:3, :3]) + normal @ (pose[:3, 3] - belt.origin)
+        heights = self.object_model.hull_vertices @ (normal @ pose[:3, :3]) + normal @ (
+            pose[:3, 3] - belt.origin
+        )
         return float(np.min(heights))
 
     def target_tilt(self) -> float:
         """Angle between the target's z axis and the belt's normal (world z on the default belt), rad
         (knocked over when large)."""
         z_axis = self.target_pose()[:3, 2]
-        up = z_axis[2] if self.spec.path != "linear" or self.spec.belt_canonical else z_axis @ self.spec.belt.normal
+        up = (
+            z_axis[2]
+            if self.spec.path != "linear" or self.spec.belt_canonical
+            else z_axis @ self.spec.belt.normal
+        )
         return float(math.acos(max(-1.0, min(1.0, float(up)))))
 
     def obstacle_pose(self, name: str) -> NDArray[np.float64]:
