@@ -4,7 +4,9 @@ three harder ones of issue 16 (8-10).
 :func:`make_episode` turns (condition, object, seed) into an :class:`EpisodeSpec`: the belt, the target's
 start and speed profile, and the obstacles with their sizes and motions. The spec depends on nothing
 else (common random numbers: every method sees the same episode for the same seed). World frame = UR5
-``base_link``, z up, SI units (m, s, rad). The belt's top surface is z = 0.
+``base_link``, z up, SI units (m, s, rad). The belt's top surface is z = 0; a linear condition on a
+user's belt (``make_episode(..., belt=BeltPose(...))``) is drawn so and carried onto the belt's pose
+(:mod:`seqspa.sim.belt_layout`).
 
 Conditions (ranges exactly as METHOD.md 12.2; choices that the table leaves open are noted):
 
@@ -48,7 +50,6 @@ The harder conditions (issue 16; every range our choice unless stated in the iss
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import zlib
 from dataclasses import dataclass
@@ -59,6 +60,7 @@ from numpy.typing import NDArray
 
 from seqspa.object_registry import object_entry
 from seqspa.objects import OBJECT_NAMES
+from seqspa.sim.belt_layout import canonical_bounds, on_belt
 from seqspa.sim.belt_pose import BeltPose
 from seqspa.sim.wander import WanderPath
 
@@ -296,19 +298,6 @@ def _home_boxes() -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     boxes = Robot().obbs(HOME_Q)
     reach = np.einsum("nij,nj->ni", np.abs(boxes.rotations), boxes.half_extents)
     return boxes.centers - reach, boxes.centers + reach
-
-
-def _home_boxes_in(belt: BeltPose | None, r: float, upright: bool):
-    """The arm's home-pose boxes' bounds (lower (n, 3), upper (n, 3)) in the canonical frame of a belt
-    (r = belt radius, m): the bounds of the mapped corners; the world's bounds on the default belt."""
-    lower, upper = _home_boxes()
-    if belt is None:
-        return lower, upper
-    corners = np.stack(
-        [np.where(np.array(bits, dtype=bool), upper, lower) for bits in np.ndindex(2, 2, 2)], axis=1
-    )  # (n, 8, 3)
-    mapped = belt.unmap(corners, r, upright)
-    return mapped.min(axis=1), mapped.max(axis=1)
 
 
 def _static_clear_of_arm(center_xy: NDArray[np.float64], height: float, arm) -> bool:
@@ -549,7 +538,7 @@ def make_episode(condition: int, object_name: str, seed: int, belt: BeltPose | N
             speeds.append(math.copysign(float(rng.uniform(*LINEAR_SPEED_M_S)), speed))
 
     obstacles: list[ObstacleSpec] = []
-    arm = _home_boxes_in(pose, float(r), upright=True)
+    arm = _home_boxes() if pose is None else canonical_bounds(*_home_boxes(), pose, float(r), upright=True)
     if condition == 2:
         obstacles += [_static_box(rng, region, r, f"static_{region}", arm) for region in range(3)]
     if condition in (5, 8):
@@ -561,7 +550,10 @@ def make_episode(condition: int, object_name: str, seed: int, belt: BeltPose | N
     if condition == 8:
         obstacles.append(_external_box(rng, x0, r, "external_0", FAST_EXTERNAL_SPEED_M_S))
     if condition == 9:
-        obstacles += _clutter(rng, r, _home_boxes_in(pose, float(r), upright=False))
+        arm = (
+            _home_boxes() if pose is None else canonical_bounds(*_home_boxes(), pose, float(r), upright=False)
+        )
+        obstacles += _clutter(rng, r, arm)
     spec = EpisodeSpec(
         condition=condition,
         object_name=object_name,
@@ -575,35 +567,7 @@ def make_episode(condition: int, object_name: str, seed: int, belt: BeltPose | N
         profile=SpeedProfile(tuple(times), tuple(speeds)),
         obstacles=tuple(obstacles),
     )
-    return spec if pose is None else _on_belt(spec, pose)
-
-
-def _on_belt(spec: EpisodeSpec, belt: BeltPose) -> EpisodeSpec:
-    """A linear episode drawn on the default belt, mapped to the belt at ``belt`` (a resolved pose):
-    the target and what rides the belt follow its slope, the static boxes stand upright."""
-    r = spec.belt_radius_m
-    dx, dy, dz = (float(v) for v in belt.direction)
-    direction = (dx, dy, dz)
-    target = belt.map([*spec.target_start, 0.0], r)
-    obstacles = []
-    for o in spec.obstacles:
-        static = o.kind == "static" and spec.condition != 9  # condition 9's boxes sit relative to the belt
-        centre = belt.map_upright(o.start, r) if static else belt.map(o.start, r)
-        moved = dataclasses.replace(
-            o,
-            start=(float(centre[0]), float(centre[1]), float(centre[2])),
-            yaw=o.yaw + belt.yaw_rad,
-            pitch_rad=-belt.slope_rad if o.kind == "belt" else 0.0,
-            direction=direction if o.kind == "external" else o.direction,
-        )
-        obstacles.append(moved)
-    return dataclasses.replace(
-        spec,
-        target_start=(float(target[0]), float(target[1])),
-        target_yaw_rad=spec.target_yaw_rad + belt.yaw_rad,
-        obstacles=tuple(obstacles),
-        belt_pose=belt,
-    )
+    return spec if pose is None else on_belt(spec, pose)
 
 
 def _wander_episode(rng: np.random.Generator, object_name: str, seed: int, yaw: float) -> EpisodeSpec:

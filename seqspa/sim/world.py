@@ -44,6 +44,7 @@ from seqspa.object_registry import object_entry, object_model, object_urdf
 from seqspa.robot import HOME_Q, Robot
 from seqspa.se3 import quaternion_xyzw, rot_y, rot_z
 from seqspa.sim.conditions import EpisodeSpec, ObstacleSpec
+from seqspa.sim.conveyor import build_conveyor
 from seqspa.sim.observations import BodyState, Camera
 from seqspa.sim.pybullet_utils import (
     PybulletSession,
@@ -56,10 +57,7 @@ from seqspa.sim.self_contact import SelfContactMonitor
 
 log = logging.getLogger("seqspa")
 
-BELT_THICKNESS_M = 0.04  # conveyor slab thickness, m (top at z = 0)
-RING_SEGMENTS = 64  # box segments of the circular conveyor
 FINGERS_LOCKED_M = 1e-4  # an opening this near the model's locked one counts as locked, m
-RING_CHUNK = 16  # segments per pybullet body (a compound shape holds at most 16 children)
 
 
 @dataclass(frozen=True)
@@ -201,76 +199,9 @@ class World(PybulletSession):
         self._drive_fingers()
 
     def _build_belt(self) -> None:
-        p, c, s, spec = self._p, self._client, self.settings, self.spec
-        half_t = BELT_THICKNESS_M / 2
-        half_width = spec.belt_width_m / 2
-        self._belts: list[int] = []
-        self._belt_quaternion: list[float] = [0.0, 0.0, 0.0, 1.0]
-        if spec.path in ("linear", "wander"):
-            centre_xy = (0.0, spec.belt_radius_m)
-            if spec.wander is not None:
-                centre_xy, _ = spec.wander.table()
-            half = [spec.belt_length_m / 2, half_width, half_t]
-            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
-            visual = p.createVisualShape(
-                p.GEOM_BOX, halfExtents=half, rgbaColor=[0.2, 0.2, 0.2, 1], physicsClientId=c
-            )
-            self._belt_position = [*centre_xy, -half_t]
-            if spec.wander is None and not spec.belt_canonical:  # a user's belt: its pose
-                pose = spec.belt
-                self._belt_position = (pose.origin - half_t * pose.normal).tolist()
-                self._belt_quaternion = list(quaternion_xyzw(pose.rotation))
-            self._belts.append(
-                p.createMultiBody(
-                    s.belt_mass_kg,
-                    shape,
-                    visual,
-                    self._belt_position,
-                    self._belt_quaternion,
-                    physicsClientId=c,
-                )
-            )
-        else:
-            r = spec.belt_radius_m
-            outer = r + half_width
-            half_len = outer * math.tan(math.pi / RING_SEGMENTS) * 1.02
-            angles = [2 * math.pi * k / RING_SEGMENTS for k in range(RING_SEGMENTS)]
-            self._belt_position = [0.0, 0.0, -half_t]
-            for first in range(0, RING_SEGMENTS, RING_CHUNK):  # pybullet compounds hold few children
-                chunk = angles[first : first + RING_CHUNK]
-                frames = {
-                    "halfExtents": [[half_len, half_width, half_t]] * len(chunk),
-                    "physicsClientId": c,
-                }
-                positions = [[r * math.cos(a), r * math.sin(a), 0.0] for a in chunk]
-                orientations = [p.getQuaternionFromEuler([0, 0, a + math.pi / 2]) for a in chunk]
-                shape = p.createCollisionShapeArray(
-                    [p.GEOM_BOX] * len(chunk),
-                    collisionFramePositions=positions,
-                    collisionFrameOrientations=orientations,
-                    **frames,
-                )
-                visual = p.createVisualShapeArray(
-                    [p.GEOM_BOX] * len(chunk),
-                    visualFramePositions=positions,
-                    visualFrameOrientations=orientations,
-                    rgbaColors=[[0.2, 0.2, 0.2, 1]] * len(chunk),
-                    **frames,
-                )
-                self._belts.append(
-                    p.createMultiBody(
-                        s.belt_mass_kg / (RING_SEGMENTS // RING_CHUNK),
-                        shape,
-                        visual,
-                        self._belt_position,
-                        baseInertialFramePosition=[0, 0, 0],  # spins about the base z axis
-                        physicsClientId=c,
-                    )
-                )
-        for index, belt in enumerate(self._belts):
-            p.changeDynamics(belt, -1, lateralFriction=s.belt_friction, physicsClientId=c)
-            for other in self._belts[:index]:  # the chunks overlap at their joints
-                p.setCollisionFilterPair(belt, other, -1, -1, 0, physicsClientId=c)
+        self._belts, self._belt_position, self._belt_quaternion = build_conveyor(
+            self._p, self._client, self.spec, self.settings.belt_mass_kg, self.settings.belt_friction
+        )
         self._drive_belt(0.0)
 
     def _surface_velocity(self, xy: Sequence[float] | NDArray[np.float64], t: float) -> NDArray[np.float64]:
