@@ -245,3 +245,16 @@ def test_a_belt_box_seen_again_after_a_gap_is_not_taken_for_resting():
     result = run_episode(make_episode(5, "potted_meat_can", 957363661), "full", settings=settings)
     assert result.faults["stale_stops"] >= 1
     assert result.failure not in ("collision", "self_collision"), result.detail
+
+
+def test_a_box_predicted_near_the_lift_is_evaded_under_latency_spikes():
+    """Found by the fault campaign (seed 23, condition 4): with frames 250 ms late, an external box
+    that had changed speed came at the held object; predicted within the evasion margin (3 cm) of
+    the lift but not within the 1 cm check margin, it was not evaded. The lift now keeps the
+    evasion margin from the moving boxes' predictions."""
+    from seqspa.bench.fault_campaign import FAULT_CLASSES
+
+    settings = dataclasses.replace(FIXED, faults=FAULT_CLASSES["latency"])
+    result = run_episode(make_episode(4, "sugar_box", 1479839289), "full", settings=settings)
+    assert result.faults["delayed"] > 0
+    assert result.failure not in ("collision", "self_collision"), result.detail

@@ -76,7 +76,11 @@ def clear_move(
     (6,), rad, at the orientation of pose (4, 4)."""
     moving = box_obstacles(ctx, t, kinds=MOVING_BOXES)
     configs = move_configs(ctx, nominal, t, max(window_end, nominal.t_end_s), seed, pose)
-    if not moving or (configs is not None and not boxes_hit(ctx, configs, moving)):
+    # (the margin an evasive move keeps: a box predicted nearer than that after a speed step is
+    # often already on its way in)
+    if not moving or (
+        configs is not None and not boxes_hit(ctx, configs, moving, ctx.config.evasion_margin_m)
+    ):
         return nominal
     every = box_obstacles(ctx, t)
     best, best_hit = None, -math.inf if configs is None else first_hit(ctx, configs, every)
