@@ -7,9 +7,11 @@ import math
 import os
 import sys
 from pathlib import Path
-from typing import Any
 
 import numpy as np
+
+from seqspa.cli_bench import add_bench_commands
+from seqspa.cli_objects import add_object_dir, one_object, register_dirs
 
 
 def _pregrasp_pose(position: tuple[float, float, float], yaw: float) -> np.ndarray:
@@ -36,7 +38,7 @@ def demo(args: argparse.Namespace) -> int:
     from seqspa.demo import run_demo
 
     try:
-        name = _one_object(args.object, args.object_dir)
+        name = one_object(args.object, args.object_dir)
     except (ValueError, FileNotFoundError) as error:
         print(f"seqspa demo: {error}", file=sys.stderr)
         return 2
@@ -71,37 +73,6 @@ def demo(args: argparse.Namespace) -> int:
         print(f"animation: {output.animation}")
     print(f"trajectory plot: {output.figure}")
     return 0 if r.success else 1
-
-
-def _register_dirs(folders: list[str] | None) -> None:
-    """Register the objects of every ``--object-dir`` folder (``object_registry.register_folder``)."""
-    from seqspa.object_registry import register_folder
-
-    for folder in folders or []:
-        register_folder(folder)
-
-
-def _one_object(text: str, folders: list[str] | None) -> str:
-    """The one object a name or path names (after ``--object-dir``), checked for an episode."""
-    from seqspa.object_registry import resolve_objects, validate_object
-
-    _register_dirs(folders)
-    names = resolve_objects([text])
-    if len(names) != 1:
-        raise ValueError(
-            f"{text} holds {len(names)} objects ({', '.join(names)}): pass one name with --object-dir"
-        )
-    validate_object(names[0])
-    return names[0]
-
-
-def _add_object_dir(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--object-dir",
-        action="append",
-        metavar="DIR",
-        help="a folder of user objects (<name>.grasps.npz + mesh; repeatable; also $SEQSPA_OBJECT_PATH)",
-    )
 
 
 def kinematics(args: argparse.Namespace) -> int:
@@ -264,7 +235,7 @@ def grasps_show(args: argparse.Namespace) -> int:
     from seqspa.grasping.diagnosis import shortfall
 
     try:
-        _register_dirs(args.object_dir)
+        register_dirs(args.object_dir)
         usable = True
         if Path(args.file).is_file():
             path = Path(args.file)
@@ -319,7 +290,7 @@ def grasps_list(args: argparse.Namespace) -> int:
     from seqspa.object_registry import object_entry, object_names
 
     try:
-        _register_dirs(args.object_dir)
+        register_dirs(args.object_dir)
         entries = [object_entry(name) for name in object_names()]
     except ValueError as error:
         print(f"seqspa grasps list: {error}", file=sys.stderr)
@@ -372,10 +343,10 @@ def _add_grasps_commands(commands) -> None:
     build.set_defaults(handler=grasps_build)
     show = sub.add_parser("show", help="summarise a grasp database file, or a registered object's")
     show.add_argument("file", metavar="FILE_OR_OBJECT")
-    _add_object_dir(show)
+    add_object_dir(show)
     show.set_defaults(handler=grasps_show)
     listing = sub.add_parser("list", help="list the registered objects")
-    _add_object_dir(listing)
+    add_object_dir(listing)
     listing.set_defaults(handler=grasps_list)
     objects = sub.add_parser("objects", help="write the generated object models")
     objects.add_argument("--write", default="assets/objects", help="output folder")
@@ -385,204 +356,6 @@ def _add_grasps_commands(commands) -> None:
     download.add_argument("names", nargs="*", help="objects (default: the five seqspa uses)")
     download.add_argument("--out", default="ycb", help="output folder")
     download.set_defaults(handler=grasps_download_ycb)
-
-
-def parse_conditions(text: str) -> list[int]:
-    """``1-10``, ``1,3,5`` or a mix (``1-3,7``) as a list of condition numbers."""
-    conditions: list[int] = []
-    for part in text.split(","):
-        part = part.strip()
-        if "-" in part:
-            low, _, high = part.partition("-")
-            conditions += range(int(low), int(high) + 1)
-        elif part:
-            conditions.append(int(part))
-    return conditions
-
-
-def _split(text: str) -> list[str]:
-    return [item.strip() for item in text.split(",") if item.strip()]
-
-
-RUN_DEFAULTS: dict[str, dict[str, Any]] = {
-    "table1": {"conditions": "1-10", "methods": "all", "trials": 40},
-    "faults": {"conditions": "1-5", "methods": "full", "trials": 10},
-}
-"""``seqspa bench run``'s defaults of --conditions, --methods and --trials per --mode."""
-
-
-def bench_run(args: argparse.Namespace) -> int:
-    """Run or resume a campaign: one JSON line per episode in --out/episodes.jsonl."""
-    import logging
-
-    from seqspa.bench.campaign import CampaignError, run_campaign
-    from seqspa.framework import METHODS, EpisodeSettings
-
-    logging.basicConfig(level=logging.WARNING, format="%(message)s")
-    faults = args.mode == "faults"
-    defaults = RUN_DEFAULTS["faults" if faults else "table1"]
-    text = args.conditions or defaults["conditions"]
-    try:
-        conditions = parse_conditions(text)
-    except ValueError:
-        print(f"seqspa bench run: --conditions: expected e.g. 1-10 or 1,3,5, got {text!r}", file=sys.stderr)
-        return 2
-    method_text = args.methods or defaults["methods"]
-    methods = list(METHODS) if method_text == "all" else _split(method_text)
-    objects = "all" if args.objects == "all" else _split(args.objects)
-    try:
-        _register_dirs(args.object_dir)
-    except ValueError as error:
-        print(f"seqspa bench run: {error}", file=sys.stderr)
-        return 2
-    trials = args.trials if args.trials is not None else int(defaults["trials"])
-    try:
-        belt = _belt_pose(args)
-    except ValueError as error:
-        print(f"seqspa bench run: {error}", file=sys.stderr)
-        return 2
-    options = {
-        "workers": args.workers,
-        "executor": args.executor,
-        "progress": not args.no_progress,
-        "ray_address": args.ray_address,
-    }
-    try:
-        settings = EpisodeSettings(
-            charge_planning_time="fixed" if args.deterministic else "measured", time_limit_s=args.time_limit
-        )
-        if faults:
-            from seqspa.bench.fault_campaign import run_fault_campaign
-
-            classes = "all" if args.faults == "all" else _split(args.faults)
-            runs = run_fault_campaign(
-                args.out, classes, conditions, methods, objects, trials, args.seed, settings, **options
-            )
-            n_run, n_success = sum(r.n_run for r in runs), sum(r.n_success for r in runs)
-            print(f"{n_run} episodes run ({n_success} successful) in {len(runs)} fault classes -> {args.out}")
-            print(f"report: seqspa bench report {args.out}")
-            return 0
-        summary = run_campaign(
-            conditions,
-            methods,
-            objects,
-            trials=trials,
-            seed=args.seed,
-            out_dir=args.out,
-            settings=settings,
-            belt=belt,
-            **options,
-        )
-    except (CampaignError, ValueError) as error:
-        print(f"seqspa bench run: {error}", file=sys.stderr)
-        return 2
-    print(
-        f"{summary.n_run} episodes run ({summary.n_success} successful, {summary.n_errors} errors), "
-        f"{summary.n_skipped} already done, {summary.n_episodes} in the campaign, "
-        f"{summary.wall_time_s:.0f} s -> {Path(args.out) / 'episodes.jsonl'}"
-    )
-    print(f"report: seqspa bench report {args.out}")
-    return 0
-
-
-def _belt_pose(args: argparse.Namespace):
-    """The --belt-* flags as a :class:`~seqspa.sim.belt_pose.BeltPose`, or None when none is given."""
-    from seqspa.sim.belt_pose import BeltPose
-
-    given = (args.belt_yaw_deg, args.belt_height, args.belt_slope_deg, args.belt_center)
-    if all(v is None for v in given):
-        return None
-    centre = None
-    if args.belt_center is not None:
-        parts = args.belt_center.split(",")
-        try:
-            x, y = (float(v) for v in parts)
-        except ValueError:
-            raise ValueError(f"--belt-center: expected X,Y in m, got {args.belt_center!r}") from None
-        centre = (x, y)
-    return BeltPose(
-        yaw_rad=math.radians(args.belt_yaw_deg or 0.0),
-        height_m=float(args.belt_height or 0.0),
-        slope_rad=math.radians(args.belt_slope_deg or 0.0),
-        center_xy=centre,
-    )
-
-
-def bench_report(args: argparse.Namespace) -> int:
-    """Write Table 1 (Markdown, CSV), summary.json and plots into DIR (a fault campaign: its fault
-    table, faults.md); print the Markdown."""
-    from seqspa.bench.campaign import CampaignError
-    from seqspa.bench.fault_campaign import fault_report, is_fault_campaign
-    from seqspa.bench.report import make_report
-
-    try:
-        markdown = fault_report(args.dir) if is_fault_campaign(args.dir) else make_report(args.dir)
-    except CampaignError as error:
-        print(f"seqspa bench report: {error}", file=sys.stderr)
-        return 2
-    print(markdown, end="")
-    return 0
-
-
-def _add_bench_commands(commands) -> None:
-    bench = commands.add_parser("bench", help="experiment campaigns: run, report")
-    sub = bench.add_subparsers(dest="bench_command", required=True)
-    run = sub.add_parser("run", help="run or resume a campaign (parallel, progress bar, resumable)")
-    run.add_argument(
-        "--mode",
-        choices=("table1", "faults"),
-        default="table1",
-        help="table1: one campaign; faults: one per fault class into --out/<class> (issue 18)",
-    )
-    run.add_argument(
-        "--conditions",
-        default=None,
-        help="working conditions: 1-10 (8-10: issue 16's), 1,3,5 or a mix (default 1-10; faults: 1-5)",
-    )
-    run.add_argument(
-        "--methods",
-        default=None,
-        help="comma-separated method names, or all, baselines included (default all; faults: full)",
-    )
-    run.add_argument(
-        "--objects",
-        default="all",
-        help="comma-separated object names or paths (an object folder, mesh or database), or all (shipped)",
-    )
-    _add_object_dir(run)
-    run.add_argument(
-        "--trials", type=int, default=None, help="episodes per condition, object and method (40; faults: 10)"
-    )
-    run.add_argument("--faults", default="all", help="--mode faults: comma-separated fault classes, or all")
-    run.add_argument("--seed", type=int, default=0, help="campaign seed (episode seeds derive from it)")
-    run.add_argument("--out", required=True, help="campaign folder (episodes.jsonl, campaign.json)")
-    run.add_argument("--workers", type=int, default=None, help="parallel episodes (default: CPU count)")
-    run.add_argument("--executor", choices=("process", "serial", "ray"), default="process")
-    run.add_argument("--ray-address", default=None, help="Ray cluster address (default: a local instance)")
-    run.add_argument(
-        "--deterministic", action="store_true", help="charge a fixed planning time (reproducible rows)"
-    )
-    run.add_argument("--time-limit", type=float, default=None, help="episode time limit, s (default 30)")
-    run.add_argument(
-        "--belt-yaw-deg", type=float, default=None, help="linear belt's direction about the base z axis, deg"
-    )
-    run.add_argument(
-        "--belt-height", type=float, default=None, help="linear belt's top height, m (default 0)"
-    )
-    run.add_argument(
-        "--belt-slope-deg", type=float, default=None, help="linear belt's rise along its direction, deg"
-    )
-    run.add_argument(
-        "--belt-center",
-        default=None,
-        metavar="X,Y",
-        help="linear belt's centre in the base frame, m (default: the condition's (0, r) turned by the yaw)",
-    )
-    run.add_argument("--no-progress", action="store_true", help="no progress bar")
-    run.set_defaults(handler=bench_run)
-    report = sub.add_parser("report", help="Table 1 (Markdown + CSV), summary.json and plots of a campaign")
-    report.add_argument("dir", help="campaign folder")
-    report.set_defaults(handler=bench_report)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -600,7 +373,7 @@ def main(argv: list[str] | None = None) -> int:
         default="mustard_bottle",
         help="target object: a registered name, or a path (folder, mesh)",
     )
-    _add_object_dir(demo_parser)
+    add_object_dir(demo_parser)
     demo_parser.add_argument("--seed", type=int, default=0, help="episode seed")
     demo_parser.add_argument("--method", default="full", help="method name (full, one_grasp, ...)")
     demo_parser.add_argument(
@@ -617,7 +390,7 @@ def main(argv: list[str] | None = None) -> int:
     urdf_parser.add_argument("--out", default=None, help="copy it to this file")
     urdf_parser.set_defaults(handler=urdf)
     _add_grasps_commands(commands)
-    _add_bench_commands(commands)
+    add_bench_commands(commands)
     args = parser.parse_args(argv)
     return args.handler(args)
 

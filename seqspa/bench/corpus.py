@@ -80,7 +80,7 @@ def build_corpus(
 
 
 def main(argv: list[str] | None = None) -> int:
-    from seqspa.cli import parse_conditions
+    from seqspa.cli_bench import parse_conditions
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True, help="the corpus file to write (.npz)")

@@ -111,7 +111,7 @@ def speed_table(stats: dict[str, dict[str, Any]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     from seqspa.bench.campaign import campaign_keys, episode_seed
-    from seqspa.cli import parse_conditions
+    from seqspa.cli_bench import parse_conditions
     from seqspa.objects import OBJECT_NAMES
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])

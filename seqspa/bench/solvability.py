@@ -148,7 +148,7 @@ def unreachable_share(
 
 
 def main(argv: list[str] | None = None) -> int:
-    from seqspa.cli import parse_conditions
+    from seqspa.cli_bench import parse_conditions
 
     parser = argparse.ArgumentParser(prog="python -m seqspa.bench.solvability", description=__doc__)
     parser.add_argument("--conditions", default="1-10", help="working conditions: 1-10, 8,9 or a mix")
