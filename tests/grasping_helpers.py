@@ -16,6 +16,21 @@ YCB_DIR = Path(os.environ.get("SEQSPA_YCB_DIR", str(REPO.parent / "shared" / "yc
 YCB_OBJECTS = ("bleach_cleanser", "mustard_bottle", "potted_meat_can", "tomato_soup_can")
 
 
+def small_build(seed: int, surface_points: int):
+    """BuildSettings of a seeded build small enough for a test: 10 candidates, 10 kept, 2 lifts each."""
+    from seqspa.grasping.build import BuildSettings
+    from seqspa.grasping.evaluation import EvaluationSettings
+    from seqspa.grasping.sampling import SamplingSettings
+
+    return BuildSettings(
+        seed=seed,
+        n_evaluate=10,
+        keep=10,
+        sampling=SamplingSettings(n_surface_points=surface_points, seed=seed),
+        evaluation=EvaluationSettings(n_trials=2),
+    )
+
+
 def ycb_mesh(name: str) -> Path:
     """Path of a real YCB mesh; skips the test when the folder is absent."""
     path = YCB_DIR / name / f"{name}.obj"

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
-from grasping_helpers import bowl_profile, cup_profile, database_of, revolved, top_down
+from grasping_helpers import bowl_profile, cup_profile, database_of, revolved, small_build, top_down
 
 from seqspa.cli import main
 from seqspa.grasping import (
@@ -27,18 +27,11 @@ from seqspa.grasping import (
     save_database,
 )
 from seqspa.grasping.diagnosis import FUNNEL, explain, format_counts, lost_step, shortfall
-from seqspa.grasping.evaluation import EvaluationSettings
 from seqspa.grasping.gripper import load_gripper
-from seqspa.grasping.sampling import SamplingSettings, sample_antipodal
+from seqspa.grasping.sampling import sample_antipodal
 from seqspa.objects import generate_object, object_from_mesh, write_object
 
-SMALL = BuildSettings(
-    seed=2,
-    n_evaluate=10,
-    keep=10,
-    sampling=SamplingSettings(n_surface_points=800, seed=2),
-    evaluation=EvaluationSettings(n_trials=2),
-)
+SMALL = small_build(seed=2, surface_points=800)
 
 
 def _object(mesh: trimesh.Trimesh, name: str, mass_kg: float | None = 0.2):

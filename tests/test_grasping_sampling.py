@@ -10,7 +10,7 @@ import trimesh
 from grasping_helpers import ycb_mesh
 
 from seqspa.grasping.gripper import load_gripper
-from seqspa.grasping.sampling import SamplingSettings, open_gripper_clear, sample_antipodal
+from seqspa.grasping.sampling import SamplingSettings, open_gripper_clearance, sample_antipodal
 from seqspa.objects import generate_object, load_mesh, object_from_mesh
 
 SETTINGS = SamplingSettings(n_surface_points=1500, seed=1)
@@ -51,7 +51,7 @@ def test_sampled_grasps_are_antipodal_within_the_friction_cone(name):
     candidates = sample_antipodal(obj, SETTINGS)
     assert len(candidates) > 100
     _check_antipodal(obj, candidates, SETTINGS)
-    assert np.all(open_gripper_clear(obj, candidates.T_OG, load_gripper(), SETTINGS.plane_clearance_m))
+    assert np.all(open_gripper_clearance(obj, candidates.T_OG, load_gripper(), SETTINGS.plane_clearance_m)[1])
 
 
 def test_the_top_down_reference_means_no_grasp_approaches_from_below():

@@ -6,9 +6,9 @@ import shutil
 
 import pytest
 import trimesh
-from grasping_helpers import ycb_mesh
+from grasping_helpers import small_build, ycb_mesh
 
-from seqspa.grasping import BuildSettings, EvaluationSettings, SamplingSettings, build_database
+from seqspa.grasping import build_database
 from seqspa.known_objects import (
     DEFAULT_DENSITY_KG_M3,
     KNOWN_MASSES_KG,
@@ -73,12 +73,6 @@ def test_shipped_objects_and_builds_record_where_the_mass_came_from():
     shipped = load_object("sugar_box")
     assert shipped.mass_kg == 0.514 and shipped.mass_source == "known_objects"
     assert load_object("sugar_box", mass_kg=0.6).mass_source == "given"
-    settings = BuildSettings(
-        seed=1,
-        n_evaluate=10,
-        keep=10,
-        sampling=SamplingSettings(n_surface_points=400, seed=1),
-        evaluation=EvaluationSettings(n_trials=2),
-    )
+    settings = small_build(seed=1, surface_points=400)
     meta = build_database(shipped, settings).metadata["object"]
     assert meta["mass_kg"] == 0.514 and meta["mass_source"] == "known_objects"

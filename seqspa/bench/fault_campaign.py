@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from seqspa.bench.campaign import EPISODES_FILE, CampaignError, read_episodes, row_key, run_campaign
-from seqspa.bench.intervals import wilson_interval
+from seqspa.bench.report import cell_stats
 from seqspa.framework import EpisodeSettings
 from seqspa.framework.faults import FaultSettings
 
@@ -126,28 +126,19 @@ def run_fault_campaign(
 
 
 def _class_stats(rows: list[dict[str, Any]], clean_collided: dict[Any, bool]) -> dict[str, Any]:
-    n = len(rows)
-    n_success = sum(bool(r["success"]) for r in rows)
+    """Table 1's cell statistics of a class's rows (:func:`~seqspa.bench.report.cell_stats`) plus its
+    collisions, those caused by the fault, the faults' counts and the success per condition."""
+    stats = {k: v for k, v in cell_stats(rows).items() if k != "grasp_times"}
     collided = [r for r in rows if r["failure"] in COLLISION_FAILURES]
-    caused = [r for r in collided if not clean_collided.get(row_key(r), False)]
-    times = sorted(
-        float(r["grasp_time_s"]) for r in rows if r["success"] and r.get("grasp_time_s") is not None
-    )
     counts: Counter[str] = Counter()
-    for row in rows:
-        counts.update(row.get("faults") or {})
     by_condition: dict[int, list[bool]] = {}
     for row in rows:
+        counts.update(row.get("faults") or {})
         by_condition.setdefault(int(row["condition"]), []).append(bool(row["success"]))
     return {
-        "n": n,
-        "n_success": n_success,
-        "success_rate": n_success / n if n else None,
-        "success_ci95": list(wilson_interval(n_success, n)) if n else None,
+        **stats,
         "collisions": len(collided),
-        "collisions_caused": len(caused),
-        "grasp_time_median_s": times[len(times) // 2] if times else None,
-        "failures": dict(sorted(Counter(str(r["failure"]) for r in rows if not r["success"]).items())),
+        "collisions_caused": sum(not clean_collided.get(row_key(r), False) for r in collided),
         "injected": dict(sorted(counts.items())),
         "success_by_condition": {c: sum(v) / len(v) for c, v in sorted(by_condition.items())},
     }

@@ -42,7 +42,7 @@ from seqspa.bench.campaign import EPISODES_FILE, ERROR_FAILURE, CampaignError, r
 from seqspa.bench.intervals import wilson_interval
 from seqspa.sim.conditions import CONDITION_NAMES
 
-__all__ = ["make_report", "sim_speed", "summarize", "table1_csv", "table1_markdown"]
+__all__ = ["cell_stats", "make_report", "sim_speed", "summarize", "table1_csv", "table1_markdown"]
 
 EMPTY_CELL = "–"
 SUCCESS_PLOT = "success_by_condition.png"
@@ -67,7 +67,7 @@ def _method_order(rows: list[dict[str, Any]], stored: dict[str, Any] | None) -> 
     return _ordered(seen, preferred)
 
 
-def _cell_stats(group: list[dict[str, Any]]) -> dict[str, Any]:
+def cell_stats(group: list[dict[str, Any]]) -> dict[str, Any]:
     times = [float(r["grasp_time_s"]) for r in group if r["success"] and r.get("grasp_time_s") is not None]
     n, n_success = len(group), sum(bool(r["success"]) for r in group)
     mean = sum(times) / len(times) if times else None
@@ -110,7 +110,7 @@ def _best(cells: dict[str, dict[str, Any]]) -> list[str]:
 
 def _table(groups: dict[tuple[Any, str], list[dict[str, Any]]], rows_of: list[Any], methods: list[str]):
     """Per row label and method: the cell statistics; per row label: the bold methods."""
-    cells = {r: {m: _cell_stats(groups.get((r, m), [])) for m in methods} for r in rows_of}
+    cells = {r: {m: cell_stats(groups.get((r, m), [])) for m in methods} for r in rows_of}
     return cells, {r: _best(cells[r]) for r in rows_of}
 
 

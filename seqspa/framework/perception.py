@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.prediction.observations import ObservationGate, ObservationGateSettings
 from seqspa.se3 import rot_z, yaw_of
 
 __all__ = ["PREDICTIONS", "Perception", "predicted_pose", "predicted_poses"]
@@ -110,8 +111,6 @@ class Perception:
         body's last accepted one (unless several in a row: the body moved), not a repeated stamp.
         Static boxes are taken as last observed, so without it one far-off frame would move a box
         the planner avoids."""
-        from seqspa.prediction.observations import ObservationGate, ObservationGateSettings
-
         gate = self.gates.get(obs.name)
         if gate is None:
             gate = self.gates[obs.name] = ObservationGate(ObservationGateSettings())

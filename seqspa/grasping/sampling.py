@@ -171,20 +171,6 @@ def open_gripper_clearance(
     return above, clear
 
 
-def open_gripper_clear(
-    obj: ObjectModel,
-    T_OG: NDArray[np.float64],
-    gripper: GripperModel,
-    plane_clearance_m: float,
-    stroke_m: float | None = None,
-) -> NDArray[np.bool_]:
-    """Which gripper poses (n, 4, 4) in O leave the open gripper off the hull and the support plane.
-
-    The support plane is the object's bottom (z = ``obj.bottom_z`` in O, the object upright).
-    """
-    return open_gripper_clearance(obj, T_OG, gripper, plane_clearance_m, stroke_m)[1]
-
-
 def _ray_first_hits(mesh, origins: NDArray[np.float64], directions: NDArray[np.float64]):
     """(ray index, triangle index) of the first hit of each ray that hits (embree if installed)."""
     _, index_ray, index_tri = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
