@@ -162,7 +162,9 @@ def grasps_build(args: argparse.Namespace) -> int:
         return 2
     for name in args.objects:
         try:
-            obj = load_object(name, units=args.units, mass_kg=args.mass, check_size=not args.any_size)
+            obj = load_object(
+                name, args.units, args.mass, check_size=not args.any_size, decompose=args.decompose
+            )
         except (ValueError, FileNotFoundError) as error:
             print(f"seqspa grasps build: {error}", file=sys.stderr)
             return 2
@@ -212,7 +214,9 @@ def grasps_build(args: argparse.Namespace) -> int:
         )
         print(f"  mass {obj.mass_kg:.3f} kg ({_mass_note(obj.mass_source)})")
         if Path(name).is_file() and out.name == f"{obj.name}.grasps.npz":  # a mesh: the folder layout
-            description = write_description(out.parent, obj, name, args.units, not args.any_size)
+            description = write_description(
+                out.parent, obj, name, args.units, not args.any_size, args.decompose or "auto"
+            )
             print(f"  object {description}: seqspa demo --object {obj.name} --object-dir {out.parent}")
     return 0
 
@@ -315,6 +319,7 @@ def grasps_download_ycb(args: argparse.Namespace) -> int:
 
 
 def _add_grasps_commands(commands) -> None:
+    from seqspa.decomposition import DECOMPOSITION_MODES
     from seqspa.mesh_units import UNITS
 
     grasps = commands.add_parser("grasps", help="grasp databases: build, show, list, objects, download-ycb")
@@ -338,6 +343,13 @@ def _add_grasps_commands(commands) -> None:
     )
     build.add_argument(
         "--any-size", action="store_true", help="load a mesh outside 1 cm..1 m across (no unit check)"
+    )
+    build.add_argument(
+        "--decompose",
+        choices=DECOMPOSITION_MODES,
+        default=None,
+        help="convex parts for physics and the gripper checks: auto (a concave mesh, the default), "
+        "always, never",
     )
     build.add_argument("--verbose", action="store_true", help="log the pipeline's counts")
     build.set_defaults(handler=grasps_build)

@@ -20,9 +20,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from seqspa.decomposition import DECOMPOSITION_MODES, DecompositionSettings
 from seqspa.known_objects import KNOWN_MASSES_KG, known_object_id
 from seqspa.mesh_units import UNITS
-from seqspa.objects import OBJECT_NAMES, ObjectModel, load_mesh, mesh_object_name, objects_dir, write_object
+from seqspa.objects import (
+    SHIPPED_NAMES,
+    ObjectModel,
+    collision_summary,
+    load_mesh,
+    mesh_object_name,
+    objects_dir,
+    write_object,
+)
 from seqspa.robot_description import assets_dir, seqspa_cache_dir
 
 __all__ = [
@@ -43,7 +52,16 @@ __all__ = [
 GRASPS_SUFFIX = ".grasps.npz"
 GRASPS_RELPATH = "grasps"
 SHIPPED = "shipped"
-CONTENT_FIELDS = ("units", "mass_kg", "friction", "check_size", "mesh_sha256", "grasps_sha256", "urdf_sha256")
+CONTENT_FIELDS = (
+    "units",
+    "mass_kg",
+    "friction",
+    "check_size",
+    "decompose",
+    "mesh_sha256",
+    "grasps_sha256",
+    "urdf_sha256",
+)
 """The fields of an entry that decide what an episode simulates (not where the files are)."""
 _NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
 
@@ -66,6 +84,8 @@ class ObjectEntry:
         friction: the target's lateral friction in episodes; None: ``WorldSettings.object_friction``.
         urdf: the physics model; None: generated from the mesh (:func:`entry_urdf`).
         check_size: refuse a mesh outside 1 cm..1 m across (see :mod:`seqspa.mesh_units`).
+        decompose: convex parts for physics (:mod:`seqspa.decomposition`): ``"auto"`` (concave
+            objects), ``"always"`` or ``"never"``.
         source: where it was registered (``"shipped"``, ``"folder DIR"``, ``"register_object"``, ...).
         mesh_sha256, grasps_sha256, urdf_sha256: the files' digests (16 hex digits) when it was made.
     """
@@ -78,6 +98,7 @@ class ObjectEntry:
     friction: float | None = None
     urdf: str | None = None
     check_size: bool = True
+    decompose: str = "auto"
     source: str = "register_object"
     mesh_sha256: str = ""
     grasps_sha256: str = ""
@@ -155,6 +176,10 @@ def checked_entry(entry: ObjectEntry) -> ObjectEntry:
         raise ObjectRegistryError(
             f"object {name!r}: units must be one of {sorted(UNITS)}, got {entry.units!r}"
         )
+    if entry.decompose not in DECOMPOSITION_MODES:
+        raise ObjectRegistryError(
+            f"object {name!r}: decompose must be one of {DECOMPOSITION_MODES}, got {entry.decompose!r}"
+        )
     fields: dict[str, Any] = {
         "mass_kg": _positive(name, "mass_kg", entry.mass_kg),
         "friction": _positive(name, "friction", entry.friction),
@@ -190,8 +215,8 @@ def shipped_grasps_path(name: str) -> Path:
 @functools.cache
 def shipped_entry(name: str) -> ObjectEntry:
     """The entry of a shipped object (``assets/objects/<name>.{obj,json,urdf}``, ``assets/grasps``)."""
-    if name not in OBJECT_NAMES:
-        raise ObjectRegistryError(f"{name!r} is not a shipped object ({', '.join(OBJECT_NAMES)})")
+    if name not in SHIPPED_NAMES:
+        raise ObjectRegistryError(f"{name!r} is not a shipped object ({', '.join(SHIPPED_NAMES)})")
     info = json.loads((objects_dir() / f"{name}.json").read_text())
     entry = ObjectEntry(
         name=name,
@@ -215,7 +240,14 @@ def load_entry_model(entry: ObjectEntry) -> ObjectModel:
     if entry.mesh_sha256 and Path(entry.mesh).is_file() and _digest(entry.mesh) != entry.mesh_sha256:
         checked_entry(entry)  # raises, naming the file
     try:
-        obj = load_mesh(entry.mesh, entry.units, entry.mass_kg, entry.name, check_size=entry.check_size)
+        obj = load_mesh(
+            entry.mesh,
+            entry.units,
+            entry.mass_kg,
+            entry.name,
+            check_size=entry.check_size,
+            decomposition=DecompositionSettings(mode=entry.decompose),
+        )
     except (ValueError, FileNotFoundError) as error:
         raise ObjectRegistryError(f"object {entry.name!r} ({entry.source}): {error}") from error
     known = known_object_id(obj.name)
@@ -227,14 +259,16 @@ def load_entry_model(entry: ObjectEntry) -> ObjectModel:
 def entry_urdf(entry: ObjectEntry, model: ObjectModel) -> Path:
     """The URDF an episode loads for the object: the entry's, else one generated from ``model`` (its
     model: :func:`~seqspa.objects.write_object`, mesh in metres, mass, inertia; collided as its convex
-    hull) in ``$XDG_CACHE_HOME/seqspa/objects/<name>-<digest>`` (a temp folder when not writable).
+    hull or its convex parts) in ``$XDG_CACHE_HOME/seqspa/objects/<name>-<digest>`` (a temp folder
+    when not writable).
 
     Raises:
         ObjectRegistryError: no cache folder is writable.
     """
     if entry.urdf is not None:
         return Path(entry.urdf)
-    key = hashlib.sha256(f"{model.digest} {model.mass_kg!r}".encode()).hexdigest()[:16]
+    shape = json.dumps(collision_summary(model), sort_keys=True)
+    key = hashlib.sha256(f"{model.digest} {model.mass_kg!r} {shape}".encode()).hexdigest()[:16]
     for base in (seqspa_cache_dir("objects"), Path(tempfile.gettempdir()) / "seqspa-objects"):
         folder = base / f"{entry.name}-{key}"
         urdf = folder / f"{entry.name}.urdf"

@@ -6,9 +6,10 @@
     DIR/<name>.obj         the mesh (or .stl .ply .off .glb .gltf), unless <name>.json names another
     DIR/<name>.json        optional: "mesh" (a path, relative to DIR), "units" ("m", "cm", "mm",
                            "in"), "mass_kg", "friction" (the target's lateral friction in episodes),
-                           "urdf" (a path), "any_size" (true: no 1 cm..1 m size check)
-    DIR/<name>.urdf        optional: the physics model (e.g. a convex decomposition as several
-                           collision meshes); without it one is generated from the mesh (its hull)
+                           "urdf" (a path), "any_size" (true: no 1 cm..1 m size check),
+                           "decompose" ("auto", "always", "never": convex parts for physics)
+    DIR/<name>.urdf        optional: the physics model; without it one is generated from the
+                           mesh (its hull, or a concave mesh's convex parts)
 
 The build writes ``<name>.json`` with the mesh, units and mass it used (the estimated mass too), so the
 episodes simulate the object the grasps were tested on; keys it does not write (friction, urdf) are
@@ -37,7 +38,7 @@ __all__ = [
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
 """Mesh files a folder scan recognises (``<name>.json`` may name any file trimesh reads)."""
-DESCRIPTION_KEYS = ("name", "mesh", "units", "mass_kg", "friction", "urdf", "any_size")
+DESCRIPTION_KEYS = ("name", "mesh", "units", "mass_kg", "friction", "urdf", "any_size", "decompose")
 """Keys of ``<name>.json`` the registry reads."""
 INFORMATIONAL_KEYS = (
     "mass_source",
@@ -45,6 +46,7 @@ INFORMATIONAL_KEYS = (
     "inertia_kg_m2",
     "inertia_source",
     "extents_m",
+    "collision",
     "description",
     "generator",
 )
@@ -66,7 +68,7 @@ def _read_description(path: Path, name: str) -> dict[str, Any]:
         raise ObjectRegistryError(f"{path}: unknown keys {unknown} (known: {', '.join(DESCRIPTION_KEYS)})")
     if info.get("name", name) != name:
         raise ObjectRegistryError(f"{path}: names object {info['name']!r}, but its file names {name!r}")
-    for key in ("mesh", "urdf", "units"):
+    for key in ("mesh", "urdf", "units", "decompose"):
         if key in info and not isinstance(info[key], str):
             raise ObjectRegistryError(f"{path}: {key!r} must be a string, got {info[key]!r}")
     if not isinstance(info.get("any_size", False), bool):
@@ -103,6 +105,7 @@ def folder_entry(folder: Path, name: str, source: str, mesh: Path | None = None)
         friction=info.get("friction"),
         urdf=str(urdf) if ("urdf" in info or urdf.is_file()) else None,
         check_size=not info.get("any_size", False),
+        decompose=info.get("decompose", "auto"),
         source=source,
     )
     return checked_entry(entry)
@@ -147,10 +150,16 @@ def path_entry(path: Path) -> ObjectEntry:
 
 
 def write_description(
-    folder: str | Path, model: ObjectModel, mesh: str | Path, units: str, check_size: bool
+    folder: str | Path,
+    model: ObjectModel,
+    mesh: str | Path,
+    units: str,
+    check_size: bool,
+    decompose: str = "auto",
 ) -> Path:
     """Write ``folder/<name>.json`` for a model built from ``mesh``: the mesh (relative when it is in
-    the folder), units and mass; keys already there and not written here (friction, urdf) stay."""
+    the folder), units, mass and decomposition mode; keys already there and not written here
+    (friction, urdf) stay."""
     folder = Path(folder).resolve()
     mesh = Path(mesh).resolve()
     path = folder / f"{model.name}.json"
@@ -163,7 +172,10 @@ def write_description(
         mass_source=model.mass_source,
     )
     info.pop("any_size", None)
+    info.pop("decompose", None)
     if not check_size:
         info["any_size"] = True
+    if decompose != "auto":
+        info["decompose"] = decompose
     path.write_text(json.dumps(info, indent=2) + "\n")
     return path

@@ -2,7 +2,7 @@
 
 A name maps to an :class:`~seqspa.object_entry.ObjectEntry` (plain data: the mesh with its units,
 mass and friction, an optional URDF, the grasp database, the files' sha256). The five shipped
-objects (:data:`~seqspa.objects.OBJECT_NAMES`: ``assets/objects`` and ``assets/grasps``) are always
+objects (:data:`~seqspa.objects.SHIPPED_NAMES`: ``assets/objects`` and ``assets/grasps``) are always
 there; a user adds objects with
 
 - :func:`register_object` (also ``seqspa.register_object`` and ``seqspa.grasping.register_object``):
@@ -42,7 +42,7 @@ from seqspa.object_entry import (
     shipped_entry,
 )
 from seqspa.object_folders import folder_entry, folder_meshes, folder_names, path_entry, scan_folder
-from seqspa.objects import OBJECT_NAMES, ObjectModel
+from seqspa.objects import SHIPPED_NAMES, ObjectModel
 
 log = logging.getLogger("seqspa")
 
@@ -87,7 +87,7 @@ def _environment_entries() -> dict[str, ObjectEntry]:
         for name in folder_names(folder):
             try:
                 entry = folder_entry(folder, name, f"{OBJECT_PATH_ENV} {folder}")
-                other = entries.get(name) or (shipped_entry(name) if name in OBJECT_NAMES else None)
+                other = entries.get(name) or (shipped_entry(name) if name in SHIPPED_NAMES else None)
                 if other is not None and not _same(other, entry):
                     raise ObjectRegistryError(f"{_conflict(other, entry)} (set in {OBJECT_PATH_ENV})")
             except ObjectRegistryError as error:
@@ -117,7 +117,7 @@ def _conflict(existing: ObjectEntry, entry: ObjectEntry) -> str:
 
 def object_names() -> tuple[str, ...]:
     """Every known object name: the shipped ones, then the user's (sorted)."""
-    return OBJECT_NAMES + tuple(sorted(set(_user_entries()) - set(OBJECT_NAMES)))
+    return SHIPPED_NAMES + tuple(sorted(set(_user_entries()) - set(SHIPPED_NAMES)))
 
 
 def object_entry(name: str) -> ObjectEntry:
@@ -131,7 +131,7 @@ def object_entry(name: str) -> ObjectEntry:
         return user[name]
     if name in _environment["broken"]:
         raise ObjectRegistryError(_environment["broken"][name])
-    if name in OBJECT_NAMES:
+    if name in SHIPPED_NAMES:
         return shipped_entry(name)
     raise ObjectRegistryError(
         f"object {name!r} is not one of the registered objects ({', '.join(object_names())}); register "
@@ -151,7 +151,7 @@ def register_entry(entry: ObjectEntry, override: bool = False) -> ObjectEntry:
     """
     entry = checked_entry(entry)
     existing = _user_entries().get(entry.name)
-    if existing is None and entry.name in OBJECT_NAMES:
+    if existing is None and entry.name in SHIPPED_NAMES:
         existing = shipped_entry(entry.name)
         if _same(existing, entry):
             return existing
@@ -172,6 +172,7 @@ def register_object(
     check_size: bool = True,
     override: bool = False,
     validate: bool = True,
+    decompose: str = "auto",
 ) -> ObjectEntry:
     """Register a user object, so that episodes, the demo and campaigns take its name.
 
@@ -181,6 +182,7 @@ def register_object(
         units, mass_kg, check_size: as :func:`seqspa.objects.load_mesh` (use the build's).
         friction: the target's lateral friction in episodes (None: the world's default, 0.9).
         urdf: a physics model to load instead of the generated one.
+        decompose: convex parts for physics: ``"auto"`` (a concave mesh), ``"always"``, ``"never"``.
         override: replace a shipped or registered object of the same name.
         validate: load the mesh and the database now (:func:`validate_object`).
 
@@ -192,7 +194,8 @@ def register_object(
             build command), an unreadable mesh, a database of another mesh, a name already taken.
     """
     paths = (str(mesh), str(grasps), None if urdf is None else str(urdf))
-    entry = checked_entry(ObjectEntry(name, *paths[:2], units, mass_kg, friction, paths[2], check_size))
+    entry = ObjectEntry(name, *paths[:2], units, mass_kg, friction, paths[2], check_size, decompose)
+    entry = checked_entry(entry)
     if validate:
         _validate(entry)
     return register_entry(entry, override)

@@ -8,8 +8,12 @@ Volume and inertia. Loading first merges coincident vertices (a repair: scanned 
 vertices along texture seams, which alone makes them "not watertight"; the five real YCB meshes are
 all closed after it). A mesh that is watertight then uses its own volume; any other mesh uses its
 **convex hull**, which is always closed. The mass is spread uniformly over that solid;
-``inertia_source`` and ``repair`` say what was done. Physics uses
-the convex hull as the collision shape in every case (pybullet's dynamic meshes are convex).
+``inertia_source`` and ``repair`` say what was done.
+
+Collision shape. Physics and the open-gripper checks collide a convex object as its convex hull. A
+concave one (a closed mesh filling under 75 % of its hull: a mug, a bowl) gets convex parts from
+:mod:`seqspa.decomposition` (CoACD, cached by the mesh digest), so its inside, rim and handle exist;
+``collision_parts`` holds them and ``decomposition`` the settings that made them.
 
 Size and mass. A mesh whose largest extent is outside 1 cm..1 m is refused, naming the length unit
 that would make it plausible (:mod:`seqspa.mesh_units`; ``check_size=False`` loads it anyway). An
@@ -17,26 +21,30 @@ object loaded without a mass gets a known object's (:mod:`seqspa.known_objects`,
 else the default density times its volume; ``mass_source`` (``"given"``, ``"known_objects"`` or
 ``"density"``) says which, and grasp databases record it.
 
-The generated models (:func:`generate_object`) are lofted rounded cross-sections with the YCB
-dimensions of METHOD.md section 2.4 and the YCB masses. ``python -m seqspa.objects --write
-assets/objects`` writes them (OBJ + JSON with the mass + URDF), which is how ``assets/objects/`` was made.
+The shipped models are generated (:mod:`seqspa.generated_objects`): the five YCB stand-ins of METHOD.md
+section 2.4 and two concave objects, a mug and a bowl.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import hashlib
 import json
 import logging
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from seqspa.decomposition import (
+    ConvexPart,
+    DecompositionSettings,
+    convex_parts,
+    wants_parts,
+    write_parts,
+)
 from seqspa.known_objects import KNOWN_MASSES_KG, default_mass
 from seqspa.mesh_units import UNITS, check_object_size
 from seqspa.robot_description import assets_dir
@@ -56,7 +64,12 @@ YCB_MASSES_KG = {
 }
 """YCB masses (Calli et al. 2015), kg, of the five objects Akinola et al. (and so seqspa) use."""
 OBJECT_NAMES = tuple(YCB_MASSES_KG)
-GENERATOR_VERSION = 1
+"""The five objects of the paper's tables (the default of every campaign)."""
+CONCAVE_NAMES = ("mug", "bowl")
+"""Two generated concave objects with the YCB mug's and bowl's sizes and masses (convex parts)."""
+SHIPPED_NAMES = OBJECT_NAMES + CONCAVE_NAMES
+"""Every object in ``assets/objects`` and ``assets/grasps``."""
+GENERATOR_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -81,6 +94,9 @@ class ObjectModel:
         source: ``"generated"`` or the mesh file it was loaded from.
         mass_source: where ``mass_kg`` came from: ``"given"``, ``"known_objects"`` (a YCB mass) or
             ``"density"`` (the default density x the solid's volume).
+        collision_parts: convex parts (vertices m, triangles) of a concave object; empty: the hull
+            is the collision shape.
+        decomposition: the settings the parts were made with (None: no parts).
     """
 
     name: str
@@ -99,6 +115,20 @@ class ObjectModel:
     obb_half_extents: NDArray[np.float64]
     source: str
     mass_source: str = "given"
+    collision_parts: tuple[ConvexPart, ...] = ()
+    decomposition: DecompositionSettings | None = None
+
+    @property
+    def collision_shapes(self) -> tuple[ConvexPart, ...]:
+        """The convex shapes physics and the open-gripper checks collide: the parts, else the hull."""
+        return self.collision_parts or ((self.hull_vertices, self.hull_faces),)
+
+    @property
+    def fill(self) -> float | None:
+        """The fraction of its convex hull the closed mesh fills (1: convex); None for an open mesh."""
+        if not self.watertight:
+            return None
+        return float(abs(self.mesh().volume) / self.hull().volume)
 
     @property
     def extents(self) -> NDArray[np.float64]:
@@ -120,16 +150,16 @@ class ObjectModel:
 
     def mesh(self):
         """The mesh as a ``trimesh.Trimesh`` (not processed; shares no memory with this model)."""
-        trimesh = _import_trimesh()
+        trimesh = import_trimesh()
         return trimesh.Trimesh(self.vertices.copy(), self.faces.copy(), process=False)
 
     def hull(self):
         """The convex hull as a ``trimesh.Trimesh``."""
-        trimesh = _import_trimesh()
+        trimesh = import_trimesh()
         return trimesh.Trimesh(self.hull_vertices.copy(), self.hull_faces.copy(), process=False)
 
 
-def _import_trimesh():
+def import_trimesh():
     try:
         import trimesh
     except ImportError as error:  # pragma: no cover - a runtime dependency
@@ -145,6 +175,7 @@ def object_from_mesh(
     center: bool = True,
     source: str = "generated",
     check_size: bool = True,
+    decomposition: DecompositionSettings | None = None,
 ) -> ObjectModel:
     """Build an :class:`ObjectModel` from raw triangles.
 
@@ -156,12 +187,14 @@ def object_from_mesh(
         center: move the origin to the centre of the axis-aligned bounds (the object frame O).
         source: where the mesh came from (for metadata).
         check_size: refuse a largest extent outside 1 cm..1 m (see :mod:`seqspa.mesh_units`).
+        decomposition: when and how a concave mesh is split into convex parts (default
+            :class:`~seqspa.decomposition.DecompositionSettings`: below 75 % hull fill).
 
     Raises:
         ValueError: empty, non-finite or degenerate (flat, zero area or zero volume) meshes, an
             implausible size, bad mass.
     """
-    trimesh = _import_trimesh()
+    trimesh = import_trimesh()
     v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3) if np.size(vertices) else np.zeros((0, 3))
     f = np.asarray(faces, dtype=np.int64).reshape(-1, 3) if np.size(faces) else np.zeros((0, 3), np.int64)
     if len(v) == 0 or len(f) == 0:
@@ -202,7 +235,7 @@ def object_from_mesh(
     inertia = np.asarray(solid.moment_inertia, dtype=np.float64) * density  # about the centre of mass
     to_obb, obb_extents = trimesh.bounds.oriented_bounds(hull)
     obb_pose = np.linalg.inv(to_obb)
-    return ObjectModel(
+    model = ObjectModel(
         name=name,
         vertices=np.asarray(mesh.vertices, dtype=np.float64),
         faces=np.asarray(mesh.faces, dtype=np.int64),
@@ -220,6 +253,12 @@ def object_from_mesh(
         source=source,
         mass_source=mass_source,
     )
+    decomposition = decomposition or DecompositionSettings()
+    if not wants_parts(model.fill, decomposition):
+        return model
+    parts = convex_parts(model.vertices, model.faces, model.digest, decomposition)
+    log.info("object %r: %d convex parts (fill %s)", name, len(parts), model.fill)
+    return dataclasses.replace(model, collision_parts=parts, decomposition=decomposition)
 
 
 def mesh_object_name(path: str | Path) -> str:
@@ -239,6 +278,7 @@ def load_mesh(
     name: str | None = None,
     center: bool = True,
     check_size: bool = True,
+    decomposition: DecompositionSettings | None = None,
 ) -> ObjectModel:
     """Load a user mesh file (OBJ, STL, PLY, ... anything trimesh reads) as an :class:`ObjectModel`.
 
@@ -251,12 +291,13 @@ def load_mesh(
         name: object name; default the file stem (``textured``/``nontextured``: the parent folder).
         center: put the origin at the centre of the bounds.
         check_size: refuse a largest extent outside 1 cm..1 m, naming the likely unit.
+        decomposition: convex parts of a concave mesh (see :func:`object_from_mesh`).
 
     Raises:
         FileNotFoundError: no such file. ValueError: bad units, an implausible size, empty/degenerate
             mesh, bad mass.
     """
-    trimesh = _import_trimesh()
+    trimesh = import_trimesh()
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"mesh file {path} does not exist")
@@ -276,113 +317,16 @@ def load_mesh(
         if np.all(np.isfinite(span)):
             check_object_size(name, float(span.max()) * UNITS[units], units)
     return object_from_mesh(
-        vertices * UNITS[units], faces, name, mass_kg, center, str(path), check_size=False
+        vertices * UNITS[units], faces, name, mass_kg, center, str(path), False, decomposition
     )
 
 
-# ------------------------------------------------------------------------------------------------
-# Generated models
-
-
-def _superellipse_ring(a: float, b: float, exponent: float, segments: int) -> NDArray[np.float64]:
-    t = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
-    c, s = np.cos(t), np.sin(t)
-    power = 2.0 / exponent
-    return np.stack([a * np.sign(c) * np.abs(c) ** power, b * np.sign(s) * np.abs(s) ** power], axis=1)
-
-
-def loft(
-    rings: Sequence[tuple[float, float, float]], exponent: float, segments: int = 48
-) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """A closed, watertight solid of stacked superellipse cross-sections.
-
-    Args:
-        rings: (z m, half width a along x m, half depth b along y m), bottom to top, z increasing.
-        exponent: superellipse exponent (2: ellipse; larger: squarer, rounded corners).
-        segments: vertices per ring.
-
-    Returns:
-        (vertices (n, 3) m, faces (m, 3)), outward winding.
-    """
-    if len(rings) < 2:
-        raise ValueError("loft needs at least two rings")
-    zs = [r[0] for r in rings]
-    if any(z1 <= z0 for z0, z1 in zip(zs, zs[1:], strict=False)):
-        raise ValueError("loft rings must have increasing z")
-    vertices = []
-    for z, a, b in rings:
-        ring = _superellipse_ring(a, b, exponent, segments)
-        vertices.append(np.column_stack([ring, np.full(segments, z)]))
-    vertices.append(np.array([[0.0, 0.0, zs[0]], [0.0, 0.0, zs[-1]]]))
-    v = np.vstack(vertices)
-    faces = []
-    n = segments
-    for i in range(len(rings) - 1):
-        for j in range(n):
-            a0, a1 = i * n + j, i * n + (j + 1) % n
-            b0, b1 = a0 + n, a1 + n
-            faces += [(a0, a1, b1), (a0, b1, b0)]
-    bottom, top = len(rings) * n, len(rings) * n + 1
-    last = (len(rings) - 1) * n
-    for j in range(n):
-        faces.append((bottom, (j + 1) % n, j))
-        faces.append((top, last + j, last + (j + 1) % n))
-    return v, np.asarray(faces, dtype=np.int64)
-
-
-def _bevelled(z0: float, z1: float, a: float, b: float, bevel: float) -> list[tuple[float, float, float]]:
-    """Rings of a straight prism from z0 to z1 with a chamfer of ``bevel`` m at both ends."""
-    k = 1.0 - bevel / min(a, b)
-    return [(z0, a * k, b * k), (z0 + bevel, a, b), (z1 - bevel, a, b), (z1, a * k, b * k)]
-
-
-def _generated_shape(name: str) -> tuple[NDArray[np.float64], NDArray[np.int64], str]:
-    """(vertices, faces, description) of a generated object, bottom at z = 0 (recentred later)."""
-    trimesh = _import_trimesh()
-    if name == "sugar_box":  # 0.038 x 0.089 x 0.175 m box
-        box = trimesh.creation.box(extents=(0.038, 0.089, 0.175))
-        box.apply_translation((0.0, 0.0, 0.0875))
-        return np.asarray(box.vertices), np.asarray(box.faces), "box 0.038 x 0.089 x 0.175 m"
-    if name == "tomato_soup_can":  # cylinder 0.066 x 0.101 m, 2 mm chamfered rims
-        v, f = loft(_bevelled(0.0, 0.101, 0.033, 0.033, 0.002), exponent=2.0, segments=64)
-        return v, f, "cylinder diameter 0.066 x 0.101 m, chamfered rims"
-    if name == "potted_meat_can":  # rounded rectangle 0.050 x 0.097, height 0.082 m
-        v, f = loft(_bevelled(0.0, 0.082, 0.025, 0.0485, 0.002), exponent=6.0, segments=64)
-        return v, f, "rounded box 0.050 x 0.097 x 0.082 m"
-    if name == "mustard_bottle":  # oval body 0.050 x 0.085, shoulder, cap; 0.175 m tall
-        rings = _bevelled(0.0, 0.128, 0.025, 0.0425, 0.003)[:-1] + [
-            (0.140, 0.022, 0.036),
-            (0.150, 0.016, 0.024),
-            (0.155, 0.012, 0.013),
-            (0.172, 0.012, 0.012),
-            (0.175, 0.009, 0.009),
-        ]
-        v, f = loft(rings, exponent=3.0, segments=64)
-        return v, f, "oval bottle 0.050 x 0.085 x 0.175 m with shoulder and cap"
-    if name == "bleach_cleanser":  # rounded body 0.065 x 0.098, shoulder, cap; 0.250 m tall
-        rings = _bevelled(0.0, 0.190, 0.0325, 0.049, 0.003)[:-1] + [
-            (0.205, 0.028, 0.038),
-            (0.218, 0.020, 0.024),
-            (0.224, 0.017, 0.017),
-            (0.247, 0.017, 0.017),
-            (0.250, 0.014, 0.014),
-        ]
-        v, f = loft(rings, exponent=4.0, segments=64)
-        return v, f, "rounded bottle 0.065 x 0.098 x 0.250 m with shoulder and cap"
-    raise ValueError(f"no generated model named {name!r}; known: {OBJECT_NAMES}")
-
-
-def generate_object(name: str) -> ObjectModel:
-    """The project's generated stand-in for a YCB object (METHOD.md section 2.4 sizes, YCB mass)."""
-    v, f, _ = _generated_shape(name)
-    return object_from_mesh(v, f, name, None, center=True, source="generated")
-
-
 def write_object(obj: ObjectModel, folder: str | Path, description: str = "") -> dict[str, Path]:
-    """Write ``<name>.obj`` (m), ``<name>.json`` (mass, properties) and ``<name>.urdf`` into ``folder``.
+    """Write ``<name>.obj`` (m), ``<name>.json`` (mass, properties) and ``<name>.urdf`` into ``folder``,
+    and for a concave object ``<name>.collision.obj``, its convex parts (the URDF's collision mesh).
 
     Returns:
-        the written paths by kind (``obj``, ``json``, ``urdf``).
+        the written paths by kind (``obj``, ``json``, ``urdf``, and ``collision``).
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -393,6 +337,10 @@ def write_object(obj: ObjectModel, folder: str | Path, description: str = "") ->
     lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in obj.vertices]
     lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in obj.faces]
     paths["obj"].write_text("\n".join(lines) + "\n")
+    collision = paths["obj"]
+    if obj.collision_parts:
+        collision = paths["collision"] = folder / f"{obj.name}.collision.obj"
+        write_parts(obj.collision_parts, collision, f"seqspa object {obj.name}: convex parts, metres")
     info = {
         "name": obj.name,
         "mesh": paths["obj"].name,
@@ -402,15 +350,17 @@ def write_object(obj: ObjectModel, folder: str | Path, description: str = "") ->
         "inertia_kg_m2": np.round(obj.inertia, 9).tolist(),
         "inertia_source": obj.inertia_source,
         "extents_m": np.round(obj.extents, 6).tolist(),
+        "collision": collision_summary(obj),
         "description": description,
         "generator": f"seqspa.grasping.objects v{GENERATOR_VERSION}",
     }
     paths["json"].write_text(json.dumps(info, indent=2) + "\n")
     i = obj.inertia
     com = obj.center_of_mass
+    shape = f"its {len(obj.collision_parts)} convex parts" if obj.collision_parts else "its convex hull"
     paths["urdf"].write_text(
         f"""<?xml version="1.0"?>
-<!-- seqspa object {obj.name} (generated by seqspa.grasping.objects); pybullet collides its convex hull -->
+<!-- seqspa object {obj.name} (generated by seqspa.grasping.objects); pybullet collides {shape} -->
 <robot name="{obj.name}">
   <link name="{obj.name}">
     <inertial>
@@ -420,12 +370,26 @@ def write_object(obj: ObjectModel, folder: str | Path, description: str = "") ->
                iyy="{i[1, 1]:.9g}" iyz="{i[1, 2]:.9g}" izz="{i[2, 2]:.9g}"/>
     </inertial>
     <visual><geometry><mesh filename="{paths["obj"].name}"/></geometry></visual>
-    <collision><geometry><mesh filename="{paths["obj"].name}"/></geometry></collision>
+    <collision><geometry><mesh filename="{collision.name}"/></geometry></collision>
   </link>
 </robot>
 """
     )
     return paths
+
+
+def collision_summary(obj: ObjectModel) -> dict[str, object]:
+    """What an object is collided as (for metadata): ``{"shape": "convex_hull"}`` or its parts' count,
+    the decomposition settings and the hull fill."""
+    if not obj.collision_parts:
+        return {"shape": "convex_hull"}
+    fill = obj.fill
+    return {
+        "shape": "convex_parts",
+        "parts": len(obj.collision_parts),
+        "fill": None if fill is None else round(fill, 4),
+        "decomposition": obj.decomposition.to_json() if obj.decomposition else None,
+    }
 
 
 def objects_dir() -> Path:
@@ -434,13 +398,18 @@ def objects_dir() -> Path:
 
 
 def load_object(
-    name_or_path: str | Path, units: str = "m", mass_kg: float | None = None, check_size: bool = True
+    name_or_path: str | Path,
+    units: str = "m",
+    mass_kg: float | None = None,
+    check_size: bool = True,
+    decompose: str | None = None,
 ) -> ObjectModel:
     """An object by name (a shipped one or any registered through :mod:`seqspa.object_registry`), else
     a mesh file path.
 
     Args: as :func:`load_mesh` (``units`` and ``check_size`` apply to mesh files; a registered object
-        has its own); ``mass_kg`` replaces the object's mass.
+        has its own); ``mass_kg`` replaces the object's mass; ``decompose`` (``"auto"``,
+        ``"always"``, ``"never"``; None: the entry's, else ``"auto"``) its convex-parts mode.
 
     Raises:
         ValueError / FileNotFoundError: unknown name, missing file, or a bad mesh.
@@ -453,24 +422,11 @@ def load_object(
         entry = object_entry(text)
         if mass_kg is not None:  # a given mass (mass_source "given", also for a shipped object)
             entry = dataclasses.replace(entry, mass_kg=mass_kg, source=f"{entry.source}, mass given")
+        if decompose is not None:
+            entry = dataclasses.replace(entry, decompose=decompose)
         return load_entry_model(entry)
     path = Path(text)
     if not path.is_file():
         raise FileNotFoundError(f"{text!r} is neither an object name nor a mesh file")
-    return load_mesh(path, units=units, mass_kg=mass_kg, check_size=check_size)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Write the project's generated object models.")
-    parser.add_argument("--write", type=Path, required=True, help="output folder (e.g. assets/objects)")
-    parser.add_argument("names", nargs="*", default=list(OBJECT_NAMES), help="objects (default: all five)")
-    args = parser.parse_args(argv)
-    for name in args.names:
-        _, _, description = _generated_shape(name)
-        paths = write_object(generate_object(name), args.write, description)
-        print(paths["obj"])
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+    settings = DecompositionSettings(mode=decompose or "auto")
+    return load_mesh(path, units=units, mass_kg=mass_kg, check_size=check_size, decomposition=settings)

@@ -10,12 +10,13 @@ import trimesh
 from grasping_helpers import synthetic_database
 
 from seqspa.cli import main
+from seqspa.generated_objects import generate_object
 from seqspa.grasping.build import BuildSettings, build_database, checkpoint_path
 from seqspa.grasping.database import DATABASE_VERSION, DatabaseError, load_database, save_database
 from seqspa.grasping.evaluation import EvaluationSettings
 from seqspa.grasping.gripper import load_gripper
 from seqspa.grasping.sampling import SamplingSettings
-from seqspa.objects import generate_object, write_object
+from seqspa.objects import write_object
 
 TINY = BuildSettings(
     seed=3,

@@ -1,7 +1,8 @@
 """Builds that keep fewer than k grasps fail where the problem is: the step, the counts, what to try.
 
-Real builds (seeded, a few candidates, one process): a cup and a bowl (concave, revolved solids) lose
-every grasp to the open-gripper collision check and fail before any physics; a flat box and a crate
+Real builds (seeded, a few candidates, one process): a cup and a bowl (concave, revolved solids)
+collided as their convex hull (decomposition off) lose every grasp to the open-gripper collision
+check and fail before any physics; a flat box and a crate
 lose them to the support plane and to the stroke; a 50 kg can passes sampling and fails the lift
 test. Stored databases with fewer than k grasps are refused for episodes and summarised by
 ``seqspa grasps show`` without a traceback.
@@ -15,6 +16,8 @@ import trimesh
 from grasping_helpers import bowl_profile, cup_profile, database_of, revolved, small_build, top_down
 
 from seqspa.cli import main
+from seqspa.decomposition import DecompositionSettings
+from seqspa.generated_objects import generate_object
 from seqspa.grasping import (
     DEFAULT_CLUSTERS,
     BuildSettings,
@@ -29,9 +32,10 @@ from seqspa.grasping import (
 from seqspa.grasping.diagnosis import FUNNEL, explain, format_counts, lost_step, shortfall
 from seqspa.grasping.gripper import load_gripper
 from seqspa.grasping.sampling import sample_antipodal
-from seqspa.objects import generate_object, object_from_mesh, write_object
+from seqspa.objects import object_from_mesh, write_object
 
 SMALL = small_build(seed=2, surface_points=800)
+HULL_ONLY = DecompositionSettings(mode="never")
 
 
 def _object(mesh: trimesh.Trimesh, name: str, mass_kg: float | None = 0.2):
@@ -49,8 +53,8 @@ def _no_physics(done: int, total: int) -> None:
         ("bowl", revolved(bowl_profile(0.08, 0.055, 0.006))),
     ],
 )
-def test_concave_objects_fail_at_the_collision_check_before_any_physics(name, mesh):
-    obj = _object(mesh, name)
+def test_concave_objects_collided_as_their_hull_fail_at_the_collision_check_before_any_physics(name, mesh):
+    obj = object_from_mesh(mesh.vertices, mesh.faces, name, 0.2, decomposition=HULL_ONLY)
     assert obj.watertight and obj.inertia_source == "mesh"  # a clean, closed, concave solid
     with pytest.raises(GraspBuildError) as caught:
         build_database(obj, SMALL, progress=_no_physics)
@@ -61,9 +65,9 @@ def test_concave_objects_fail_at_the_collision_check_before_any_physics(name, me
     text = str(error)
     assert f"object {name!r}: none of the {error.counts['orientations']} antipodal grasps" in text
     assert "Lost at step 'collision_free'" in text and "0 keep the open gripper off the object" in text
-    assert "--surface-points" in text and "convex decomposition" in text
-    fill = abs(obj.mesh().volume) / obj.hull().volume
-    assert fill < 0.5 and f"the object fills {100 * fill:.0f} % of its convex hull" in text
+    assert "--surface-points" in text and "--decompose always" in text
+    assert obj.fill is not None and obj.fill < 0.5
+    assert f"the object fills {100 * obj.fill:.0f} % of its convex hull" in text
 
 
 def test_a_flat_wide_box_loses_its_grasps_to_the_support_plane():

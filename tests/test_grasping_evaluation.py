@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from grasping_helpers import top_down, ycb_mesh
 
+from seqspa.generated_objects import generate_object
 from seqspa.grasping.evaluation import EvaluationSettings, GraspEvaluator, evaluate_grasps
 from seqspa.grasping.gripper import load_gripper
 from seqspa.grasping.sampling import SamplingSettings, sample_antipodal
-from seqspa.objects import generate_object, load_mesh, object_from_mesh
+from seqspa.objects import load_mesh, object_from_mesh
 
 QUICK = EvaluationSettings(n_trials=3, early_stop=False)
 

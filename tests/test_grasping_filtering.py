@@ -7,10 +7,10 @@ import pytest
 from grasping_helpers import database_of, top_down
 
 import seqspa
+from seqspa.generated_objects import generate_object
 from seqspa.grasping.clustering import cluster_grasps
 from seqspa.grasping.filtering import FilterSettings, PregraspFilter, predicted_target_pose
 from seqspa.grasping.pregrasp import make_pregrasps
-from seqspa.objects import generate_object
 from seqspa.robot import OrientedBoxes
 from seqspa.se3 import SYMMETRY_POSE, angle_between, pose, symmetric_angle
 

@@ -9,11 +9,11 @@ import pytest
 import trimesh
 from grasping_helpers import YCB_OBJECTS, ycb_mesh
 
+from seqspa.generated_objects import generate_object
 from seqspa.known_objects import DEFAULT_DENSITY_KG_M3
 from seqspa.objects import (
     OBJECT_NAMES,
     YCB_MASSES_KG,
-    generate_object,
     load_mesh,
     load_object,
     object_from_mesh,

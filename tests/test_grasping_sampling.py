@@ -9,9 +9,10 @@ import pytest
 import trimesh
 from grasping_helpers import ycb_mesh
 
+from seqspa.generated_objects import generate_object
 from seqspa.grasping.gripper import load_gripper
 from seqspa.grasping.sampling import SamplingSettings, open_gripper_clearance, sample_antipodal
-from seqspa.objects import generate_object, load_mesh, object_from_mesh
+from seqspa.objects import load_mesh, object_from_mesh
 
 SETTINGS = SamplingSettings(n_surface_points=1500, seed=1)
 

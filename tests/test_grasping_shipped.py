@@ -7,7 +7,8 @@ build evaluates fewer candidates than METHOD.md's 800 to keep the build to ~5 mi
 core; the lift test itself is the full one. Here the 10 cluster representatives of each (k = 10,
 seed 0) are re-evaluated with 10 lifts each under a noise seed the build never used (100 lifts per
 object, a reduced count to fit the test budget; the benchmark runs 20 per representative), and must
-succeed in >= 90% of them.
+succeed in >= 90% of them (the concave mug and bowl, held by a rim or a handle: >= 80 %, issue 20's
+target).
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import numpy as np
 import pytest
 
 from seqspa.grasping import (
-    OBJECT_NAMES,
+    CONCAVE_NAMES,
+    SHIPPED_NAMES,
     EvaluationSettings,
     PregraspFilter,
     cluster_grasps,
@@ -32,12 +34,14 @@ FRESH_SEED = 987_654
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", OBJECT_NAMES)
-def test_shipped_database_is_valid_and_its_representatives_lift_in_90_percent_of_fresh_trials(name):
+@pytest.mark.parametrize("name", SHIPPED_NAMES)
+def test_shipped_database_is_valid_and_its_representatives_lift_in_fresh_trials(name):
     gripper = load_gripper()
     db = load_database(shipped_database_path(name), gripper=gripper, object_name=name)
     obj = load_object(name)
     assert db.metadata["object"]["digest"] == obj.digest  # built on exactly the shipped mesh
+    shape = db.metadata["object"].get("collision", {"shape": "convex_hull"})
+    assert shape["shape"] == ("convex_parts" if name in CONCAVE_NAMES else "convex_hull")
     assert 100 <= len(db) <= 600
     assert db.metadata["settings"]["evaluation"]["n_trials"] == 20
     assert np.all(np.diff(db.success_rate) <= 0) and db.success_rate.min() >= 0.5
@@ -54,13 +58,15 @@ def test_shipped_database_is_valid_and_its_representatives_lift_in_90_percent_of
         gripper=gripper,
     )
     success = results[:, 0].sum() / results[:, 1].sum()
-    assert success >= 0.9, f"{name}: representatives lifted in {success:.0%} of fresh trials: {results[:, 0]}"
+    assert success >= (0.8 if name in CONCAVE_NAMES else 0.9), (
+        f"{name}: representatives lifted in {success:.0%} of fresh trials: {results[:, 0]}"
+    )
 
 
-def test_shipped_pregrasps_survive_an_empty_scene(robot):
+@pytest.mark.parametrize("name", ["mustard_bottle", *CONCAVE_NAMES])
+def test_shipped_pregrasps_survive_an_empty_scene(robot, name):
     import seqspa
 
-    name = "mustard_bottle"
     obj = load_object(name)
     pregrasps = load_pregrasps(name)
     assert len(pregrasps) == 10

@@ -8,8 +8,9 @@ import tarfile
 import numpy as np
 import pytest
 
+from seqspa.generated_objects import generate_object
 from seqspa.grasping.ycb import extract_mesh, ycb_url
-from seqspa.objects import generate_object, load_mesh, write_object
+from seqspa.objects import load_mesh, write_object
 
 
 def _archive(path, members: dict[str, bytes]) -> None:

@@ -19,6 +19,7 @@ Online, every replan (section 5)::
 
 from __future__ import annotations
 
+from seqspa.generated_objects import generate_object
 from seqspa.grasping.build import BuildSettings, build_database, checkpoint_path, rank_grasps
 from seqspa.grasping.clustering import DEFAULT_CLUSTERS, GraspClusters, cluster_grasps, grasp_distance
 from seqspa.grasping.database import (
@@ -57,10 +58,11 @@ from seqspa.object_registry import (
     validate_object,
 )
 from seqspa.objects import (
+    CONCAVE_NAMES,
     OBJECT_NAMES,
+    SHIPPED_NAMES,
     YCB_MASSES_KG,
     ObjectModel,
-    generate_object,
     load_mesh,
     load_object,
     object_from_mesh,
@@ -72,7 +74,9 @@ __all__ = [
     "DATABASE_FORMAT",
     "DATABASE_VERSION",
     "DEFAULT_CLUSTERS",
+    "CONCAVE_NAMES",
     "OBJECT_NAMES",
+    "SHIPPED_NAMES",
     "YCB_MASSES_KG",
     "BuildSettings",
     "DatabaseError",

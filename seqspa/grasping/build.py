@@ -32,11 +32,11 @@ from numpy.typing import NDArray
 
 from seqspa.grasping.clustering import DEFAULT_CLUSTERS
 from seqspa.grasping.database import GraspDatabase
-from seqspa.grasping.diagnosis import GraspBuildError, explain, hull_fill
+from seqspa.grasping.diagnosis import GraspBuildError, explain
 from seqspa.grasping.evaluation import EvaluationSettings, evaluate_grasps
 from seqspa.grasping.gripper import GripperModel, load_gripper
 from seqspa.grasping.sampling import GraspCandidates, SamplingSettings, sample_antipodal
-from seqspa.objects import ObjectModel
+from seqspa.objects import ObjectModel, collision_summary
 
 log = logging.getLogger("seqspa")
 
@@ -79,7 +79,8 @@ RESULT_INDEPENDENT = ("n_evaluate", "keep", "min_grasps")
 
 def _settings_key(obj: ObjectModel, gripper: GripperModel, settings: BuildSettings) -> str:
     relevant = {k: v for k, v in settings.to_json().items() if k not in RESULT_INDEPENDENT}
-    text = json.dumps([obj.digest, obj.mass_kg, gripper.digest, relevant], sort_keys=True)
+    shape = collision_summary(obj)  # the lift test and the gripper checks collide this shape
+    text = json.dumps([obj.digest, obj.mass_kg, gripper.digest, relevant, shape], sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -161,7 +162,9 @@ def build_database(
         error.required = settings.min_grasps  # the build's requirement (the sampler's was "any")
         raise
     if len(candidates) < settings.min_grasps:
-        raise explain(obj.name, candidates.counts, settings.min_grasps, fill=hull_fill(obj))
+        raise explain(
+            obj.name, candidates.counts, settings.min_grasps, fill=obj.fill, parts=len(obj.collision_parts)
+        )
     rng = np.random.default_rng(settings.seed)
     n = len(candidates)
     chosen = np.sort(
@@ -234,7 +237,8 @@ def build_database(
             kept=len(kept),
             detail=f"success rate >= {settings.evaluation.min_success:.2f} needed; best {best:.2f}, "
             f"{int(np.count_nonzero(rate == 0.0))} of {len(rate)} candidates never lifted",
-            fill=hull_fill(obj),
+            fill=obj.fill,
+            parts=len(obj.collision_parts),
         )
     if len(kept) < settings.keep:
         log.warning("grasp build %s: only %d grasps survive (wanted %d)", obj.name, len(kept), settings.keep)
@@ -250,6 +254,7 @@ def build_database(
             "inertia_source": obj.inertia_source,
             "repair": obj.repair,
             "extents_m": np.round(obj.extents, 6).tolist(),
+            "collision": collision_summary(obj),
         },
         "gripper": {
             "name": gripper.name,

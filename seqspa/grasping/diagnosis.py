@@ -16,10 +16,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:
-    from seqspa.objects import ObjectModel
+from seqspa.decomposition import DecompositionSettings
 
 PAIR_STEPS = ("surface_points", "ray_hits", "opening_fits", "antipodal")
 
@@ -42,12 +40,16 @@ class FunnelStep:
 
 
 CONCAVE_HINT = (
-    "concave objects (a mug, a bowl, a wide open box) are collided as their convex hull, which hides "
-    "their rims and handles; support for them (a convex decomposition, issue 20 item 1) is to come"
+    "it was collided as its convex hull, which hides a concave object's inside, rims and handles: "
+    "decompose it into convex parts (--decompose always; DecompositionSettings(mode='always'))"
+)
+PARTS_HINT = (
+    "its {parts} convex parts may close gaps the fingers need: decompose finer (load it with "
+    "load_mesh(..., decomposition=DecompositionSettings(threshold=0.02)) and build_database)"
 )
 CONCAVE_STEPS = ("collision_free", "lifted")
-"""Steps a concave object (collided as its convex hull) loses its grasps at."""
-CONVEX_FILL = 0.75
+"""Steps a concave object loses its grasps at when its collision shape hides its rims and handles."""
+CONVEX_FILL = DecompositionSettings().convex_fill
 """An object filling at least this fraction of its convex hull is treated as convex in the hints (the
 YCB scans of the bottles, cans and boxes fill 84-94 %, a 8 cm cup with 6 mm walls 32 %)."""
 FUNNEL = (
@@ -135,13 +137,6 @@ class GraspBuildError(ValueError):
         return (type(self), (str(self), self.object_name, self.step, self.counts, self.required))
 
 
-def hull_fill(obj: ObjectModel) -> float | None:
-    """The fraction of its convex hull a closed object fills (1: convex); None for an open mesh."""
-    if not obj.watertight:
-        return None
-    return float(abs(obj.mesh().volume) / obj.hull().volume)
-
-
 def rotations_per_pair(counts: Mapping[str, int], default: int = 7) -> int:
     """Grasps per surface pair (the rotations u about the axis), from the counts when they tell."""
     pairs, grasps = counts.get("antipodal", 0), counts.get("orientations", 0)
@@ -174,6 +169,7 @@ def explain(
     step: str | None = None,
     headline: str = "",
     fill: float | None = None,
+    parts: int = 0,
 ) -> GraspBuildError:
     """The error of a build that keeps ``kept`` < ``required`` grasps.
 
@@ -185,7 +181,9 @@ def explain(
         detail: a sentence about the failing step (e.g. the best success rate).
         step: the failing step, when the caller knows it; default :func:`lost_step`.
         headline: the first sentence; default "the grasp build keeps <kept> grasps, fewer than ...".
-        fill: the object's :func:`hull_fill` (None: unknown); a concave object gets the concave hint.
+        fill: the object's hull fill (:attr:`~seqspa.objects.ObjectModel.fill`; None: unknown); a
+            concave object gets a hint about its collision shape.
+        parts: its convex parts (0: collided as its hull).
     """
     key = step or lost_step(counts, required) or "lifted"
     found = STEPS[key]
@@ -196,7 +194,7 @@ def explain(
     hint = found.hint
     if key in CONCAVE_STEPS and (fill is None or fill < CONVEX_FILL):
         filled = "" if fill is None else f"the object fills {100 * fill:.0f} % of its convex hull: "
-        hint += f"; {filled}{CONCAVE_HINT}"
+        hint += f"; {filled}" + (PARTS_HINT.format(parts=parts) if parts else CONCAVE_HINT)
     text = (
         f"{first}. Lost at step {key!r}: {found.lost}"
         + (f" ({detail})" if detail else "")

@@ -2,7 +2,8 @@
 
 A free-floating gripper (the project's URDF) is driven by a fixed constraint, as in Akinola et al.'s
 ``collect_good_grasps.py``; the two prismatic fingers are position-controlled with the URDF's force
-limit (100 N) and speed. The object stands upright on a plane; its collision shape is its convex hull,
+limit (100 N) and speed. The object stands upright on a plane; its collision shape is its convex hull
+(a concave object: its convex parts, so a rim or a handle can be held),
 its mass and inertia those of the :class:`~seqspa.objects.ObjectModel`. Friction holds the
 object: nothing glues it to the gripper.
 
@@ -20,10 +21,12 @@ depend on how candidates are spread over worker processes.
 from __future__ import annotations
 
 import math
+import tempfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from multiprocessing import get_context
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -115,8 +118,7 @@ class GraspEvaluator(PybulletSession):
         self._principal = np.eye(4)
         self._principal[:3, :3] = axes
         self._principal[:3, 3] = obj.center_of_mass
-        local = (obj.hull_vertices - obj.center_of_mass) @ axes
-        shape = p.createCollisionShape(p.GEOM_MESH, vertices=local.tolist(), physicsClientId=c)
+        shape = self._object_shape(axes)
         self._object = p.createMultiBody(obj.mass_kg, shape, basePosition=(0.0, 0.0, 1.0), physicsClientId=c)
         self._inertia_diagonal = np.maximum(eigenvalues, 1e-9)
         p.changeDynamics(
@@ -140,6 +142,20 @@ class GraspEvaluator(PybulletSession):
             (0.0, 0.0, 1.0),
             physicsClientId=c,
         )
+
+    def _object_shape(self, axes: NDArray[np.float64]) -> int:
+        """The object's collision shape in its principal inertia frame: its hull, or (concave) its convex
+        parts, which pybullet loads from one OBJ file as a compound of hulls."""
+        p, c, obj = self._p, self._client, self.obj
+        if not obj.collision_parts:
+            local = (obj.hull_vertices - obj.center_of_mass) @ axes
+            return p.createCollisionShape(p.GEOM_MESH, vertices=local.tolist(), physicsClientId=c)
+        from seqspa.decomposition import write_parts
+
+        parts = [((v - obj.center_of_mass) @ axes, f) for v, f in obj.collision_parts]
+        with tempfile.TemporaryDirectory(prefix="seqspa-lift-") as folder:
+            path = write_parts(parts, Path(folder) / f"{obj.name}.collision.obj")
+            return p.createCollisionShape(p.GEOM_MESH, fileName=str(path), physicsClientId=c)
 
     # -- one trial -------------------------------------------------------------------------------
     def _drive(self, position: NDArray[np.float64], quat: tuple[float, ...]) -> None:

@@ -3,7 +3,7 @@
 :class:`PregraspFilter` is built once per object from its pregrasps. Everything that does not move
 with the obstacles is precomputed: the collision boxes of the open gripper (palm and two fingers) and
 of the wrist stand-in (0.09 x 0.09 x 0.20 m behind the flange) in each pregrasp's frame, and the
-test against the target itself (coal: the gripper and wrist boxes against the object's convex hull,
+test against the target itself (coal: the gripper and wrist boxes against the object's hull or convex parts,
 margin 0), which is the same in every target pose because the boxes move with the target. Per call,
 steps 1-3 are one C++ call (``seqspa._core.PregraspBoxes``), then the ranking (numpy) and one IK call
 per survivor.
@@ -131,8 +131,8 @@ class PregraspFilter:
 
     Args:
         pregrasps: the object's pregrasps (object frame).
-        obj: the object; when given, pregrasps whose gripper or wrist touch its convex hull are
-            dropped once, here.
+        obj: the object; when given, pregrasps whose gripper or wrist touch it (its convex hull, or
+            a concave object's convex parts) are dropped once, here.
         settings: filter and ranking settings.
         gripper: the gripper model (default the project's).
     """
@@ -168,35 +168,22 @@ class PregraspFilter:
         self._index = np.array([p.index for p in self.pregrasps], dtype=np.int64)
         self._target_clear = np.ones(n, dtype=bool)
         if obj is not None and n:
-            self._target_clear = self._clear_of_hull(obj)
+            self._target_clear = self._clear_of_object(obj)
         self._target_rejected = {
             int(self._index[i]): REJECT_TARGET for i in np.flatnonzero(~self._target_clear)
         }
 
-    def _clear_of_hull(self, obj: ObjectModel) -> NDArray[np.bool_]:
-        """Which pregrasps keep every box off the object's convex hull (coal; once, at construction)."""
-        import coal
+    def _clear_of_object(self, obj: ObjectModel) -> NDArray[np.bool_]:
+        """Which pregrasps keep every box off the object (its hull or convex parts; once, here)."""
+        from seqspa.grasping.object_collider import ObjectCollider
 
-        from seqspa.grasping.sampling import _hull_shape
-
-        hull = _hull_shape(obj)
-        identity = coal.Transform3s()
-        request, result = coal.CollisionRequest(), coal.CollisionResult()
-        transform = coal.Transform3s()
+        collider = ObjectCollider(obj)
         clear = np.ones(len(self.pregrasps), dtype=bool)
-        shapes: dict[tuple[float, ...], object] = {}
         for row in range(len(self._box_owner)):
             owner = self._box_owner[row]
-            if not clear[owner]:
-                continue
-            key = tuple(self._box_h[row])
-            shape = shapes.get(key)
-            if shape is None:
-                shape = shapes[key] = coal.Box(*(2.0 * self._box_h[row]))
-            transform.setRotation(self._box_R_O[row])
-            transform.setTranslation(self._box_c_O[row])
-            result.clear()
-            if coal.collide(shape, transform, hull, identity, request, result):
+            if clear[owner] and collider.box_touches(
+                self._box_h[row], self._box_R_O[row], self._box_c_O[row]
+            ):
                 clear[owner] = False
         return clear
 

@@ -5,8 +5,9 @@ finds "the other side" p2 (its first hit, which is right on concave parts too; a
 on open scanned meshes, drops the sample). The pair is kept if its length l fits the gripper and the
 contact axis a = (p2 - p1)/l lies inside the friction cone of contact 2 (contact 1 is on its axis by
 construction): angle(a, n2) <= atan(mu). Each pair gives one grasp per rotation u about a, anchored at
-the top-down approach, and a grasp survives only if the *open* gripper touches neither the object's
-convex hull nor the support plane.
+the top-down approach, and a grasp survives only if the *open* gripper touches neither the object
+(its convex hull, or a concave object's convex parts, so rims and handles are candidates) nor the
+support plane.
 
 Grasps use the 4-number representation of METHOD.md section 2.1: the fixed jaw (pad) width w, the
 opening l, the centre g = (p1 + p2)/2 and the rotation u in [-pi/3, pi/3] about the contact axis.
@@ -21,8 +22,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from seqspa.grasping.diagnosis import explain, hull_fill
+from seqspa.grasping.diagnosis import explain
 from seqspa.grasping.gripper import GripperModel, load_gripper
+from seqspa.grasping.object_collider import ObjectCollider
 from seqspa.objects import ObjectModel
 
 log = logging.getLogger("seqspa")
@@ -120,18 +122,6 @@ def grasp_frames(
     return np.stack([x, a, z], axis=2)
 
 
-def _hull_shape(obj: ObjectModel):
-    import coal
-
-    points = coal.StdVec_Vec3s()
-    for vertex in obj.hull_vertices:
-        points.append(np.asarray(vertex, dtype=np.float64))
-    triangles = coal.StdVec_Triangle()
-    for a, b, c in obj.hull_faces:
-        triangles.append(coal.Triangle(int(a), int(b), int(c)))
-    return coal.Convex(points, triangles)
-
-
 def open_gripper_clearance(
     obj: ObjectModel,
     T_OG: NDArray[np.float64],
@@ -142,11 +132,10 @@ def open_gripper_clearance(
     """Which gripper poses (n, 4, 4) in O keep the open gripper (above the support, off the object).
 
     The support plane is the object's bottom (z = ``obj.bottom_z`` in O, the object upright); the
-    object is its convex hull. Returns (above_support (n,), clear (n,)): clear implies above_support
-    (the hull is only tested for the poses above the support).
+    object is its collision shape (:class:`~seqspa.grasping.object_collider.ObjectCollider`: the hull,
+    or a concave object's convex parts). Returns (above_support (n,), clear (n,)): clear implies
+    above_support (the object is only tested for the poses above the support).
     """
-    import coal
-
     centers, halves = gripper.boxes(gripper.max_stroke_m if stroke_m is None else stroke_m)
     rotations = T_OG[:, :3, :3]
     world_centers = np.einsum("nij,bj->nbi", rotations, centers) + T_OG[:, None, :3, 3]  # (n, b, 3)
@@ -155,19 +144,11 @@ def open_gripper_clearance(
     above = corner_z.min(axis=(1, 2)) >= obj.bottom_z + plane_clearance_m
     clear = above.copy()
 
-    hull = _hull_shape(obj)
-    identity = coal.Transform3s()
-    shapes = [coal.Box(*(2.0 * h)) for h in halves]
-    request, result = coal.CollisionRequest(), coal.CollisionResult()
-    transform = coal.Transform3s()
+    collider = ObjectCollider(obj)
     for i in np.flatnonzero(clear):
-        transform.setRotation(rotations[i])
-        for b, shape in enumerate(shapes):
-            transform.setTranslation(world_centers[i, b])
-            result.clear()
-            if coal.collide(shape, transform, hull, identity, request, result):
-                clear[i] = False
-                break
+        clear[i] = not any(
+            collider.box_touches(half, rotations[i], world_centers[i, b]) for b, half in enumerate(halves)
+        )
     return above, clear
 
 
@@ -265,7 +246,8 @@ def sample_antipodal(
             1,
             headline=f"object {obj.name!r}: none of the {len(rep)} antipodal grasps leaves the open gripper "
             "collision-free (object too large for the gripper, or too close to the support plane)",
-            fill=hull_fill(obj),
+            fill=obj.fill,
+            parts=len(obj.collision_parts),
         )
     idx = rep[clear]
     return GraspCandidates(
