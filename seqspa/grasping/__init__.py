@@ -8,8 +8,8 @@ Offline, per object (METHOD.md sections 2-4)::
     clusters = cluster_grasps(db, k=10, seed=0)      # K-Means under the grasp distance
     pregrasps = make_pregrasps(db, clusters)         # backed off along -z_G, gripper open
 
-User objects (:mod:`seqspa.object_registry`): ``register_object("mug", "mug.obj", "mug.grasps.npz")``
-or ``register_folder(DIR)``; episodes and campaigns then take the name ``"mug"``.
+User objects (:mod:`seqspa.object_registry`): ``register_object("my_mug", "my_mug.obj", "my_mug.grasps.npz")``
+or ``register_folder(DIR)``; episodes and campaigns then take the name ``"my_mug"``.
 
 Online, every replan (section 5)::
 

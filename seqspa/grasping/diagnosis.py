@@ -94,7 +94,7 @@ FUNNEL = (
     FunnelStep(
         "collision_free",
         "keep the open gripper off the object",
-        "the open gripper hits the object (its convex hull) at the grasps that fit",
+        "the open gripper hits the object (its hull, or its convex parts) at the grasps that fit",
         "sample more surface points (--surface-points) to find more of the few that fit",
     ),
     FunnelStep(
