@@ -306,7 +306,7 @@ def grasps_list(args: argparse.Namespace) -> int:
 
 def grasps_objects(args: argparse.Namespace) -> int:
     """Write the project's generated object models (OBJ + JSON + URDF)."""
-    from seqspa.objects import main as objects_main
+    from seqspa.generated_objects import main as objects_main
 
     return objects_main(["--write", args.write, *args.names])
 
@@ -362,7 +362,7 @@ def _add_grasps_commands(commands) -> None:
     listing.set_defaults(handler=grasps_list)
     objects = sub.add_parser("objects", help="write the generated object models")
     objects.add_argument("--write", default="assets/objects", help="output folder")
-    objects.add_argument("names", nargs="*", help="objects (default: all five)")
+    objects.add_argument("names", nargs="*", help="objects (default: all seven)")
     objects.set_defaults(handler=grasps_objects)
     download = sub.add_parser("download-ycb", help="download official YCB meshes (internet)")
     download.add_argument("names", nargs="*", help="objects (default: the five seqspa uses)")

@@ -228,7 +228,7 @@ def main(argv: list[str] | None = None) -> int:
         obj = generate_object(name, DecompositionSettings(mode="never"))
         paths = write_object(obj, args.write, description)
         loaded = load_mesh(paths["obj"], name=name, mass_kg=obj.mass_kg)  # the digest episodes will see
-        if loaded.collision_parts:  # ship the parts of the written mesh in the decomposition cache
+        if loaded.collision_parts and loaded.decomposition:  # ship the written mesh's parts in the cache
             write_object(loaded, args.write, description)
             shipped = assets_dir() / SHIPPED_RELPATH / parts_file_name(loaded.digest, loaded.decomposition)
             write_parts(loaded.collision_parts, shipped, f"seqspa convex parts of {name} ({loaded.digest})")
