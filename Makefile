@@ -8,7 +8,7 @@ JOBS        ?= 2
 
 SOURCES := $(shell find cpp seqspa assets -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: setup apt demo test test-cpp test-python test-sanitize bench campaign stubs clean
+.PHONY: setup apt demo test test-cpp test-python test-sanitize bench campaign campaign-ycb stubs clean
 
 setup: $(VENV)/.installed
 
@@ -75,6 +75,20 @@ campaign: setup
 	$(VENV)/bin/seqspa bench run --conditions 1-10 --objects all --trials $(CAMPAIGN_TRIALS) --seed 0 \
 	    --methods full,one_grasp,no_prediction,no_prediction_one_grasp,ompl_toppra,ruckig,pbvs --out $(CAMPAIGN_DIR)
 	$(VENV)/bin/seqspa bench report $(CAMPAIGN_DIR)
+
+# The five real YCB scans of $(YCB_DIR) as user objects (issue 20): copied under their YCB ids (so they
+# get the YCB masses and do not shadow the shipped stand-ins), built with 150 candidates, then `full` on
+# conditions 1-5, 4 trials each, deterministic.
+YCB_DIR ?= ../shared/ycb
+YCB_IDS := 003_cracker_box 005_tomato_soup_can 006_mustard_bottle 010_potted_meat_can 021_bleach_cleanser
+campaign-ycb: setup
+	mkdir -p build/ycb5
+	for id in $(YCB_IDS); do name=$${id#*_}; cp $(YCB_DIR)/$$name/$$name.obj build/ycb5/$$id.obj; done
+	$(VENV)/bin/seqspa grasps build build/ycb5/*.obj --out build/ycb5 --candidates 150 --trials 20 --seed 0 \
+	    --workers $(JOBS)
+	$(VENV)/bin/seqspa bench run --objects build/ycb5 --conditions 1-5 --methods full --trials 4 --seed 0 \
+	    --deterministic --out build/ycb5_campaign
+	$(VENV)/bin/seqspa bench report build/ycb5_campaign
 
 clean:
 	rm -rf build $(VENV) _skbuild dist *.egg-info
