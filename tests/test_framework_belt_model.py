@@ -1,6 +1,7 @@
 """The planner's conveyor model (seqspa.framework.belt_model) against the simulated conveyor: every
 point of the pybullet ring's surface near the given azimuths lies in a modelled box, with the box
-tops in the surface; and a condition-7 episode whose upper arm used to hit the ring now grasps."""
+tops in the surface; a condition-7 episode whose upper arm used to hit the ring now grasps; and two
+episodes on a raised, turned belt whose arm touched it after the trajectory now grasp."""
 
 from __future__ import annotations
 
@@ -75,5 +76,20 @@ def test_a_condition_7_episode_whose_upper_arm_hit_the_ring_grasps() -> None:
     from seqspa.bench.campaign import episode_seed
 
     spec = make_episode(7, "tomato_soup_can", episode_seed(0, 7, "tomato_soup_can", 4))
+    result = run_episode(spec, "full", settings=EpisodeSettings(charge_planning_time="fixed"))
+    assert result.success, (result.failure, result.detail)
+
+
+@pytest.mark.parametrize(("condition", "trial"), [(3, 0), (1, 5)])
+def test_a_raised_turned_belt_is_in_the_grasp_stage_check(condition: int, trial: int) -> None:
+    """Sugar box on a belt turned by 60 deg and raised by 0.2 m (issue 20's belt campaign): with only the
+    observed boxes in the planner's APPROACH / CLOSE / LIFT check, the forearm (condition 3, t = 3.4 s)
+    and the upper arm (condition 1, t = 4.8 s) touched the belt after the trajectory. Its slab is now in
+    that check for the arm's links."""
+    from seqspa.bench.campaign import episode_seed
+    from seqspa.sim.belt_pose import BeltPose
+
+    belt = BeltPose(yaw_rad=math.radians(60.0), height_m=0.2)
+    spec = make_episode(condition, "sugar_box", episode_seed(0, condition, "sugar_box", trial), belt=belt)
     result = run_episode(spec, "full", settings=EpisodeSettings(charge_planning_time="fixed"))
     assert result.success, (result.failure, result.detail)
