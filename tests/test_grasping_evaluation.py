@@ -75,3 +75,19 @@ def test_physics_runs_on_real_scanned_and_open_meshes():
         grasp = top_down((0.0, 0.0, 0.02))
         with GraspEvaluator(obj, EvaluationSettings(n_trials=2, early_stop=False)) as evaluator:
             assert evaluator.evaluate(grasp, seed=1, index=0) == (2, 2)
+
+
+def test_a_grasps_result_does_not_depend_on_the_grasps_evaluated_before_it():
+    """Three borderline grasps of the real YCB bleach scan (build seed 0: the 1- and 2-worker builds
+    gave them different counts): before every trial started from a saved world with sorted contact
+    pairs, the same grasp lifted 10 or 6 of its trials depending on the order."""
+    obj = load_mesh(ycb_mesh("bleach_cleanser"), name="021_bleach_cleanser")
+    candidates = sample_antipodal(obj, SamplingSettings(seed=0))
+    borderline = [4118, 4857, 535]
+    settings = EvaluationSettings()
+    with GraspEvaluator(obj, settings) as forward:
+        ahead = [forward.evaluate(candidates.T_OG[i], 0, i) for i in borderline]
+    with GraspEvaluator(obj, settings) as backward:
+        behind = [backward.evaluate(candidates.T_OG[i], 0, i) for i in reversed(borderline)][::-1]
+    assert ahead == behind
+    assert any(successes < trials for successes, trials in ahead)  # borderline indeed

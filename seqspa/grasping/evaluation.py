@@ -14,8 +14,9 @@ U[0.7, 1.0] (pybullet multiplies the two). Then: the gripper opens at the pregra
 -z_G), moves straight to the grasp in 0.5 s, closes, holds 0.3 s, lifts 0.2 m in 1 s, shakes +0.1 m /
 -0.1 m (0.25 s each). Success: the object ends >= 0.15 m above its start and both pads touch it.
 
-Every trial draws its noise from a generator seeded by (seed, candidate index), so results do not
-depend on how candidates are spread over worker processes.
+Every trial draws its noise from a generator seeded by (seed, candidate index) and starts from the
+same saved world (``saveState`` / ``restoreState``: contact caches too), so results do not depend on
+how candidates are spread over worker processes, nor on their order.
 """
 
 from __future__ import annotations
@@ -106,7 +107,9 @@ class GraspEvaluator(PybulletSession):
         s = self.settings
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
         p.setTimeStep(s.time_step_s, physicsClientId=c)
-        p.setPhysicsEngineParameter(numSolverIterations=s.solver_iterations, physicsClientId=c)
+        p.setPhysicsEngineParameter(
+            numSolverIterations=s.solver_iterations, deterministicOverlappingPairs=1, physicsClientId=c
+        )
         plane_shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self._plane = p.createMultiBody(0.0, plane_shape, physicsClientId=c)
         p.changeDynamics(self._plane, -1, lateralFriction=s.plane_friction, physicsClientId=c)
@@ -142,6 +145,9 @@ class GraspEvaluator(PybulletSession):
             (0.0, 0.0, 1.0),
             physicsClientId=c,
         )
+        # Every trial starts from this saved world (contact caches and solver warm starts included), so
+        # a trial's outcome depends on its noise only, not on the trials this process ran before.
+        self._start_state = p.saveState(physicsClientId=c)
 
     def _object_shape(self, axes: NDArray[np.float64]) -> int:
         """The object's collision shape in its principal inertia frame: its hull, or (concave) its convex
@@ -203,6 +209,7 @@ class GraspEvaluator(PybulletSession):
         grip_dr = rng.normal(0.0, s.gripper_rotation_noise_rad, 3)
         mass_scale = rng.uniform(*s.mass_scale_range)
         mu_object, mu_pads = rng.uniform(*s.friction_range, size=2)
+        p.restoreState(self._start_state, physicsClientId=c)
 
         nominal = np.eye(4)
         nominal[2, 3] = -self.obj.bottom_z  # upright on the plane z = 0
