@@ -258,3 +258,18 @@ def test_a_box_predicted_near_the_lift_is_evaded_under_latency_spikes():
     result = run_episode(make_episode(4, "sugar_box", 1479839289), "full", settings=settings)
     assert result.faults["delayed"] > 0
     assert result.failure not in ("collision", "self_collision"), result.detail
+
+
+def test_a_lift_from_the_stretched_arm_is_still_checked_against_the_belt_boxes():
+    """Found by the fault campaign (seed 23, condition 5, obstacle frames lost in bursts): the plan met
+    the target at the edge of the workspace, where the arm is stretched (elbow at 0) and the straight
+    lift leaves reach. The checks skipped the unreachable poses (and the lift guard, whose IK failed at
+    the first one, checked nothing), so the box riding the belt behind the target drove into the
+    fingers 0.4 s into LIFT. Both checks (the planner's of the Cartesian stages and the lift guard's)
+    now take the arm to stay where it can no longer follow; the episode touches nothing."""
+    from seqspa.bench.fault_campaign import FAULT_CLASSES
+
+    settings = dataclasses.replace(FIXED, faults=FAULT_CLASSES["drop_obstacles"])
+    result = run_episode(make_episode(5, "tomato_soup_can", 221249588), "full", settings=settings)
+    assert result.faults["dropped"] > 0
+    assert result.failure not in ("collision", "self_collision"), result.detail

@@ -51,8 +51,9 @@ double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vecto
     std::optional<Vec6> solution = branch >= 0 ? robot_.ik().solve_in_branch(poses[k], branch, q) : std::nullopt;
     if (!solution || (*solution - q).cwiseAbs().maxCoeff() > kSmallStepRad)
       solution = robot_.ik().solve_nearest(poses[k], q, Vec6::Ones(), &branch);
-    if (!solution) continue;
-    q = *solution;
+    // out of reach: the arm stays at the last configuration it could follow (the tracker stops at the
+    // edge of the workspace), and is checked there at this pose's time
+    if (solution) q = *solution;
     if (times[k] < t_from - 1e-9) continue;
     if (any_hit) {
       path.emplace_back(k, q);

@@ -42,18 +42,29 @@ MAX_IK_STEP_RAD = 0.5
 arm's joints, would not go there."""
 
 
-def move_configs(ctx: LoopContext, move: LinearMove, t_from: float, t_to: float, seed, pose):
+def move_configs(
+    ctx: LoopContext, move: LinearMove, t_from: float, t_to: float, seed, pose, hold: bool = False
+):
     """Predicted (time s, joints (6,) rad) of the TCP following move from t_from to t_to (s), every
     ``post_check_step_s``, at the orientation of pose (4, 4), through IK seeded along the way from
-    seed (6,); None if a pose is out of reach or the path jumps to another IK branch."""
-    out = []
+    seed (6,), the arm's joints now (the first sample is seed itself where IK finds no nearby
+    solution: at the stretched arm's singularity); None if a later pose is out of reach or the path
+    jumps to another IK branch (``hold``: the arm is taken to stay at the last reachable
+    configuration instead, as the tracker does at the edge of the workspace)."""
+    out: list[tuple[float, NDArray[np.float64]]] = []
     q = seed
     X = np.array(pose, dtype=np.float64)
-    for tc in np.arange(t_from, t_to + 1e-9, ctx.settings.post_check_step_s):
+    times = np.arange(t_from, t_to + 1e-9, ctx.settings.post_check_step_s)
+    for i, tc in enumerate(times):
         X[:3, 3] = move.position(float(tc))
         q_next = ctx.robot.ik_nearest(X, seed=q)
         if q_next is None or np.max(np.abs(q_next - q)) > MAX_IK_STEP_RAD:
-            return None
+            if i == 0:
+                q_next = np.asarray(seed, dtype=np.float64)
+            elif hold:
+                return out + [(float(rest), q) for rest in times[i:]]
+            else:
+                return None
         q = q_next
         out.append((float(tc), q))
     return out
@@ -75,7 +86,9 @@ def clear_move(
     the one hit last (later than nominal); None if no move is better. IK from the joints seed
     (6,), rad, at the orientation of pose (4, 4)."""
     moving = box_obstacles(ctx, t, kinds=MOVING_BOXES)
-    configs = move_configs(ctx, nominal, t, max(window_end, nominal.t_end_s), seed, pose)
+    # a nominal move that leaves the workspace (a lift from the stretched arm) is still checked: the
+    # arm stays where it can no longer follow it
+    configs = move_configs(ctx, nominal, t, max(window_end, nominal.t_end_s), seed, pose, hold=True)
     # (the margin an evasive move keeps: a box predicted nearer than that after a speed step is
     # often already on its way in)
     if not moving or (

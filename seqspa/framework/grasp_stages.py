@@ -122,7 +122,7 @@ def grasp_stage_hit(
     """The first time (s, from t_from, default t_end) at which APPROACH, CLOSE or LIFT after a
     trajectory ending at t_end in q_end (rad) overlap an obstacle (link OBBs grown by margin_m, m),
     the stages' TCP goals (:func:`grasp_stage_poses`) followed through IK from q_end (each the
-    branch nearest the last; unreachable goals skipped); inf if none does."""
+    branch nearest the last; at an unreachable goal the arm stays where it was); inf if none does."""
     times, poses = grasp_stage_poses(target_poses, plan, t_end, timing)
     t_from = t_end if t_from is None else max(t_from, t_end)
     return planner.first_hit_along(poses, times, q_end, t_from, obstacles, margin_m)

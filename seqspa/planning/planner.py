@@ -260,8 +260,9 @@ class Planner:
         inflation_m: float = 0.0,
     ) -> float:
         """Follow tool poses (k, 4, 4) at times (k,) s through IK (each the branch nearest the last,
-        from seed (6,) rad; unreachable poses skipped): the first time >= t_from (s) whose link OBBs,
-        grown by inflation_m (m), overlap an obstacle; inf if none does."""
+        from seed (6,) rad; at an unreachable pose the arm stays at its last configuration): the first
+        time >= t_from (s) whose link OBBs, grown by inflation_m (m), overlap an obstacle; inf if none
+        does."""
         return float(
             self._core.first_hit_along(
                 real_array(poses, "poses"),

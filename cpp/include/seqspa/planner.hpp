@@ -191,7 +191,8 @@ class Planner {
                                RobotWorkspace& ws) const;
 
   /// Follows tool poses (at `times`, s) through IK, each the branch nearest the previous solution
-  /// (from `seed`; unreachable poses are skipped), and returns the first time >= t_from (s) at which
+  /// (from `seed`; at an unreachable pose the arm is taken to stay at the last configuration it reached,
+  /// and is checked there at that pose's time), and returns the first time >= t_from (s) at which
   /// the link OBBs grown by inflation_m overlap an obstacle, or the arm comes within its self-collision
   /// margin (self_blocked); inf if neither happens. With any_hit, some
   /// time of a hit (not always the first; sooner found when one exists); inf all the same.
