@@ -70,6 +70,9 @@ CONCAVE_NAMES = ("mug", "bowl")
 SHIPPED_NAMES = OBJECT_NAMES + CONCAVE_NAMES
 """Every object in ``assets/objects`` and ``assets/grasps``."""
 GENERATOR_VERSION = 2
+TIGHTER_BOX = 0.05
+"""A minimum-volume box this much (of the volume) smaller than the axis-aligned one replaces it as the
+target's planning box (:attr:`ObjectModel.planning_box`)."""
 
 
 @dataclass(frozen=True)
@@ -129,6 +132,20 @@ class ObjectModel:
         if not self.watertight:
             return None
         return float(abs(self.mesh().volume) / self.hull().volume)
+
+    @property
+    def planning_box(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The box the planner and the loop's checks avoid as the target: (half sizes (3,) m, axes
+        (3, 3) as columns, in O), about O's origin. The minimum-volume box when it is at least
+        :data:`TIGHTER_BOX` smaller than the axis-aligned one (a scan turned in its own frame: the
+        real YCB mustard bottle's is 15 % smaller), grown by its centre's offset; else the
+        axis-aligned box (every shipped object)."""
+        aligned = 0.5 * self.extents
+        offset = np.abs(self.obb_rotation.T @ self.obb_center)
+        half = self.obb_half_extents + offset
+        if np.prod(half) < (1.0 - TIGHTER_BOX) * np.prod(aligned):
+            return half, self.obb_rotation.copy()
+        return aligned, np.eye(3)
 
     @property
     def extents(self) -> NDArray[np.float64]:

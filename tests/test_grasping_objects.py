@@ -9,10 +9,12 @@ import pytest
 import trimesh
 from grasping_helpers import YCB_OBJECTS, ycb_mesh
 
+from seqspa.decomposition import DecompositionSettings
 from seqspa.generated_objects import generate_object
 from seqspa.known_objects import DEFAULT_DENSITY_KG_M3
 from seqspa.objects import (
     OBJECT_NAMES,
+    SHIPPED_NAMES,
     YCB_MASSES_KG,
     load_mesh,
     load_object,
@@ -50,13 +52,13 @@ def test_box_inertia_is_the_analytic_one():
     np.testing.assert_allclose(obj.center_of_mass, 0.0, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", OBJECT_NAMES)
+@pytest.mark.parametrize("name", SHIPPED_NAMES)
 def test_the_shipped_assets_are_what_the_generator_writes(name):
     shipped = load_object(name)
-    generated = generate_object(name)
+    generated = generate_object(name, DecompositionSettings(mode="never"))  # (parts: test_decomposition)
     np.testing.assert_allclose(shipped.vertices, generated.vertices, atol=1e-6)
     info = json.loads((objects_dir() / f"{name}.json").read_text())
-    assert info["mass_kg"] == YCB_MASSES_KG[name]
+    assert info["mass_kg"] == (YCB_MASSES_KG[name] if name in OBJECT_NAMES else generated.mass_kg)
     assert (objects_dir() / f"{name}.urdf").is_file()
 
 
@@ -117,3 +119,22 @@ def test_empty_and_degenerate_meshes_are_refused(tmp_path):
         load_object("no_such_object")  # a name: the registry's error (seqspa.object_registry)
     with pytest.raises(FileNotFoundError):
         load_object(tmp_path / "no_such_mesh.obj")
+
+
+def test_the_planning_box_is_the_tighter_box_for_a_turned_object_and_axis_aligned_otherwise():
+    box = trimesh.creation.box(extents=(0.05, 0.09, 0.18))
+    turned = box.copy()
+    turned.apply_transform(trimesh.transformations.rotation_matrix(np.radians(30.0), (0.0, 0.0, 1.0)))
+    obj = object_from_mesh(turned.vertices, turned.faces, "turned_box", 0.4)
+    half, axes = obj.planning_box
+    assert np.prod(half) < 0.8 * np.prod(0.5 * obj.extents)  # the axis-aligned box is much larger
+    np.testing.assert_allclose(np.sort(2.0 * half), [0.05, 0.09, 0.18], atol=1e-6)
+    np.testing.assert_allclose(axes.T @ axes, np.eye(3), atol=1e-9)
+    # every vertex lies in the planning box (about O's origin)
+    local = obj.vertices @ axes
+    assert np.all(np.abs(local) <= half + 1e-9)
+    for name in OBJECT_NAMES:  # the shipped objects keep their axis-aligned box
+        shipped = load_object(name)
+        half, axes = shipped.planning_box
+        np.testing.assert_array_equal(axes, np.eye(3))
+        np.testing.assert_allclose(half, 0.5 * shipped.extents)

@@ -121,7 +121,7 @@ def trajectory_hits_target(ctx: LoopContext, t: float, rest: Configs) -> bool:
     perception = ctx.perception
     target = Obstacle(
         perception.latest["target"].half_extents,
-        perception.target_pose(t)[:3, :3],
+        perception.target_pose(t)[:3, :3] @ ctx.target_box_rotation,
         perception.motion("target", t),
     )
     return boxes_hit(ctx, rest, [target], ctx.config.target_check_margin_m)

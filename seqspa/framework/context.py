@@ -69,6 +69,14 @@ def _pregrasp_filter(entry):
     return PregraspFilter(load_pregrasps(entry), obj=object_model(entry))
 
 
+@cache
+def _target_box_rotation(entry) -> NDArray[np.float64]:
+    """The axes (3, 3) in O of a registered object's planning box (one per entry, kept)."""
+    from seqspa.object_registry import object_model
+
+    return object_model(entry).planning_box[1]
+
+
 @dataclass(frozen=True)
 class LoopContext:
     """The fixed inputs of one episode's loop.
@@ -86,6 +94,8 @@ class LoopContext:
         acceleration_limit: (6,) the joints' acceleration limits (an emergency stop's), rad/s^2.
         deterministic: plans are charged a fixed time (and the planner has no wall-clock budget).
         has_boxes: the episode has obstacle boxes.
+        target_box_rotation: (3, 3) the axes, in the object frame, of the target's observed box
+            (:attr:`~seqspa.objects.ObjectModel.planning_box`; identity: axis-aligned).
         requests: a list every planning request is appended to, or None.
     """
 
@@ -107,6 +117,7 @@ class LoopContext:
     acceleration_limit: NDArray[np.float64]
     deterministic: bool
     has_boxes: bool
+    target_box_rotation: NDArray[np.float64]
     requests: list | None
 
 
@@ -147,6 +158,7 @@ def make_context(
         acceleration_limit=np.asarray(robot_model().spec.acceleration_limit, dtype=np.float64),
         deterministic=deterministic,
         has_boxes=bool(spec.obstacles),
+        target_box_rotation=_target_box_rotation(object_entry(spec.object_name)),
         requests=requests,
     )
 

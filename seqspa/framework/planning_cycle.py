@@ -69,7 +69,7 @@ def planning_obstacles(ctx: LoopContext, t: float, q0: NDArray[np.float64]) -> l
     obstacles.append(
         Obstacle(
             target.half_extents,
-            perception.target_pose(t)[:3, :3],
+            perception.target_pose(t)[:3, :3] @ ctx.target_box_rotation,
             perception.motion("target", t),
             clearance_m=s.target_clearance_m,
             gripper_clearance_m=s.target_gripper_clearance_m or 0.0,
