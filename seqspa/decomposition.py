@@ -10,8 +10,8 @@ parts become the collision shape of the grasp build's lift test, of the open-gri
 sampler and the pregrasp filter, and of the episode's URDF. Convex objects keep their hull.
 
 Why 0.75 [R]: the real YCB scans of ``../shared/ycb`` (bottles, cans, boxes) fill 84-94 % of their
-hull and the shipped stand-ins 97-100 %, so none of them changes; the generated mug fills 28 %, the
-bowl 19 %. Open meshes (no volume) are not decomposed in ``"auto"`` mode.
+hull and the shipped stand-ins 97-100 %, so none of them changes; the generated mug fills 33 %, the
+bowl 21 %. Open meshes (no volume) are not decomposed in ``"auto"`` mode.
 
 Cache. Parts depend only on the mesh (:attr:`~seqspa.objects.ObjectModel.digest`) and the settings,
 so they are stored as one OBJ file, one ``o part_<k>`` per part (the file pybullet loads as a

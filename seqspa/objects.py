@@ -122,11 +122,6 @@ class ObjectModel:
     decomposition: DecompositionSettings | None = None
 
     @property
-    def collision_shapes(self) -> tuple[ConvexPart, ...]:
-        """The convex shapes physics and the open-gripper checks collide: the parts, else the hull."""
-        return self.collision_parts or ((self.hull_vertices, self.hull_faces),)
-
-    @property
     def fill(self) -> float | None:
         """The fraction of its convex hull the closed mesh fills (1: convex); None for an open mesh."""
         if not self.watertight:

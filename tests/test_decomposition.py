@@ -52,7 +52,6 @@ def test_the_five_convex_objects_keep_their_hull(name):
     obj = load_object(name)
     assert obj.collision_parts == () and obj.decomposition is None
     assert obj.fill is not None and obj.fill > 0.95
-    assert len(obj.collision_shapes) == 1
 
 
 def test_parts_files_round_trip(tmp_path):

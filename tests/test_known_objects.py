@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 
 import pytest
@@ -73,6 +74,7 @@ def test_shipped_objects_and_builds_record_where_the_mass_came_from():
     shipped = load_object("sugar_box")
     assert shipped.mass_kg == 0.514 and shipped.mass_source == "known_objects"
     assert load_object("sugar_box", mass_kg=0.6).mass_source == "given"
-    settings = small_build(seed=1, surface_points=400)
+    # (the metadata, not the count: some of the 10 candidates of this small build never lift)
+    settings = dataclasses.replace(small_build(seed=1, surface_points=400), min_grasps=0)
     meta = build_database(shipped, settings).metadata["object"]
     assert meta["mass_kg"] == 0.514 and meta["mass_source"] == "known_objects"

@@ -33,7 +33,7 @@ class ObjectCollider:
     """Collision queries of boxes against one object, in its frame O.
 
     Args:
-        obj: the object; its :attr:`~seqspa.objects.ObjectModel.collision_shapes` are what boxes hit.
+        obj: the object: boxes hit its convex hull, or its ``collision_parts`` when it has them.
     """
 
     def __init__(self, obj: ObjectModel) -> None:
