@@ -258,8 +258,8 @@ def test_wander_condition_stays_in_reach_and_in_its_speed_range() -> None:
     assert directions == {-1.0, 1.0}
 
 
-@pytest.mark.parametrize("condition", (8, 9, 10))
-def test_the_harder_conditions_start_clear_of_the_arm_at_home(condition: int) -> None:
+@pytest.mark.parametrize("condition", (2, 3, 4, 5, 8, 9, 10))
+def test_every_condition_starts_clear_of_the_arm_at_home(condition: int) -> None:
     """No obstacle box starts within 3 cm of the arm's link OBBs at HOME (the planner's OBB test)."""
     from seqspa.planning import Obstacle, Planner
     from seqspa.robot import HOME_Q, Robot
@@ -270,3 +270,18 @@ def test_the_harder_conditions_start_clear_of_the_arm_at_home(condition: int) ->
         for box in spec.obstacles:
             obstacle = Obstacle.box(box.start, box.half_extents, rot_z(box.yaw))
             assert not planner.in_collision(HOME_Q, 0.0, [obstacle], 0.03), (condition, spec.seed, box.name)
+
+
+def test_an_external_box_drawn_into_the_arm_is_drawn_again() -> None:
+    """Fault campaign seed 29, condition 4, mustard bottle, trial 3: the external box started in the
+    upper arm (a collision at t = 0.004 s in every class, the clean one too). Its start is now drawn
+    again while it is within 5 cm of the arm at HOME; an episode whose first draw is clear keeps it."""
+    from seqspa.planning import Obstacle, Planner
+    from seqspa.robot import HOME_Q, Robot
+    from seqspa.se3 import rot_z
+
+    planner = Planner(Robot())
+    spec = make_episode(4, "mustard_bottle", 1446150810)
+    (box,) = spec.obstacles
+    obstacle = Obstacle.box(box.start, box.half_extents, rot_z(box.yaw))
+    assert not planner.in_collision(HOME_Q, 0.0, [obstacle], 0.03)

@@ -41,7 +41,8 @@ class EpisodeSettings:
     time_limit_s: float | None = None  # None: the spec's (30 s)
     tracking: TrackingSettings = field(default_factory=TrackingSettings)
     # the newest observation of the target or a moving obstacle older than this is stale: the loop
-    # neither plans nor follows a trajectory on it (it brakes and waits), s (normal: <= 0.1 s)
+    # neither plans nor follows a trajectory on it (it brakes and waits), s (normal: <= 0.1 s); [R]
+    # tuned on fault-campaign seed 23: 0.5 s lost fewer latency episodes but let two collide
     stale_observation_s: float = 0.25
     faults: FaultSettings = field(
         default_factory=FaultSettings

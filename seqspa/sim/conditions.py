@@ -21,7 +21,8 @@ Conditions (ranges exactly as METHOD.md 12.2; choices that the table leaves open
 4. 1 + one external box (sides U[0.08, 0.15] m) on a line along the belt at y = r + U[-0.1, 0.1] m,
    centre height U[0.2, 0.8] m, starting at x0 + U[-0.3, 0.3] m with speed U[0.05, 0.15] m/s in a
    random direction; 1-3 speed steps at times U[1, 8] s (our choice), each a new speed U[0.05, 0.15]
-   m/s, reversing the direction with probability 0.3.
+   m/s, reversing the direction with probability 0.3. Size and start are drawn again while the
+   start is within 5 cm of the arm at HOME (it must not start in collision).
 5. 1 + one static (random region), one belt box and one external box, each as in 2-4.
 6. 1 with 3-5 sharp speed changes, each a new speed U[0.05, 0.10] m/s, direction kept, at intervals of
    U[1, 3] s.
@@ -353,14 +354,24 @@ def _external_box(
     x0: float,
     r: float,
     name: str,
+    arm,
     speed_range: tuple[float, float] = EXTERNAL_SPEED_M_S,
 ) -> ObstacleSpec:
-    sides = rng.uniform(*EXTERNAL_SIDE_M, size=3)
-    start = (
-        x0 + rng.uniform(*EXTERNAL_DX_M),
-        r + rng.uniform(*EXTERNAL_DY_M),
-        rng.uniform(*EXTERNAL_HEIGHT_M),
-    )
+    """The external box: size and start drawn again while the start is within
+    ``STATIC_ARM_CLEARANCE_M`` of the arm's home-pose boxes ``arm`` (an episode must not start in
+    collision; the first draw, kept whenever it is clear, is what it always was)."""
+    lower, upper = arm
+    while True:
+        sides = rng.uniform(*EXTERNAL_SIDE_M, size=3)
+        start = (
+            x0 + rng.uniform(*EXTERNAL_DX_M),
+            r + rng.uniform(*EXTERNAL_DY_M),
+            rng.uniform(*EXTERNAL_HEIGHT_M),
+        )
+        reach = sides / 2 + STATIC_ARM_CLEARANCE_M
+        box_lower, box_upper = np.asarray(start) - reach, np.asarray(start) + reach
+        if not np.any(np.all((lower <= box_upper) & (upper >= box_lower), axis=1)):
+            break
     profile = _external_profile(rng, speed_range)
     half_x, half_y, half_z = (float(v) for v in sides / 2)
     return ObstacleSpec("external", name, (half_x, half_y, half_z), start, 0.0, profile)
@@ -546,9 +557,9 @@ def make_episode(condition: int, object_name: str, seed: int, belt: BeltPose | N
     if condition in (3, 5, 8):
         obstacles.append(_belt_box(rng, target, "belt_0"))
     if condition in (4, 5):
-        obstacles.append(_external_box(rng, x0, r, "external_0"))
+        obstacles.append(_external_box(rng, x0, r, "external_0", arm))
     if condition == 8:
-        obstacles.append(_external_box(rng, x0, r, "external_0", FAST_EXTERNAL_SPEED_M_S))
+        obstacles.append(_external_box(rng, x0, r, "external_0", arm, FAST_EXTERNAL_SPEED_M_S))
     if condition == 9:
         arm = (
             _home_boxes() if pose is None else canonical_bounds(*_home_boxes(), pose, float(r), upright=False)
