@@ -166,6 +166,14 @@ def _bowl_profile(segments: int = 10) -> list[tuple[float, float]]:
     return [(0.0, 0.0), (foot, 0.0), *outer, (rim - 0.5 * wall, h + 0.001), *inner[:-1], (0.0, 0.006)]
 
 
+def _bottle(
+    body_top: float, a: float, b: float, neck: list[tuple[float, float, float]], exponent: float
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """A bottle: a body of half sizes a x b (m) with a 3 mm bottom chamfer up to body_top (m), then
+    the shoulder / cap rings ``neck`` ((z, a, b), m)."""
+    return loft(_bevelled(0.0, body_top, a, b, 0.003)[:-1] + neck, exponent=exponent, segments=64)
+
+
 def _generated_shape(name: str) -> tuple[NDArray[np.float64], NDArray[np.int64], str]:
     """(vertices, faces, description) of a generated object, bottom at z = 0 (recentred later)."""
     trimesh = import_trimesh()
@@ -180,24 +188,12 @@ def _generated_shape(name: str) -> tuple[NDArray[np.float64], NDArray[np.int64],
         v, f = loft(_bevelled(0.0, 0.082, 0.025, 0.0485, 0.002), exponent=6.0, segments=64)
         return v, f, "rounded box 0.050 x 0.097 x 0.082 m"
     if name == "mustard_bottle":  # oval body 0.050 x 0.085, shoulder, cap; 0.175 m tall
-        rings = _bevelled(0.0, 0.128, 0.025, 0.0425, 0.003)[:-1] + [
-            (0.140, 0.022, 0.036),
-            (0.150, 0.016, 0.024),
-            (0.155, 0.012, 0.013),
-            (0.172, 0.012, 0.012),
-            (0.175, 0.009, 0.009),
-        ]
-        v, f = loft(rings, exponent=3.0, segments=64)
+        neck = ((0.140, 0.022, 0.036), (0.150, 0.016, 0.024), (0.155, 0.012, 0.013), (0.172, 0.012, 0.012))
+        v, f = _bottle(0.128, 0.025, 0.0425, [*neck, (0.175, 0.009, 0.009)], exponent=3.0)
         return v, f, "oval bottle 0.050 x 0.085 x 0.175 m with shoulder and cap"
     if name == "bleach_cleanser":  # rounded body 0.065 x 0.098, shoulder, cap; 0.250 m tall
-        rings = _bevelled(0.0, 0.190, 0.0325, 0.049, 0.003)[:-1] + [
-            (0.205, 0.028, 0.038),
-            (0.218, 0.020, 0.024),
-            (0.224, 0.017, 0.017),
-            (0.247, 0.017, 0.017),
-            (0.250, 0.014, 0.014),
-        ]
-        v, f = loft(rings, exponent=4.0, segments=64)
+        neck = ((0.205, 0.028, 0.038), (0.218, 0.020, 0.024), (0.224, 0.017, 0.017), (0.247, 0.017, 0.017))
+        v, f = _bottle(0.190, 0.0325, 0.049, [*neck, (0.250, 0.014, 0.014)], exponent=4.0)
         return v, f, "rounded bottle 0.065 x 0.098 x 0.250 m with shoulder and cap"
     if name == "mug":
         mesh = _mug_mesh()

@@ -63,6 +63,7 @@ from seqspa.object_registry import object_entry
 from seqspa.objects import OBJECT_NAMES
 from seqspa.sim.belt_layout import canonical_bounds, on_belt
 from seqspa.sim.belt_pose import BeltPose
+from seqspa.sim.obstacle_spec import ObstacleSpec, SpeedProfile  # (re-exported: part of the spec)
 from seqspa.sim.wander import WanderPath
 
 CONDITIONS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10)
@@ -130,75 +131,6 @@ WANDER_REACH_M = (0.30, 0.70)  # condition 10: every curve point this far from t
 WANDER_TABLE_MARGIN_M = 0.12  # condition 10: the table extends this far beyond the curve
 WANDER_TABLE_BASE_CLEARANCE_M = 0.15  # condition 10: the table keeps this far from the base axis
 _SEED_SALT = 20261213  # keeps these streams apart from other seeded generators of the project
-
-
-@dataclass(frozen=True)
-class SpeedProfile:
-    """Piecewise-constant signed speed: ``speeds[i]`` holds from ``times[i]`` to ``times[i + 1]``.
-
-    Attributes:
-        times: (n,) change times, s, increasing, ``times[0] = 0``.
-        speeds: (n,) signed speeds, m/s (linear: along +x; circular: tangential, + = counter-clockwise).
-    """
-
-    times: tuple[float, ...]
-    speeds: tuple[float, ...]
-
-    def speed(self, t: float) -> float:
-        """The signed speed at time t (s), m/s (the first speed before 0)."""
-        index = int(np.searchsorted(np.asarray(self.times), t, side="right")) - 1
-        return self.speeds[max(index, 0)]
-
-    def distance(self, t: float) -> float:
-        """Signed distance travelled from 0 to t (s), m (0 for t <= 0)."""
-        if t <= 0.0:
-            return 0.0
-        bounds = (*self.times[1:], math.inf)
-        total = 0.0
-        for start, end, speed in zip(self.times, bounds, self.speeds, strict=True):
-            if t <= start:
-                break
-            total += speed * (min(t, end) - start)
-        return total
-
-
-@dataclass(frozen=True)
-class ObstacleSpec:
-    """One box obstacle.
-
-    Attributes:
-        kind: ``"static"`` (fixed), ``"belt"`` (resting on the belt, carried by it) or ``"external"``
-            (kinematic, flying along x on its own speed profile).
-        name: unique name in the episode (``static_0``, ``belt_0``, ``external_0``).
-        half_extents: (3,) half sizes along the box axes, m.
-        start: (3,) centre at t = 0, m (belt boxes: resting on the belt, z = half height).
-        yaw: rotation about world z, rad.
-        profile: the external box's speed along :attr:`direction` (None for the others; belt boxes
-            move with the belt's profile).
-        direction: (3,) the unit direction an external box flies along (the belt's direction; world
-            x on the default belt).
-        pitch_rad: rotation about the box's own y axis after the yaw, rad (a box riding a sloped
-            belt; 0 otherwise).
-    """
-
-    kind: str
-    name: str
-    half_extents: tuple[float, float, float]
-    start: tuple[float, float, float]
-    yaw: float = 0.0
-    profile: SpeedProfile | None = None
-    direction: tuple[float, float, float] = (1.0, 0.0, 0.0)
-    pitch_rad: float = 0.0
-
-    def nominal_center(self, t: float) -> NDArray[np.float64]:
-        """Centre (3,) at time t (s), m, for static and external boxes (belt boxes: see the world)."""
-        center = np.array(self.start, dtype=np.float64)
-        if self.profile is not None:
-            if self.direction == (1.0, 0.0, 0.0):
-                center[0] += self.profile.distance(t)
-            else:
-                center += self.profile.distance(t) * np.asarray(self.direction, dtype=np.float64)
-        return center
 
 
 @dataclass(frozen=True)
@@ -369,8 +301,7 @@ def _external_box(
             rng.uniform(*EXTERNAL_HEIGHT_M),
         )
         reach = sides / 2 + STATIC_ARM_CLEARANCE_M
-        box_lower, box_upper = np.asarray(start) - reach, np.asarray(start) + reach
-        if not np.any(np.all((lower <= box_upper) & (upper >= box_lower), axis=1)):
+        if not np.any(_overlap(np.asarray(start) - reach, np.asarray(start) + reach, lower, upper)):
             break
     profile = _external_profile(rng, speed_range)
     half_x, half_y, half_z = (float(v) for v in sides / 2)

@@ -232,8 +232,8 @@ class World(PybulletSession):
         p.changeDynamics(self._target, -1, lateralFriction=friction, physicsClientId=c)
         info = p.getDynamicsInfo(self._target, -1, physicsClientId=c)
         self._target_inertial = (list(info[3]), list(info[4]))  # O_T_inertial (position, xyzw)
-        # the target's observed box: half sizes along the axes target_box_rotation (in O)
-        self.target_half_extents, self.target_box_rotation = model.planning_box
+        # the half sizes of the target's planning box (its axes in O: LoopContext.target_box_rotation)
+        self.target_half_extents = model.planning_box[0]
         pose = np.eye(4)
         pose[:3, :3] = rot_z(spec.target_yaw_rad)
         pose[:3, 3] = [*spec.target_start, -model.bottom_z + 5e-4]
