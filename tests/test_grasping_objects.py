@@ -56,7 +56,14 @@ def test_box_inertia_is_the_analytic_one():
 def test_the_shipped_assets_are_what_the_generator_writes(name):
     shipped = load_object(name)
     generated = generate_object(name, DecompositionSettings(mode="never"))  # (parts: test_decomposition)
-    np.testing.assert_allclose(shipped.vertices, generated.vertices, atol=1e-6)
+    # The same surface, not the same vertex list: the mug's booleans triangulate differently across
+    # manifold3d versions (3.5: 2488 vertices, 4.0: 2282, both within 1 um of each other).
+    np.testing.assert_allclose(shipped.mesh().bounds, generated.mesh().bounds, atol=1e-6)
+    np.testing.assert_allclose(shipped.inertia, generated.inertia, rtol=1e-4, atol=1e-9)
+    assert shipped.mesh().volume == pytest.approx(generated.mesh().volume, rel=1e-5)
+    for a, b in ((shipped, generated), (generated, shipped)):
+        gap = np.abs(trimesh.proximity.signed_distance(a.mesh(), b.vertices))
+        assert gap.max() < 1e-5, f"{name}: the generated surface is {gap.max():.2e} m off the shipped one"
     info = json.loads((objects_dir() / f"{name}.json").read_text())
     assert info["mass_kg"] == (YCB_MASSES_KG[name] if name in OBJECT_NAMES else generated.mass_kg)
     assert (objects_dir() / f"{name}.urdf").is_file()
