@@ -500,6 +500,30 @@ class PlannerSettings:
     def relative_decrease_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def rescue_candidates(self) -> int:
+        """
+        at most this many failed candidates rescued, the earliest arrivals
+        """
+    @rescue_candidates.setter
+    def rescue_candidates(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rescue_feasibility_restart_factor(self) -> float:
+        """
+        the rescue's feasibility restart factor
+        """
+    @rescue_feasibility_restart_factor.setter
+    def rescue_feasibility_restart_factor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rescue_max_iterations(self) -> int:
+        """
+        L-BFGS iterations of the rescue of a request with no valid candidate (0: none)
+        """
+    @rescue_max_iterations.setter
+    def rescue_max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def segment_duration_s(self) -> float:
         """
         target knot span, s

@@ -199,7 +199,10 @@ void bind_planning(py::module_& m) {
       .def_readwrite("threads", &PlannerSettings::threads, "worker threads for several pregrasps (1 = the calling thread only)")
       .def_readwrite("plan_all", &PlannerSettings::plan_all, "optimize every pregrasp (else skip those that cannot beat a valid one)")
       .def_readwrite("stage_retries", &PlannerSettings::stage_retries, "searches again after a meeting whose grasp stages are blocked")
-      .def_readwrite("stage_retry_step_s", &PlannerSettings::stage_retry_step_s, "each from this long after the blocked meeting, s");
+      .def_readwrite("stage_retry_step_s", &PlannerSettings::stage_retry_step_s, "each from this long after the blocked meeting, s")
+      .def_readwrite("rescue_max_iterations", &PlannerSettings::rescue_max_iterations, "L-BFGS iterations of the rescue of a request with no valid candidate (0: none)")
+      .def_readwrite("rescue_feasibility_restart_factor", &PlannerSettings::rescue_feasibility_restart_factor, "the rescue's feasibility restart factor")
+      .def_readwrite("rescue_candidates", &PlannerSettings::rescue_candidates, "at most this many failed candidates rescued, the earliest arrivals");
 
   py::class_<BodyMotion>(m, "BodyMotion", "A Bezier motion with linear head and tail (seqspa Motion).")
       .def(py::init([](const Real<Eigen::Matrix<double, Eigen::Dynamic, 3>>& points, double t_start,

@@ -66,6 +66,10 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
   require(s.stage_retries >= 0 && s.stage_retries <= 100 && std::isfinite(s.stage_retry_step_s) &&
               s.stage_retry_step_s > 0.0,
           "PlannerSettings: stage_retries must be in [0, 100] and stage_retry_step_s finite and > 0");
+  require(s.rescue_max_iterations >= 0 && s.rescue_max_iterations <= 1000 && s.rescue_candidates >= 0 &&
+              s.rescue_feasibility_restart_factor >= 1.0 && s.rescue_feasibility_restart_factor <= 1e6,
+          "PlannerSettings: rescue_max_iterations must be in [0, 1000], rescue_candidates >= 0 and "
+          "rescue_feasibility_restart_factor in [1, 1e6]");
   // Every real-valued field finite (NaN passes none of the comparisons that use it later).
   const std::pair<const char*, double> reals[] = {
       {"intersection_t_min_s", s.intersection_t_min_s},
@@ -102,7 +106,8 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
       {"feasibility_restart_factor", s.feasibility_restart_factor},
       {"lifted_elbow_rad", s.lifted_elbow_rad},
       {"approach_guess_backoff_m", s.approach_guess_backoff_m},
-      {"approach_guess_lead_s", s.approach_guess_lead_s}};
+      {"approach_guess_lead_s", s.approach_guess_lead_s},
+      {"rescue_feasibility_restart_factor", s.rescue_feasibility_restart_factor}};
   for (const auto& [name, value] : reals) {
     require(std::isfinite(value), std::string("PlannerSettings: ") + name + " must be finite");
   }
@@ -248,11 +253,16 @@ bool Planner::meet_later(const PlanRequest& request, Candidate& c, PlannerWorksp
   return false;
 }
 
-void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws) const {
+void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspace& ws, bool rescue) const {
   refine(request, c, ws);
   const auto start_time = Clock::now() - std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(c.intersection_time_s));
+  const double earlier_work_s = rescue ? c.solve_time_s - c.intersection_time_s - c.stage_check_time_s : 0.0;
   const PlannerSettings& s = settings_;
+  // the rescue's effort (PlannerSettings::rescue_max_iterations); the first run's otherwise
+  const int max_iterations = rescue ? s.rescue_max_iterations : s.max_iterations;
+  const bool collision_restart = rescue || s.collision_restart;
+  const double feasibility_restart_factor = rescue ? s.rescue_feasibility_restart_factor : s.feasibility_restart_factor;
   const Intersection& hit = c.intersection;
   const int K = std::max(s.min_segments, static_cast<int>(std::ceil(hit.duration / s.segment_duration_s - 1e-9)));
   const double dt = hit.duration / K;
@@ -287,13 +297,13 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   };
   LbfgsOptions options;
   options.memory = s.lbfgs_memory;
-  options.max_iterations = s.max_iterations;
+  options.max_iterations = max_iterations;
   options.gradient_tolerance = s.gradient_tolerance;
   options.relative_decrease_tolerance = s.relative_decrease_tolerance;
   options.time_budget_s = s.time_budget_s > 0 ? std::max(1e-6, s.time_budget_s - seconds_since(start_time)) : 0.0;
 
   ControlPoints Q;
-  if (s.accept_valid_initial) {
+  if (s.accept_valid_initial && !rescue) {
     // The min-jerk spline already clear of every obstacle by its clearance and within the limits:
     // L-BFGS could only smooth it a little further; keep it if it validates.
     Eigen::VectorXd g;
@@ -335,12 +345,12 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
       c.validation_time_s += seconds_since(validate_start);
       const double remaining = s.time_budget_s - seconds_since(start_time);
       if (attempt > 0 || (s.time_budget_s > 0 && remaining <= 0)) break;
-      if (c.status == PlanStatus::Collision && s.collision_restart) {
+      if (c.status == PlanStatus::Collision && collision_restart) {
         ws.cost.set_collision_weight(2.0 * s.collision_weight);  // EGO-style restart, once
       } else if (c.status == PlanStatus::SelfCollision && ws.cost.self_collision_weight() == 0.0) {
         ws.cost.set_self_collision_weight(s.collision_weight);  // the arm's own field, from now on
-      } else if (c.status == PlanStatus::LimitViolation && s.feasibility_restart_factor > 1.0) {
-        ws.cost.set_feasibility_weight(s.feasibility_restart_factor * s.feasibility_weight);
+      } else if (c.status == PlanStatus::LimitViolation && feasibility_restart_factor > 1.0) {
+        ws.cost.set_feasibility_weight(feasibility_restart_factor * s.feasibility_weight);
       } else {
         break;
       }
@@ -384,7 +394,7 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   ws.cost.evaluate(*reported, g);
   c.cost = ws.cost.breakdown();
   c.arrival_time = request.t_now + hit.duration;
-  c.solve_time_s = seconds_since(start_time) + c.stage_check_time_s;
+  c.solve_time_s = seconds_since(start_time) + c.stage_check_time_s + earlier_work_s;
 }
 
 Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::lifted_knots(
@@ -449,6 +459,41 @@ Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::approach_knots(
     held.col(m) += (std::pow(u, a) * std::pow(1.0 - u, 3.0) / height) * dq;
   }
   return held;
+}
+
+void Planner::rescue(const PlanRequest& request, std::vector<Candidate>& candidates, PlannerWorkspace& ws) const {
+  if (settings_.rescue_max_iterations == 0 || settings_.rescue_candidates == 0) return;
+  std::vector<std::size_t> failed;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const PlanStatus status = candidates[k].status;
+    if (status == PlanStatus::Ok) return;  // a valid one: nothing to rescue
+    if (status == PlanStatus::Collision || status == PlanStatus::SelfCollision ||
+        status == PlanStatus::LimitViolation) {
+      failed.push_back(k);
+    }
+  }
+  std::sort(failed.begin(), failed.end(), [&](std::size_t a, std::size_t b) {
+    const double ta = candidates[a].arrival_time, tb = candidates[b].arrival_time;
+    return ta < tb || (ta == tb && a < b);
+  });
+  // In order of arrival, until the rest cannot win against a rescued one (as in the lazy pass).
+  double earliest_ok = INFINITY;
+  std::vector<std::pair<std::size_t, double>> valid;  // (k, arrival) of the rescued ones
+  const auto cannot_win = [&](std::size_t k, double arrival) {
+    if (arrival > earliest_ok + 0.05) return true;
+    for (const auto& [w, arrival_w] : valid)
+      if (w < k && arrival_w <= arrival) return true;
+    return false;
+  };
+  if (failed.size() > static_cast<std::size_t>(settings_.rescue_candidates)) failed.resize(settings_.rescue_candidates);
+  for (const std::size_t k : failed) {
+    Candidate& c = candidates[k];
+    if (cannot_win(k, c.arrival_time)) continue;
+    optimize(request, c, ws, true);
+    if (c.status != PlanStatus::Ok) continue;
+    earliest_ok = std::min(earliest_ok, c.arrival_time);
+    valid.emplace_back(k, c.arrival_time);
+  }
 }
 
 std::unique_ptr<PlannerWorkspace> Planner::take_workspace() const {
@@ -581,6 +626,7 @@ PlanResult Planner::plan(const PlanRequest& given) const {
       if (meet_later(request, c, ws, can_win)) optimize_candidate(k, c, ws);
     });
   }
+  rescue(request, result.candidates, *own);
   // The earliest valid arrival; within 0.05 s the earlier pregrasp in the request (lower f) wins.
   double earliest = INFINITY;
   for (const auto& c : result.candidates)

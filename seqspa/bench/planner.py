@@ -374,6 +374,7 @@ def corpus_settings() -> dict[str, PlannerSettings]:
             max_iterations=20,
             collision_restart=True,
             feasibility_restart_factor=30.0,
+            rescue_max_iterations=0,  # as it was shipped: the effort everywhere, no rescue
         ),
     }
 

@@ -80,6 +80,12 @@ class PlannerSettings:
     # stage_retry_step_s (s) after the blocked one (0: the candidate is dropped)
     stage_retries: int = 8
     stage_retry_step_s: float = 0.5
+    # no candidate valid: the first rescue_candidates (by arrival) of the optimized ones that failed
+    # (collision, self-collision, limits) are optimized again with this many iterations per run, the
+    # collision restart and this feasibility restart factor (0 iterations or candidates: no rescue)
+    rescue_max_iterations: int = 20
+    rescue_feasibility_restart_factor: float = 30.0
+    rescue_candidates: int = 1
 
     def to_core(self) -> _core.PlannerSettings:
         """The C++ struct with the same values (the C++ planner validates ranges)."""

@@ -123,8 +123,13 @@ class Planner {
   bool meet_later(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws,
                   const std::function<bool(const Candidate&)>& can_win = nullptr) const;
 
-  /// Spline fit, L-BFGS and validation of a candidate whose intersection was found (refined first).
-  void optimize(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws) const;
+  /// Spline fit, L-BFGS and validation of a candidate whose intersection was found (refined first);
+  /// `rescue`: again, with the rescue's effort (PlannerSettings::rescue_max_iterations), from the guesses.
+  void optimize(const PlanRequest& request, Candidate& candidate, PlannerWorkspace& ws, bool rescue = false) const;
+
+  /// When no candidate is valid: the optimized ones that failed (collision, self-collision, limits)
+  /// optimized again with the rescue's effort, in order of arrival, while they can still win.
+  void rescue(const PlanRequest& request, std::vector<Candidate>& candidates, PlannerWorkspace& ws) const;
 
   /// Throws Error naming the offending field.
   void validate_request(const PlanRequest& request) const;

@@ -74,6 +74,13 @@ struct PlannerSettings {
   /// times, each from stage_retry_step_s after the blocked one (0: the candidate is dropped).
   int stage_retries = 8;
   double stage_retry_step_s = 0.5;  ///< s
+  /// A request whose every optimized candidate failed (collision, self-collision or a limit) is
+  /// rescued: the first rescue_candidates of them by arrival are optimized again with this many
+  /// L-BFGS iterations per run, the collision restart and rescue_feasibility_restart_factor
+  /// (rescue_max_iterations = 0 or rescue_candidates = 0: no rescue).
+  int rescue_max_iterations = 20;
+  double rescue_feasibility_restart_factor = 30.0;
+  int rescue_candidates = 1;
 };
 
 }  // namespace seqspa
