@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.se3 import quaternion_xyzw
+
 __all__ = ["EpisodeTrace", "PlanRecord", "TraceSample"]
 
 
@@ -39,6 +41,11 @@ class TraceSample:
         target_predicted: (3,) where the loop believes the target is at t (its prediction or latest
             observation moved on), m; None before the first observation.
         obstacles: name -> (3,) true box-centre position, m.
+        target_xyzw: (4,) the target's true orientation, quaternion (x, y, z, w); None in traces
+            made before it was recorded.
+        obstacles_xyzw: name -> (4,) each obstacle's true orientation, quaternion (x, y, z, w).
+        gripper_opening_m: the distance between the fingers' zero positions, m (0 closed, 0.085
+            open); None in traces made before it was recorded.
     """
 
     t: float
@@ -49,6 +56,9 @@ class TraceSample:
     target: NDArray[np.float64]
     target_predicted: NDArray[np.float64] | None
     obstacles: dict[str, NDArray[np.float64]]
+    target_xyzw: NDArray[np.float64] | None = None
+    obstacles_xyzw: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    gripper_opening_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -138,6 +148,7 @@ class EpisodeTrace:
         if "target" in perception.latest:
             predicted = np.asarray(perception.target_pose(t)[:3, 3], dtype=np.float64)
         states = world.true_states()
+        opening = getattr(world, "gripper_opening", None)  # (robot interfaces without fingers: None)
         return TraceSample(
             t=t,
             stage=loop.stage,
@@ -147,6 +158,11 @@ class EpisodeTrace:
             target=states["target"].position.copy(),
             target_predicted=predicted,
             obstacles={name: s.position.copy() for name, s in states.items() if name != "target"},
+            target_xyzw=np.array(quaternion_xyzw(states["target"].rotation)),
+            obstacles_xyzw={
+                name: np.array(quaternion_xyzw(s.rotation)) for name, s in states.items() if name != "target"
+            },
+            gripper_opening_m=None if opening is None else float(opening()),
         )
 
     def times(self) -> NDArray[np.float64]:
@@ -175,6 +191,9 @@ class EpisodeTrace:
                     "target": vec(s.target),
                     "target_predicted": vec(s.target_predicted),
                     "obstacles": {k: vec(v) for k, v in s.obstacles.items()},
+                    "target_xyzw": vec(s.target_xyzw),
+                    "obstacles_xyzw": {k: vec(v) for k, v in s.obstacles_xyzw.items()},
+                    "gripper_opening_m": s.gripper_opening_m,
                 }
                 for s in self.samples
             ],
@@ -190,3 +209,74 @@ class EpisodeTrace:
                 for p in self.plans
             ],
         }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> EpisodeTrace:
+        """The trace of a :meth:`to_dict` dict (samples and plans; no pictures, no loop inputs).
+
+        Raises:
+            ValueError: a missing field or one of the wrong shape, naming it (``samples[3].q``).
+        """
+        trace = cls(rate_hz=float(_field(data, "rate_hz", "trace")))
+        for i, row in enumerate(_field(data, "samples", "trace")):
+            where = f"samples[{i}]"
+            predicted = _field(row, "target_predicted", where)
+            xyzw = row.get("target_xyzw")
+            opening = row.get("gripper_opening_m")
+            trace.samples.append(
+                TraceSample(
+                    t=float(_field(row, "t", where)),
+                    stage=str(_field(row, "stage", where)),
+                    q=_array(_field(row, "q", where), (6,), f"{where}.q"),
+                    q_cmd=_array(_field(row, "q_cmd", where), (6,), f"{where}.q_cmd"),
+                    tcp=_array(_field(row, "tcp", where), (3,), f"{where}.tcp"),
+                    target=_array(_field(row, "target", where), (3,), f"{where}.target"),
+                    target_predicted=None
+                    if predicted is None
+                    else _array(predicted, (3,), f"{where}.target_predicted"),
+                    obstacles={
+                        k: _array(v, (3,), f"{where}.obstacles.{k}")
+                        for k, v in _field(row, "obstacles", where).items()
+                    },
+                    target_xyzw=None if xyzw is None else _array(xyzw, (4,), f"{where}.target_xyzw"),
+                    obstacles_xyzw={
+                        k: _array(v, (4,), f"{where}.obstacles_xyzw.{k}")
+                        for k, v in row.get("obstacles_xyzw", {}).items()
+                    },
+                    gripper_opening_m=None if opening is None else float(opening),
+                )
+            )
+        for i, row in enumerate(_field(data, "plans", "trace")):
+            where = f"plans[{i}]"
+            times = _array(_field(row, "times_s", where), (-1,), f"{where}.times_s")
+            trace.plans.append(
+                PlanRecord(
+                    delivered_s=float(_field(row, "delivered_s", where)),
+                    pregrasp_index=int(_field(row, "pregrasp_index", where)),
+                    times_s=times,
+                    q=_array(_field(row, "q", where), (len(times), 6), f"{where}.q"),
+                    predicted_target=_array(
+                        _field(row, "predicted_target", where), (len(times), 3), f"{where}.predicted_target"
+                    ),
+                    trajectory_type=str(row.get("trajectory_type", "Trajectory")),
+                )
+            )
+        return trace
+
+
+def _field(row: Any, key: str, where: str) -> Any:
+    """``row[key]``, or a ValueError naming ``where.key`` when row is no dict or lacks it."""
+    if not isinstance(row, dict) or key not in row:
+        raise ValueError(f"trace: {where}.{key} is missing")
+    return row[key]
+
+
+def _array(value: Any, shape: tuple[int, ...], where: str) -> NDArray[np.float64]:
+    """value as a float array of ``shape`` (-1: any length), or a ValueError naming ``where``."""
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"trace: {where} is not an array of numbers") from None
+    if array.ndim != len(shape) or any(n not in (-1, m) for n, m in zip(shape, array.shape, strict=True)):
+        raise ValueError(f"trace: {where} has shape {array.shape}, expected {shape}")
+    return array
