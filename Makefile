@@ -33,7 +33,7 @@ $(VENV)/.installed: $(VENV)/.venv-ok $(SOURCES) | apt
 	    "pin==4.1.0" "coal==3.0.3" example-robot-data ninja "cmake>=3.20"
 	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation \
 	    -Cbuild-dir=$(BUILD_DIR) -Ccmake.define.SEQSPA_BUILD_TESTS=ON -Ccmake.define.SEQSPA_BUILD_BENCH=ON \
-	    ".[dev,bench,ray]"
+	    ".[dev,bench,ray,viz]"
 	touch $@
 
 demo: setup

@@ -1,4 +1,4 @@
-"""The ``seqspa`` command line: ``seqspa demo``, ``urdf``, ``grasps ...``, ``bench run|report``."""
+"""The ``seqspa`` command line: ``seqspa demo``, ``replay``, ``urdf``, ``grasps``, ``bench run|report``."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import numpy as np
 
 from seqspa.cli_bench import add_bench_commands
 from seqspa.cli_objects import add_object_dir, one_object, register_dirs
+from seqspa.cli_replay import add_replay_command
 
 
 def _pregrasp_pose(position: tuple[float, float, float], yaw: float) -> np.ndarray:
@@ -43,6 +44,14 @@ def demo(args: argparse.Namespace) -> int:
         print(f"seqspa demo: {error}", file=sys.stderr)
         return 2
     frame_size = None if args.no_animation else ((240, 180) if args.test else (480, 360))
+    if args.rrd:
+        try:
+            from seqspa.viz.rerun_replay import import_rerun
+
+            import_rerun()
+        except ImportError as error:
+            print(f"seqspa demo: {error}", file=sys.stderr)
+            return 2
     output = run_demo(
         args.out,
         condition=args.condition,
@@ -52,6 +61,7 @@ def demo(args: argparse.Namespace) -> int:
         measured=args.measured,
         frame_size=frame_size,
         frame_rate_hz=4.0 if args.test else 10.0,
+        recording=args.rrd,
     )
     r = output.result
     outcome = "SUCCESS" if r.success else f"FAILURE ({r.failure})"
@@ -72,6 +82,10 @@ def demo(args: argparse.Namespace) -> int:
     if output.animation is not None:
         print(f"animation: {output.animation}")
     print(f"trajectory plot: {output.figure}")
+    if output.trace_file is not None:
+        print(f"trace: {output.trace_file} (3D replay: seqspa replay {output.trace_file})")
+    if output.recording is not None:
+        print(f"3D replay: {output.recording} (open it with: rerun {output.recording})")
     return 0 if r.success else 1
 
 
@@ -393,6 +407,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     demo_parser.add_argument("--no-animation", action="store_true", help="skip the GIF (faster)")
     demo_parser.add_argument("--test", action="store_true", help="small, few-frame animation (test suite)")
+    demo_parser.add_argument(
+        "--rrd", action="store_true", help="also write demo.rrd, a 3D replay for the Rerun viewer (extra viz)"
+    )
     demo_parser.set_defaults(handler=demo)
     kin_parser = commands.add_parser("kinematics", help="FK of home, IK of a pregrasp, a picture")
     kin_parser.add_argument("--out", default="kinematics.png", help="picture file (PNG)")
@@ -401,6 +418,7 @@ def main(argv: list[str] | None = None) -> int:
     urdf_parser = commands.add_parser("urdf", help="path of the combined robot URDF")
     urdf_parser.add_argument("--out", default=None, help="copy it to this file")
     urdf_parser.set_defaults(handler=urdf)
+    add_replay_command(commands)
     _add_grasps_commands(commands)
     add_bench_commands(commands)
     args = parser.parse_args(argv)

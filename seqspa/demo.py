@@ -3,7 +3,10 @@
 Condition 5 is the hardest linear case of the paper (static posts, a box riding the belt beside the
 target, an external box sweeping over the belt). The ``full`` method catches the target; the demo
 prints the outcome, writes an animation (GIF, pybullet's CPU renderer) and a figure of the joint
-trajectory with the predicted and true target paths.
+trajectory with the predicted and true target paths. It also saves its trace (``trace.json``,
+:mod:`seqspa.framework.trace_file`) and, with ``recording=True``, a 3D replay for the Rerun viewer
+(``demo.rrd``, :mod:`seqspa.viz.rerun_replay`, extra ``viz``); ``seqspa replay trace.json`` makes one
+later.
 
 By default planning time is charged as a fixed 5 ms per plan (``charge_planning_time="fixed"``), so the
 demo gives the same episode on every machine; ``measured=True`` charges the planner's real wall time.
@@ -40,6 +43,8 @@ class DemoOutput:
     trace: EpisodeTrace
     animation: Path | None
     figure: Path
+    trace_file: Path | None = None
+    recording: Path | None = None
 
 
 def run_demo(
@@ -51,8 +56,11 @@ def run_demo(
     measured: bool = False,
     frame_size: tuple[int, int] | None = (480, 360),
     frame_rate_hz: float = 10.0,
+    save_trace: bool = True,
+    recording: bool = False,
 ) -> DemoOutput:
-    """Run one episode and write ``demo.gif`` (unless ``frame_size`` is None) and ``demo_trajectory.png``.
+    """Run one episode and write ``demo.gif`` (unless ``frame_size`` is None), ``demo_trajectory.png``,
+    ``trace.json`` (unless ``save_trace`` is False) and ``demo.rrd`` (with ``recording``).
 
     Args:
         out_dir: directory for the files (created if missing).
@@ -61,7 +69,16 @@ def run_demo(
         measured: charge the planner's measured wall time (else a fixed 5 ms per plan, reproducible).
         frame_size: (width, height) of the animation's pictures, pixels; None: no animation.
         frame_rate_hz: animation frames per simulated second.
+        save_trace: write the trace with its scene (:func:`seqspa.framework.trace_file.save_trace`).
+        recording: write the 3D replay (needs the ``viz`` extra: ``pip install 'seqspa[viz]'``).
+
+    Raises:
+        ImportError: ``recording`` without rerun-sdk installed (checked before the episode runs).
     """
+    if recording:
+        from seqspa.viz.rerun_replay import import_rerun
+
+        import_rerun()  # a missing extra fails now, not after the episode
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     spec = make_episode(condition, object_name, seed)
@@ -76,7 +93,19 @@ def run_demo(
         + ("success" if result.success else f"failure: {result.failure}")
     )
     figure = plot_trace(trace, out / "demo_trajectory.png", title)
-    return DemoOutput(result, trace, animation, figure)
+    trace_file = rrd = None
+    if save_trace or recording:
+        from seqspa.framework.trace_file import save_trace as write_trace
+        from seqspa.framework.trace_scene import scene_of
+
+        scene = scene_of(spec, method)
+        if save_trace:
+            trace_file = write_trace(out / "trace.json", trace, scene)
+        if recording:
+            from seqspa.viz.rerun_replay import write_recording
+
+            rrd = write_recording(trace, scene, out / "demo.rrd")
+    return DemoOutput(result, trace, animation, figure, trace_file, rrd)
 
 
 def write_gif(trace: EpisodeTrace, path: str | Path, frame_rate_hz: float) -> Path:
