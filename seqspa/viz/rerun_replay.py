@@ -138,30 +138,10 @@ def _send_poses(rr: Any, rec: Any, entity: str, index: list[Any], poses: NDArray
     )
 
 
-def _link_poses(trace: EpisodeTrace, robot: Any, links: list[str]) -> dict[str, NDArray[np.float64]]:
-    """Each link's world pose at every sample (n, 4, 4): FK of the measured joints, the fingers moved
-    from the model's locked opening to the recorded one."""
-    from seqspa.viz.robot_visuals import finger_offsets
-
-    axes = finger_offsets(robot.urdf_path, tuple(robot.spec.finger_joints))
-    locked = robot.spec.finger_opening_m / 2  # the model's finger joint value, m
-    poses = {link: np.empty((len(trace.samples), 4, 4)) for link in links}
-    for i, sample in enumerate(trace.samples):
-        frames = robot.link_poses(sample.q)
-        for link in links:
-            pose = frames[link]
-            if link in axes and sample.gripper_opening_m is not None:
-                shift = np.eye(4)
-                shift[:3, 3] = (sample.gripper_opening_m / 2 - locked) * axes[link]
-                pose = pose @ shift
-            poses[link][i] = pose
-    return poses
-
-
 def _log_robot(rr: Any, rec: Any, trace: EpisodeTrace, robot: Any, index: list[Any]) -> None:
     import trimesh
 
-    from seqspa.viz.robot_visuals import robot_visuals
+    from seqspa.viz.robot_visuals import link_poses, robot_visuals
 
     visuals = robot_visuals(robot.urdf_path)
     counts: dict[str, int] = {}
@@ -194,7 +174,7 @@ def _log_robot(rr: Any, rec: Any, trace: EpisodeTrace, robot: Any, index: list[A
                 static=True,
             )
     links = list(counts)
-    for link, poses in _link_poses(trace, robot, links).items():
+    for link, poses in link_poses(trace, robot, links).items():
         _send_poses(rr, rec, f"world/robot/{link}", index, poses)
 
 

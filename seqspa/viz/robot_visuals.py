@@ -13,11 +13,14 @@ import logging
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["LinkVisual", "finger_offsets", "robot_visuals"]
+from seqspa.framework.trace import EpisodeTrace
+
+__all__ = ["LinkVisual", "finger_offsets", "link_poses", "robot_visuals"]
 
 log = logging.getLogger("seqspa")
 
@@ -63,7 +66,7 @@ def _origin(element: ET.Element | None) -> NDArray[np.float64]:
 def _load_mesh(filename: str, scale: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     import trimesh
 
-    mesh = trimesh.load(filename, force="mesh")  # (merges duplicate vertices: smooth normals)
+    mesh: Any = trimesh.load(filename, force="mesh")  # a Trimesh (merges duplicate vertices: smooth normals)
     return np.asarray(mesh.vertices, dtype=np.float64) * scale, np.asarray(mesh.faces, dtype=np.int64)
 
 
@@ -138,3 +141,21 @@ def finger_offsets(urdf_path: str | Path, finger_joints: tuple[str, ...]) -> dic
                 xyz = axis.get("xyz", "1 0 0") if axis is not None else "1 0 0"
                 axes[str(child.get("link"))] = np.array([float(v) for v in xyz.split()])
     return axes
+
+
+def link_poses(trace: EpisodeTrace, robot: Any, links: list[str]) -> dict[str, NDArray[np.float64]]:
+    """Each link's world pose (n, 4, 4) at the trace's n samples: :meth:`seqspa.Robot.link_poses` of the
+    measured joints, the fingers moved from the model's locked opening to the recorded one."""
+    axes = finger_offsets(robot.urdf_path, tuple(robot.spec.finger_joints))
+    locked = robot.spec.finger_opening_m / 2  # the model's finger joint value, m
+    poses = {link: np.empty((len(trace.samples), 4, 4)) for link in links}
+    for i, sample in enumerate(trace.samples):
+        frames = robot.link_poses(sample.q)
+        for link in links:
+            pose = frames[link]
+            if link in axes and sample.gripper_opening_m is not None:
+                shift = np.eye(4)
+                shift[:3, 3] = (sample.gripper_opening_m / 2 - locked) * axes[link]
+                pose = pose @ shift
+            poses[link][i] = pose
+    return poses
