@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from seqspa.cli import main
 from seqspa.framework import EpisodeSettings, EpisodeTrace, run_episode
@@ -101,9 +102,13 @@ def test_the_recorded_link_poses_are_the_forward_kinematics_of_the_recorded_join
             batch = chunk.to_record_batch()
             column = next(name for name in batch.schema.names if name.endswith("translation"))
             translations = np.array(batch.column(column).to_pylist()).reshape(-1, 3)
+            column = next(name for name in batch.schema.names if name.endswith("quaternion"))
+            xyzw = np.array(batch.column(column).to_pylist()).reshape(-1, 4)
             break
-    expected = np.array([robot.link_poses(s.q)["wrist_3_link"][:3, 3] for s in trace.samples])
-    assert np.allclose(translations, expected, atol=1e-6)
+    poses = np.array([robot.link_poses(s.q)["wrist_3_link"] for s in trace.samples])
+    assert np.allclose(translations, poses[:, :3, 3], atol=1e-6)
+    rotations = Rotation.from_quat(xyzw).as_matrix()  # Rerun's quaternions are (x, y, z, w) too
+    assert np.allclose(rotations, poses[:, :3, :3], atol=1e-5)
 
 
 def test_replay_command_converts_a_saved_trace(episode, tmp_path, capsys):
