@@ -668,9 +668,9 @@ class BodyMotion:
         """
         a body at rest at position (3,), m
         """
-    def __init__(self, control_points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], t_start: typing.SupportsFloat | typing.SupportsIndex, duration: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __init__(self, control_points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], t_start: typing.SupportsFloat | typing.SupportsIndex, duration: typing.SupportsFloat | typing.SupportsIndex, yaw_ref: typing.SupportsFloat | typing.SupportsIndex | None = None, yaw_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, t_observed: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         """
-        Bezier control points (n+1, 3) m, start time s, duration s
+        Bezier control points (n+1, 3) m, start time s, duration s; with yaw_ref (rad), the yaw yaw_ref + yaw_rate (t - t_observed) (rad/s, s)
         """
     def position(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
@@ -680,10 +680,24 @@ class BodyMotion:
         """
         velocity (3,) m/s at time t, s
         """
+    def yaw(self, t: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        yaw about world z at time t (s), rad (0 without yaw)
+        """
+    @property
+    def has_yaw(self) -> bool:
+        """
+        whether the yaw is predicted
+        """
     @property
     def max_speed(self) -> float:
         """
         largest speed bound, m/s
+        """
+    @property
+    def yaw_rate(self) -> float:
+        """
+        yaw rate, rad/s (0 without yaw)
         """
 class Obstacle:
     """

@@ -206,9 +206,15 @@ void bind_planning(py::module_& m) {
 
   py::class_<BodyMotion>(m, "BodyMotion", "A Bezier motion with linear head and tail (seqspa Motion).")
       .def(py::init([](const Real<Eigen::Matrix<double, Eigen::Dynamic, 3>>& points, double t_start,
-                       double duration) { return BodyMotion(points.value, t_start, duration); }),
-           py::arg("control_points"), py::arg("t_start"), py::arg("duration"),
-           "Bezier control points (n+1, 3) m, start time s, duration s")
+                       double duration, std::optional<double> yaw_ref, double yaw_rate, double t_observed) {
+             BodyMotion motion(points.value, t_start, duration);
+             if (yaw_ref) motion.set_yaw(*yaw_ref, yaw_rate, t_observed);
+             return motion;
+           }),
+           py::arg("control_points"), py::arg("t_start"), py::arg("duration"), py::arg("yaw_ref") = py::none(),
+           py::arg("yaw_rate") = 0.0, py::arg("t_observed") = 0.0,
+           "Bezier control points (n+1, 3) m, start time s, duration s; with yaw_ref (rad), the yaw "
+           "yaw_ref + yaw_rate (t - t_observed) (rad/s, s)")
       .def_static(
           "fixed", [](const Real<Eigen::Vector3d>& position) { return BodyMotion::fixed(position.value); },
           py::arg("position"), "a body at rest at position (3,), m")
@@ -218,6 +224,11 @@ void bind_planning(py::module_& m) {
       .def(
           "velocity", [](const BodyMotion& b, double t) { return b.velocity(finite_time(t)); }, py::arg("t"),
           "velocity (3,) m/s at time t, s")
+      .def(
+          "yaw", [](const BodyMotion& b, double t) { return b.yaw(finite_time(t)); }, py::arg("t"),
+          "yaw about world z at time t (s), rad (0 without yaw)")
+      .def_property_readonly("has_yaw", &BodyMotion::has_yaw, "whether the yaw is predicted")
+      .def_property_readonly("yaw_rate", &BodyMotion::yaw_rate, "yaw rate, rad/s (0 without yaw)")
       .def_property_readonly("max_speed", &BodyMotion::max_speed, "largest speed bound, m/s");
 
   py::class_<Obstacle>(m, "Obstacle", "An oriented box moving along a BodyMotion.")

@@ -81,6 +81,16 @@ Vec3 BodyMotion::position(double t) const {
   return p;
 }
 
+void BodyMotion::set_yaw(double yaw_ref, double yaw_rate, double t_observed) {
+  if (!std::isfinite(yaw_ref) || !std::isfinite(yaw_rate) || !std::isfinite(t_observed)) {
+    throw Error("BodyMotion yaw_ref, yaw_rate and t_observed must be finite");
+  }
+  has_yaw_ = true;
+  yaw_ref_ = yaw_ref;
+  yaw_rate_ = yaw_rate;
+  t_observed_ = t_observed;
+}
+
 Vec3 BodyMotion::velocity(double t) const {
   const double s = std::clamp((t - t_start_) / duration_, 0.0, 1.0);
   return horner(derivative_power_, derivative_, s);

@@ -18,16 +18,20 @@ Vec6 dls_joint_velocity(const RobotModel& robot, RobotWorkspace& ws, const Vec6&
   return llt.info() == Eigen::Success ? Vec6(llt.solve(rhs)) : Vec6(JtJ.ldlt().solve(rhs));
 }
 
-namespace {
-
-Vec6 joint_velocity_for(const RobotModel& robot, RobotWorkspace& ws, const Vec6& q, const Vec3& v,
-                        double damping) {
-  Vec6 twist;
-  twist << v, Vec3::Zero();
-  return dls_joint_velocity(robot, ws, q, twist, damping);
+Pose TargetState::pose_at(double t, double t_now) const {
+  Pose X = Pose::Identity();
+  const double turn = yaw_rate() * (t - t_now);
+  X.linear() = turn == 0.0 ? rotation : Mat3(Eigen::AngleAxisd(turn, Vec3::UnitZ()).toRotationMatrix() * rotation);
+  X.translation() = motion.position(t);
+  return X;
 }
 
-}  // namespace
+Vec6 TargetState::point_twist(const Vec3& point, double t) const {
+  const Vec3 omega(0.0, 0.0, yaw_rate());
+  Vec6 twist;
+  twist << velocity_at(t) + omega.cross(point - motion.position(t)), omega;
+  return twist;
+}
 
 namespace {
 
@@ -70,15 +74,12 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
                       const TargetState& target, const Pose& object_T_tool, const PlannerSettings& s, double T,
                       Vec6& seed, int& branch, double best_score, const GoalCheck& goal_ok,
                       Intersection& candidate) {
-  Pose world_T_object = Pose::Identity();
-  world_T_object.linear() = target.rotation;
-  world_T_object.translation() = target.motion.position(t_now + T);
-  const Pose pregrasp = world_T_object * object_T_tool;
   const double t = t_now + T;
+  const Pose pregrasp = target.pose_at(t, t_now) * object_T_tool;
   const auto away_from_singularity = [&](const Vec6& q) { return std::abs(std::sin(q[4])) >= s.min_abs_sin_wrist; };
   std::optional<Vec6> q = pick_ik(robot, pregrasp, seed, branch, away_from_singularity);
   if (!q) return false;
-  const Vec3 v = target.velocity_at(t);
+  const Vec6 tool_twist = target.point_twist(pregrasp.translation(), t);  // the pregrasp's, turning with it
   std::array<MinJerkAxis, kArmDof> primitives;
   Vec6 qd;
   const double v_cap = s.intersection_feasibility * s.max_velocity;
@@ -87,7 +88,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
   // Score of goal q (sets qd, primitives); whether it is within the limits (only checked for a score
   // that could win: false otherwise).
   const auto score_of = [&](const Vec6& goal, double& score) {
-    qd = joint_velocity_for(robot, ws, goal, v, s.dls_damping);
+    qd = dls_joint_velocity(robot, ws, goal, tool_twist, s.dls_damping);
     score = s.intersection_time_weight * T + (t > target.latest_arrival ? kLateMeetingPenalty : 0.0);
     for (int j = 0; j < kArmDof; ++j) {
       primitives[j] = min_jerk_free_end(start.q[j], start.qd[j], start.qdd[j], goal[j], qd[j], T);
@@ -163,7 +164,7 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
   candidate.qd_goal = qd;
   for (int j = 0; j < kArmDof; ++j) candidate.qdd_goal[j] = primitives[j].acceleration(T);
   candidate.pregrasp = pregrasp;
-  candidate.pregrasp_velocity = v;
+  candidate.pregrasp_velocity = tool_twist.head<3>();
   candidate.primitives = primitives;
   return true;
 }

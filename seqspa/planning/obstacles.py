@@ -21,7 +21,10 @@ def body_motion(motion: Motion) -> _core.BodyMotion:
     if entry is not None and entry[0] is motion:
         return entry[1]
     points = real_array(motion.control_points, "motion.control_points")
-    core = _core.BodyMotion(points, float(motion.t_start), float(motion.duration))
+    yaw = {}
+    if motion.yaw_ref is not None:  # the target's yaw turns its pregrasps (Planner.plan)
+        yaw = {"yaw_ref": motion.yaw_ref, "yaw_rate": motion.yaw_rate, "t_observed": motion.t_observed}
+    core = _core.BodyMotion(points, float(motion.t_start), float(motion.duration), **yaw)
     with _CORE_MOTIONS_LOCK:
         if len(_CORE_MOTIONS) >= _CORE_MOTIONS_KEPT:
             del _CORE_MOTIONS[next(iter(_CORE_MOTIONS))]  # the oldest

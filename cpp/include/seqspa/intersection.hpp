@@ -26,6 +26,15 @@ struct TargetState {
 
   /// The velocity (m/s) the pregrasp is met with at absolute time t (s).
   Vec3 velocity_at(double t) const { return end_velocity.allFinite() ? end_velocity : motion.velocity(t); }
+  /// The yaw rate (rad/s, about world z) the target turns at: the motion's (0 without yaw, or when
+  /// the pregrasp is met with end_velocity: the target held at its current pose).
+  double yaw_rate() const { return end_velocity.allFinite() ? 0.0 : motion.yaw_rate(); }
+  /// world_T_object at absolute time t (s): `rotation` (the pose at t_now, s) turned about world z
+  /// by yaw_rate() (t - t_now), at the motion's position.
+  Pose pose_at(double t, double t_now) const;
+  /// The twist (linear m/s, angular rad/s; world frame) of a point fixed to the target, at `point`
+  /// (m) and absolute time t (s): velocity_at(t) + w x (point - centre), w = yaw_rate() z.
+  Vec6 point_twist(const Vec3& point, double t) const;
 };
 
 struct Intersection {
