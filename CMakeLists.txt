@@ -52,7 +52,8 @@ add_library(seqspa_core STATIC
   cpp/src/planner_checks.cpp
   cpp/src/dense_qp.cpp
   cpp/src/observation_gate.cpp
-  cpp/src/bezier_predictor.cpp)
+  cpp/src/bezier_predictor.cpp
+  cpp/src/multi_model_predictor.cpp)
 target_include_directories(seqspa_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(seqspa_core PUBLIC pinocchio::pinocchio coal::coal Eigen3::Eigen Threads::Threads)
 target_compile_options(seqspa_core PRIVATE -Wall -Wextra)

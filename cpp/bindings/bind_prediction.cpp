@@ -10,6 +10,7 @@
 #include "bind_common.hpp"
 #include "seqspa/bezier_predictor.hpp"
 #include "seqspa/dense_qp.hpp"
+#include "seqspa/multi_model_predictor.hpp"
 
 namespace py = pybind11;
 using namespace seqspa;
@@ -107,6 +108,58 @@ void bind_prediction(py::module_& m) {
       py::arg("predictors"), py::arg("times"), py::arg("positions"), py::arg("yaws"), py::arg("has_yaw"),
       "update predictors[k] with observation k (times (k,) s, positions (k, 3) m, yaws (k,) rad); one "
       "BezierPredictor.update tuple each");
+
+  using MS = MultiModelPredictorSettings;
+  py::class_<MS>(m, "MultiModelPredictorSettings", "Mirror of seqspa.prediction.MultiModelPredictorSettings.")
+      .def(py::init<>())
+      .def_readwrite("position_noise_m", &MS::position_noise_m, "Kalman measurement noise std, m")
+      .def_readwrite("line_window", &MS::line_window, "line: observations fitted at most")
+      .def_readwrite("line_min_segment", &MS::line_min_segment, "line: observations each side of a change")
+      .def_readwrite("line_break_threshold", &MS::line_break_threshold, "line: residual drop / noise variance")
+      .def_readwrite("turn_jerk_psd", &MS::turn_jerk_psd, "turn: white jerk, m^2/s^5")
+      .def_readwrite("agile_jerk_psd", &MS::agile_jerk_psd, "agile turn: white jerk, m^2/s^5")
+      .def_readwrite("initial_speed_std_mps", &MS::initial_speed_std_mps, "prior velocity std, m/s")
+      .def_readwrite("initial_accel_std_mps2", &MS::initial_accel_std_mps2, "prior acceleration std, m/s^2")
+      .def_readwrite("max_turn_rate_radps", &MS::max_turn_rate_radps, "turn rate bound, rad/s")
+      .def_readwrite("score_forgetting", &MS::score_forgetting, "score forgetting factor in [0, 1)")
+      .def_readwrite("score_window_s", &MS::score_window_s, "oldest prediction scored, s")
+      .def_readwrite("warm_observations", &MS::warm_observations, "observations before a prediction is scored")
+      .def_readwrite("default_model", &MS::default_model, "model used before any score");
+
+  py::class_<MultiModelPredictor>(m, "MultiModelPredictor",
+                                  "The multi-model predictor's core for one body (issue 19).")
+      .def(py::init<const MultiModelPredictorSettings&, const BezierPredictorSettings&,
+                    const ObservationGateSettings&>(),
+           py::arg("settings"), py::arg("bezier"), py::arg("gate"))
+      .def(
+          "update",
+          [](MultiModelPredictor& p, double t, const RealVector& position, double yaw, bool has_yaw) {
+            const MultiModelUpdate u = p.update(t, to_vec3(position, "position"), yaw, has_yaw);
+            return py::make_tuple(to_tuple(u.update), u.model);
+          },
+          py::arg("t"), py::arg("position"), py::arg("yaw"), py::arg("has_yaw"),
+          "add (t s, position (3,) m, yaw rad, has_yaw), rescore and refit: (BezierPredictor.update's tuple "
+          "for the selected model's Motion, selected model index)")
+      .def("reset", &MultiModelPredictor::reset, "forget the observations, the scores and the Motion")
+      .def_property_readonly("ready", &MultiModelPredictor::ready)
+      .def_property_readonly("n_observations", &MultiModelPredictor::n_observations)
+      .def_property_readonly("model", &MultiModelPredictor::model, "the selected model's index")
+      .def_property_readonly("scores", &MultiModelPredictor::scores, "each model's score, m (NaN: none yet)")
+      .def("static_yaw", &MultiModelPredictor::static_yaw, "yaw of the not-ready static Motion, rad (NaN if none)");
+
+  m.def(
+      "update_multi_model_predictors",
+      [](const std::vector<MultiModelPredictor*>& predictors, const Eigen::VectorXd& times, const Points& positions,
+         const Eigen::VectorXd& yaws, const std::vector<bool>& has_yaw) {
+        py::list out;
+        for (const MultiModelUpdate& u : update_all(predictors, times, positions, yaws, has_yaw)) {
+          out.append(py::make_tuple(to_tuple(u.update), u.model));
+        }
+        return out;
+      },
+      py::arg("predictors"), py::arg("times"), py::arg("positions"), py::arg("yaws"), py::arg("has_yaw"),
+      "update predictors[k] with observation k (times (k,) s, positions (k, 3) m, yaws (k,) rad); one "
+      "MultiModelPredictor.update tuple each");
 
   m.def(
       "solve_dense_qp",

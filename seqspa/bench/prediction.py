@@ -8,11 +8,14 @@ For each synthetic motion family (METHOD.md section 12.2; observations at 20 Hz 
 position noise per axis and 1 deg yaw noise, section 6.6) every predictor sees the same observation
 stream. From the tick where the queue is full (N = 30, t >= 1.45 s) on, at every tick the prediction
 for 0.5 s and 1.5 s ahead is compared with the noise-free truth: error = ||P(t + h) - p_true(t + h)||.
-Predictors: ``bezier`` (seqspa defaults), ``kalman`` (constant velocity), ``kalman_ca`` (constant
-acceleration), ``bezier_ft`` (Fast-Tracker's settings: N = 30, newest-point equality, kappa 1.2 s, for
-comparison). Reported: mean and p90 per family and horizon, the Bezier:Kalman ratio of the means
-measured in this run, and the wall-clock time of ``update`` (median, p90) per predictor. Timing is
-reported, never asserted.
+Predictors: ``multi_model`` (the benchmark's default predictor: online selection among five models,
+:class:`~seqspa.prediction.MultiModelPredictor`), ``bezier`` (seqspa defaults), ``kalman`` (constant
+velocity), ``kalman_ca`` (constant acceleration), ``bezier_ft`` (Fast-Tracker's settings: N = 30,
+newest-point equality, kappa 1.2 s, for comparison). Reported: mean and p90 per family and horizon, the
+Bezier:Kalman ratio of the means measured in this run, the default predictor's mean divided by the best
+mean of bezier / kalman / kalman_ca (same run; ``worst_error_ratio_to_best`` is the largest over
+families and horizons), and the wall-clock time of ``update`` (median, p90) per predictor
+(``default_update_ms_median``: the default predictor's). Timing is reported, never asserted.
 
 Families:
 
@@ -23,6 +26,9 @@ Families:
   U[0.05, 0.10] m/s; the body turns with its path (yaw rate v / r).
 - ``external``: condition 4's external obstacle: 0.05-0.15 m/s along the belt at 0.2-0.8 m height,
   1-3 sharp speed steps, each reversing with probability 0.3.
+- ``wander``: condition 10's path (:mod:`seqspa.sim.wander`, sampled by the condition's own generator):
+  a random smooth closed planar curve at a varying speed (0.05-0.20 m/s), 0.05 m above the table; the
+  target slides with the table, so its yaw stays.
 """
 
 from __future__ import annotations
@@ -40,21 +46,27 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.sim.wander import WanderPath
+
 from seqspa.prediction import (
     BezierPredictor,
     BezierPredictorSettings,
     KalmanPredictor,
     KalmanPredictorSettings,
+    MultiModelPredictor,
     PredictionStatus,
 )
 
-FAMILIES = ("linear", "varying", "circular", "external")
+FAMILIES = ("linear", "varying", "circular", "external", "wander")
 HORIZONS_S = (0.5, 1.5)
 RATE_HZ = 20.0
 POSITION_NOISE_M = 0.002
 YAW_NOISE_RAD = math.radians(1.0)
 QUEUE_FULL_TICK = 29  # index of the 30th observation
-PREDICTORS = ("bezier", "kalman", "kalman_ca", "bezier_ft")
+WANDER_HEIGHT_M = 0.05  # the wander family's body centre above its table, m
+PREDICTORS = ("multi_model", "bezier", "kalman", "kalman_ca", "bezier_ft")
+DEFAULT_PREDICTOR = "multi_model"  # the predictor the benchmark's targets are about
+BASELINES = ("bezier", "kalman", "kalman_ca")  # its error is compared with the best of these
 
 
 @dataclass(frozen=True)
@@ -69,6 +81,7 @@ class Truth:
         velocities: (k, 3) velocity of each segment, m/s.
         circle: (radius m, angular rate rad/s, start angle rad, height m) or None.
         yaw0: yaw at t = 0, rad.
+        wander: condition 10's path (the ``wander`` family), else None.
     """
 
     family: str
@@ -78,10 +91,14 @@ class Truth:
     velocities: NDArray[np.float64]
     circle: tuple[float, float, float, float] | None
     yaw0: float
+    wander: WanderPath | None = None
 
     def position(self, t: NDArray[np.float64]) -> NDArray[np.float64]:
         """(k, 3) true positions at (k,) times, m."""
         t = np.atleast_1d(np.asarray(t, dtype=np.float64))
+        if self.wander is not None:
+            xy = np.array([self.wander.position(float(ti)) for ti in t]).reshape(-1, 2)
+            return np.column_stack([xy, np.full(t.size, WANDER_HEIGHT_M)])
         if self.circle is not None:
             r, w, a0, h = self.circle
             a = a0 + w * t
@@ -103,6 +120,10 @@ class Truth:
 def make_truth(family: str, rng: np.random.Generator) -> Truth:
     """Sample one synthetic motion of ``family`` (see the module docstring)."""
     yaw0 = float(rng.uniform(-math.pi, math.pi))
+    if family == "wander":
+        from seqspa.sim.conditions import _wander_path
+
+        return Truth(family, 8.0, np.zeros(3), np.zeros(1), np.zeros((1, 3)), None, yaw0, _wander_path(rng))
     if family == "circular":
         r = rng.uniform(0.40, 0.60)
         w = rng.uniform(0.05, 0.10) / r * rng.choice([-1.0, 1.0])
@@ -163,6 +184,7 @@ def observe(
 
 def _predictors() -> dict[str, Callable[[], Any]]:
     return {
+        "multi_model": lambda: MultiModelPredictor(),
         "bezier": lambda: BezierPredictor(BezierPredictorSettings()),
         "kalman": lambda: KalmanPredictor(KalmanPredictorSettings(model="cv")),
         "kalman_ca": lambda: KalmanPredictor(KalmanPredictorSettings(model="ca")),
@@ -228,12 +250,25 @@ def run(trials: int, seed: int) -> dict[str, Any]:
             out[f"ratio_bezier_kalman_err_{tag}_{family}"] = (
                 out[f"bezier_err_{tag}_{family}_m"] / out[f"kalman_err_{tag}_{family}_m"]
             )
+    worst, worst_at = 0.0, ""
+    for family in FAMILIES:
+        for h in HORIZONS_S:
+            tag = _horizon_tag(h)
+            best = min(out[f"{name}_err_{tag}_{family}_m"] for name in BASELINES)
+            ratio = out[f"{DEFAULT_PREDICTOR}_err_{tag}_{family}_m"] / best
+            out[f"ratio_default_best_err_{tag}_{family}"] = ratio
+            if ratio > worst:
+                worst, worst_at = ratio, f"{family} {h:g}s"
+    out["default_predictor"] = DEFAULT_PREDICTOR
+    out["worst_error_ratio_to_best"] = worst
+    out["worst_error_ratio_to_best_at"] = worst_at
     for name, values in update_ms.items():
         arr = np.asarray(values)
         out[f"{name}_update_ms_median"] = float(np.median(arr))
         out[f"{name}_update_ms_p90"] = float(np.percentile(arr, 90))
         out[f"{name}_updates"] = int(arr.size)
         out[f"{name}_status_counts"] = statuses[name]
+    out["default_update_ms_median"] = out[f"{DEFAULT_PREDICTOR}_update_ms_median"]
     return out
 
 
@@ -246,10 +281,11 @@ def format_table(result: dict[str, Any]) -> str:
     lines = [
         f"prediction benchmark: {result['trials_per_family']} trials per family, seed {result['seed']}, "
         f"noise {1e3 * result['position_noise_m']:.0f} mm, {result['rate_hz']:.0f} Hz",
-        "errors in mm: mean / p90 (ratio = Bezier mean : Kalman-CV mean, same run); bezier_ft = Bezier",
-        "with Fast-Tracker's settings (N = 30, newest-point equality, kappa 1.2 s)",
-        f"{'family':<10}{'ahead':>6} {'bezier':>15} {'kalman_cv':>15} {'kalman_ca':>15} {'bezier_ft':>15}"
-        f" {'ratio':>7}",
+        "errors in mm: mean / p90 (ratio = Bezier mean : Kalman-CV mean; mm:best = multi_model mean : best",
+        "mean of bezier / kalman_cv / kalman_ca; same run); bezier_ft = Bezier with Fast-Tracker's settings",
+        "(N = 30, newest-point equality, kappa 1.2 s)",
+        f"{'family':<10}{'ahead':>6} {'multi_model':>15} {'bezier':>15} {'kalman_cv':>15} {'kalman_ca':>15}"
+        f" {'bezier_ft':>15} {'ratio':>7} {'mm:best':>7}",
     ]
     for family in result["families"]:
         for h in result["horizons_s"]:
@@ -260,7 +296,16 @@ def format_table(result: dict[str, Any]) -> str:
                 p90 = 1e3 * result[f"{name}_err_{tag}_{family}_p90_m"]
                 cells.append(f"{mean:6.1f} / {p90:6.1f}")
             ratio = result[f"ratio_bezier_kalman_err_{tag}_{family}"]
-            lines.append(f"{family:<10}{h:>5.1f}s " + " ".join(f"{c:>15}" for c in cells) + f" {ratio:>7.2f}")
+            to_best = result[f"ratio_default_best_err_{tag}_{family}"]
+            lines.append(
+                f"{family:<10}{h:>5.1f}s "
+                + " ".join(f"{c:>15}" for c in cells)
+                + f" {ratio:>7.2f} {to_best:>7.2f}"
+            )
+    lines.append(
+        f"worst {result['default_predictor']} : best-of-three mean ratio "
+        f"{result['worst_error_ratio_to_best']:.3f} ({result['worst_error_ratio_to_best_at']})"
+    )
     lines.append("update time, ms: median / p90")
     for name in PREDICTORS:
         lines.append(
@@ -269,6 +314,7 @@ def format_table(result: dict[str, Any]) -> str:
         )
     ratio_t = result["bezier_update_ms_median"] / result["kalman_update_ms_median"]
     lines.append(f"  bezier:kalman median update time ratio {ratio_t:.1f}")
+    lines.append(f"  default ({result['default_predictor']}) median update {result['default_update_ms_median']:.3f} ms")
     return "\n".join(lines)
 
 

@@ -11,6 +11,9 @@ with the observation's own time stamp (s, the simulator's clock); the predictor 
   differences); beyond the horizon a straight-line tail from the curve's end velocity.
 - :class:`KalmanPredictor`: a constant-velocity (or constant-acceleration) Kalman filter baseline
   with the same interface.
+- :class:`MultiModelPredictor` (issue 19): the Bezier predictor, Kalman CV / CA and two constant-turn
+  models side by side, the Motion taken from the one whose recent predictions scored best against the
+  newest observations; same interface, C++ update (:func:`update_multi_model_predictors` for many).
 
 Both return the same :class:`Motion` value: a Bezier curve on [t_start, t_start + duration] with a
 straight-line tail, so the planner evaluates one representation (``Motion.to_arrays()``). A
@@ -49,15 +52,24 @@ from seqspa.prediction.bezier import (
 )
 from seqspa.prediction.kalman import KalmanPredictor, KalmanPredictorSettings
 from seqspa.prediction.motion import Motion, prediction_error
+from seqspa.prediction.multi_model import (
+    MULTI_MODEL_NAMES,
+    MultiModelPredictor,
+    MultiModelPredictorSettings,
+    update_multi_model_predictors,
+)
 from seqspa.prediction.observations import ObservationGateSettings, PredictionStatus, UpdateResult
 
 __all__ = [
+    "MULTI_MODEL_NAMES",
     "BezierPredictor",
     "BezierPredictorSettings",
     "BezierQP",
     "KalmanPredictor",
     "KalmanPredictorSettings",
     "Motion",
+    "MultiModelPredictor",
+    "MultiModelPredictorSettings",
     "ObservationGateSettings",
     "PredictionStatus",
     "UpdateResult",
@@ -69,4 +81,5 @@ __all__ = [
     "polynomial_to_bezier",
     "prediction_error",
     "update_bezier_predictors",
+    "update_multi_model_predictors",
 ]
