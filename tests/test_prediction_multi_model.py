@@ -77,18 +77,19 @@ def test_selects_a_turn_model_on_a_circle_and_a_straight_model_on_a_line(seed):
     feed(circle, *_stream("circle", seed))
     feed(line, *_stream("line", seed))
     assert circle.model in ("turn", "turn_agile"), circle.scores
-    assert line.model in ("bezier", "kalman_cv"), line.scores
-    scores = circle.scores
-    assert min(scores["turn"], scores["turn_agile"]) < 0.5 * scores["kalman_cv"]
+    assert line.model in ("line", "bezier"), line.scores
+    circle_scores, line_scores = circle.scores, line.scores
+    assert min(circle_scores["turn"], circle_scores["turn_agile"]) < 0.7 * circle_scores["line"]  # scores include the 2 mm noise
+    assert min(line_scores["line"], line_scores["bezier"]) < min(line_scores["turn"], line_scores["turn_agile"])
 
 
 def test_before_the_first_score_the_default_model_is_used():
-    pred = MultiModelPredictor(MultiModelPredictorSettings(default_model="kalman_ca"))
+    pred = MultiModelPredictor(MultiModelPredictorSettings(default_model="turn"))
     t, p, _ = _stream("line", 0, n=12)
     results = feed(pred, t, p)
-    assert results[-1].status is PredictionStatus.UPDATED and pred.model == "kalman_ca"
+    assert results[-1].status is PredictionStatus.UPDATED and pred.model == "turn"
     assert all(math.isnan(s) for s in pred.scores.values())
-    assert pred.motion is not None and pred.motion.source == "multi_model_kalman_ca"
+    assert pred.motion is not None and pred.motion.source == "multi_model_turn"
 
 
 def test_motion_is_the_selected_models_curve_from_the_newest_observation():
@@ -146,8 +147,10 @@ def test_wrong_shapes_and_bad_settings_raise_a_clear_value_error():
         update_multi_model_predictors([pred], [0.0, 0.05], [[0.0, 0.0, 0.0]], [None])
     with pytest.raises(ValueError, match="need k = 1"):
         update_multi_model_predictors([pred], [0.0], [[0.0, 0.0]], [None])
-    with pytest.raises(ValueError, match="cv_accel_psd"):
-        MultiModelPredictorSettings(cv_accel_psd=math.nan)
+    with pytest.raises(ValueError, match="line_break_threshold"):
+        MultiModelPredictorSettings(line_break_threshold=math.nan)
+    with pytest.raises(ValueError, match="line_window"):
+        MultiModelPredictorSettings(line_window=4, line_min_segment=5)
     with pytest.raises(ValueError, match="score_forgetting"):
         MultiModelPredictorSettings(score_forgetting=1.0)
     with pytest.raises(ValueError, match="default_model"):

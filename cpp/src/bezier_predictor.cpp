@@ -24,6 +24,8 @@ double binomial(int n, int k) {
 Eigen::MatrixXd bernstein_basis(int n, const Eigen::VectorXd& s) {
   Eigen::MatrixXd b(s.size(), n + 1);
   std::vector<double> up(static_cast<std::size_t>(n + 1)), down(static_cast<std::size_t>(n + 1));
+  std::vector<double> binom(static_cast<std::size_t>(n + 1));  // C(n, i), once per call
+  for (int i = 0; i <= n; ++i) binom[static_cast<std::size_t>(i)] = binomial(n, i);
   for (Eigen::Index j = 0; j < s.size(); ++j) {
     up[0] = down[0] = 1.0;
     for (int i = 1; i <= n; ++i) {
@@ -31,7 +33,8 @@ Eigen::MatrixXd bernstein_basis(int n, const Eigen::VectorXd& s) {
       down[static_cast<std::size_t>(i)] = down[static_cast<std::size_t>(i - 1)] * (1.0 - s[j]);
     }
     for (int i = 0; i <= n; ++i) {
-      b(j, i) = binomial(n, i) * up[static_cast<std::size_t>(i)] * down[static_cast<std::size_t>(n - i)];
+      b(j, i) = binom[static_cast<std::size_t>(i)] * up[static_cast<std::size_t>(i)] *
+                down[static_cast<std::size_t>(n - i)];
     }
   }
   return b;
@@ -81,6 +84,26 @@ void require_positive(double value, const char* name) {
   }
 }
 
+/// The QP's time-independent pieces for one degree: difference matrices and D2' G_{n-2} D2.
+struct DegreeConstants {
+  Eigen::MatrixXd d1, d2, accel_gram;
+};
+
+/// DegreeConstants of degree n (2..9), computed once per process (thread-safe static).
+const DegreeConstants& degree_constants(int n) {
+  static const std::vector<DegreeConstants> table = [] {
+    std::vector<DegreeConstants> t(10);
+    for (int m = 2; m < 10; ++m) {
+      DegreeConstants& c = t[static_cast<std::size_t>(m)];
+      c.d1 = difference_matrix(m + 1, 1);
+      c.d2 = difference_matrix(m + 1, 2);
+      c.accel_gram = c.d2.transpose() * bernstein_gram(m - 2) * c.d2;
+    }
+    return t;
+  }();
+  return table[static_cast<std::size_t>(n)];
+}
+
 }  // namespace
 
 BezierQpData build_bezier_qp(const Eigen::VectorXd& times, const Eigen::Matrix<double, Eigen::Dynamic, 3>& positions,
@@ -91,6 +114,7 @@ BezierQpData build_bezier_qp(const Eigen::VectorXd& times, const Eigen::Matrix<d
     throw Error("build_bezier_qp: need (N,) times and (N, 3) positions with N >= 2, got " + std::to_string(n_obs) +
                 " and " + std::to_string(positions.rows()));
   }
+  if (n < 2 || n > 9) throw Error("build_bezier_qp: the degree must be in [2, 9], got " + std::to_string(n));
   require_finite(times, "build_bezier_qp: times");
   require_finite(positions, "build_bezier_qp: positions");
   for (Eigen::Index j = 1; j < n_obs; ++j) {
@@ -109,8 +133,8 @@ BezierQpData build_bezier_qp(const Eigen::VectorXd& times, const Eigen::Matrix<d
   qp.origin = positions.row(n_obs - 1).transpose();
   qp.offsets = positions.rowwise() - qp.origin.transpose();
   const double acc_scale = n * (n - 1) / (T * T);
-  const Eigen::MatrixXd d1 = difference_matrix(n + 1, 1), d2 = difference_matrix(n + 1, 2);
-  const Eigen::MatrixXd accel_gram = d2.transpose() * bernstein_gram(n - 2) * d2;
+  const DegreeConstants& constants = degree_constants(n);
+  const Eigen::MatrixXd &d1 = constants.d1, &d2 = constants.d2, &accel_gram = constants.accel_gram;
   const double smooth_scale = settings.smoothness_weight * static_cast<double>(n_obs) * T * (acc_scale * acc_scale);
   const Eigen::MatrixXd weighted = qp.weights.asDiagonal() * qp.basis;  // (basis * w[:, None])
   Eigen::MatrixXd hessian = 2.0 * (weighted.transpose() * qp.basis + smooth_scale * accel_gram);

@@ -16,10 +16,25 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kRingCapacity = 64;  // entries kept for scoring (>= score_window_s at 20 Hz plus margin)
 
-double binomial(int n, int k) {
+double binomial_of(int n, int k) {
   double c = 1.0;
   for (int i = 1; i <= k; ++i) c = c * (n - k + i) / i;
   return std::round(c);
+}
+
+/// C(n, k) for n, k <= 9, tabulated once.
+struct BinomialTable {
+  std::array<std::array<double, 10>, 10> value{};
+  BinomialTable() {
+    for (int n = 0; n < 10; ++n) {
+      for (int k = 0; k <= n; ++k) value[static_cast<std::size_t>(n)][static_cast<std::size_t>(k)] = binomial_of(n, k);
+    }
+  }
+};
+
+double binomial(int n, int k) {
+  static const BinomialTable table;
+  return table.value[static_cast<std::size_t>(n)][static_cast<std::size_t>(k)];
 }
 
 void require_positive(double value, const char* name) {

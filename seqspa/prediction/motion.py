@@ -163,8 +163,8 @@ class Motion:
             residual_m,
             n_observations,
         )
-        for name, value in zip(_MOTION_FIELDS, values + (source, deriv1, deriv2), strict=True):
-            object.__setattr__(motion, name, value)
+        # one dict update instead of a frozen __setattr__ per field (the predictors' hot path)
+        motion.__dict__.update(zip(_MOTION_FIELDS, values + (source, deriv1, deriv2), strict=True))
         return motion
 
     @classmethod

@@ -50,6 +50,9 @@ __all__ = ["MULTI_MODEL_NAMES", "MultiModelPredictor", "MultiModelPredictorSetti
 MULTI_MODEL_NAMES = ("bezier", "line", "turn", "turn_agile")
 """The bank's models, in the C++ ``seqspa::MotionModel`` order."""
 
+_SOURCES = tuple(f"multi_model_{name}" for name in MULTI_MODEL_NAMES)  # Motion.source per model
+_FALLBACK_SOURCES = tuple(f"{source}_fallback" for source in _SOURCES)
+
 _STATUS_BY_CORE = (
     PredictionStatus.UPDATED,
     PredictionStatus.NOT_READY,
@@ -102,6 +105,11 @@ class MultiModelPredictorSettings:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise ValueError(f"MultiModelPredictorSettings.{name} must be a finite number > 0, got {value!r}")
+        if not 2 * self.line_min_segment <= self.line_window <= 64:
+            raise ValueError(
+                "MultiModelPredictorSettings.line_window must be in [2 line_min_segment, 64], got "
+                f"{self.line_window} (line_min_segment {self.line_min_segment})"
+            )
         if not 0.0 <= self.score_forgetting < 1.0:
             raise ValueError(
                 f"MultiModelPredictorSettings.score_forgetting must be in [0, 1), got {self.score_forgetting!r}"
@@ -222,7 +230,6 @@ class MultiModelPredictor:
             return UpdateResult(status, self._motion, error, cleared)
         yaw_ref, yaw_rate, residual_m, n_observations, points = core[9:]
         points.setflags(write=False)
-        name = MULTI_MODEL_NAMES[model]
         self._motion = Motion._trusted(
             points[: n + 1],
             points[n + 1 : 2 * n + 1],
@@ -234,7 +241,7 @@ class MultiModelPredictor:
             yaw_rate,
             residual_m,
             n_observations,
-            f"multi_model_{name}_fallback" if fallback else f"multi_model_{name}",
+            _FALLBACK_SOURCES[model] if fallback else _SOURCES[model],
         )
         return UpdateResult(status, self._motion, error, cleared, iterations)
 
