@@ -163,6 +163,8 @@ void MultiModelPredictor::restart() {
   line_n_ = count_ = 0;
   head_ = size_ = 0;
   scores_.fill(0.0);
+  score_sums_.fill(0.0);
+  score_weight_ = 0.0;
   scored_ = false;
   motion_.has_motion = false;
   model_ = settings_.default_model;
@@ -314,10 +316,14 @@ void MultiModelPredictor::score(double t, const Vec3& p) {
     weight += 1.0;
   }
   if (weight <= 0.0) return;
-  const double f = scored_ ? settings_.score_forgetting : 0.0;
+  // exponentially weighted mean, normalised by the weight so far (the first errors do not stand for
+  // a long history)
+  const double f = settings_.score_forgetting;
+  score_weight_ = f * score_weight_ + (1.0 - f);
   for (int m = 0; m < kMotionModels; ++m) {
     const std::size_t i = static_cast<std::size_t>(m);
-    scores_[i] = f * scores_[i] + (1.0 - f) * sum[i] / weight;
+    score_sums_[i] = f * score_sums_[i] + (1.0 - f) * sum[i] / weight;
+    scores_[i] = score_sums_[i] / score_weight_;
   }
   scored_ = true;
 }

@@ -118,7 +118,8 @@ class MultiModelPredictor {
   std::array<double, 10> turn_nodes_{};      ///< (n + 1) node parameters s in [0, 1]
   std::vector<Entry> ring_;  ///< fixed capacity; entries [head_ - size_, head_) modulo capacity
   int head_ = 0, size_ = 0;
-  std::array<double, kMotionModels> scores_;
+  std::array<double, kMotionModels> scores_, score_sums_;  ///< scores (m) and their weighted sums
+  double score_weight_ = 0.0;                                ///< sum of the scores' weights
   bool scored_ = false;
   BezierUpdate motion_;  ///< the held (selected) Motion; has_motion false: none
   Curve motion_curve_;
