@@ -180,3 +180,31 @@ def test_a_moving_box_not_predicted_yet_moves_on_at_its_measured_velocity() -> N
     assert perception.predictors["belt_0"].motion is None  # not ready after two frames
     motion = perception.obstacles(0.05)[0][4]
     np.testing.assert_allclose(motion.position(1.05), [0.1 * 1.05, 0.45, 0.05], atol=1e-9)
+
+
+def test_the_multi_model_predictor_is_selected_by_name() -> None:
+    from seqspa.framework.perception import DEFAULT_PREDICTOR, PREDICTORS
+    from seqspa.prediction import BezierPredictor, MultiModelPredictor
+
+    assert DEFAULT_PREDICTOR == "bezier" and "multi_model" in PREDICTORS
+    assert MethodConfig().predictor == DEFAULT_PREDICTOR
+    perception = Perception("bezier", "multi_model")
+    for k in range(30):  # 1.5 s of a target moving at VELOCITY, and a moving box
+        stamp = 0.05 * k
+        position = np.array([0.1, 0.45, 0.05]) + VELOCITY * stamp
+        perception.update(
+            [
+                Observation("target", "target", k, stamp, stamp, position, rot_z(0.3), np.ones(3)),
+                Observation("belt_0", "belt", k, stamp, stamp, position + 0.2, rot_z(0.0), np.ones(3)),
+            ]
+        )
+    assert isinstance(perception.predictors["target"], MultiModelPredictor)
+    assert isinstance(perception.predictors["belt_0"], MultiModelPredictor)
+    motion = perception.motion("target", 1.45)
+    assert motion.source.startswith("multi_model_")
+    np.testing.assert_allclose(motion.velocity(1.6), VELOCITY, atol=0.01)
+    assert isinstance(Perception("bezier")._make(), BezierPredictor)
+    with pytest.raises(ValueError, match="predictor"):
+        Perception("bezier", "oracle")
+    with pytest.raises(ValueError, match="predictor"):
+        MethodConfig(predictor="oracle")

@@ -151,7 +151,7 @@ def make_context(
         trajectory_planner=trajectory_planner,
         controller=None if config.controller is None else _reactive_controller(config.controller),
         pregrasp_filter=_pregrasp_filter(object_entry(spec.object_name)),
-        perception=Perception(config.prediction),
+        perception=Perception(config.prediction, config.predictor),
         timing=StageTiming.of(settings),
         h=arm.control_period_s,
         time_limit=settings.time_limit_s if settings.time_limit_s is not None else spec.time_limit_s,

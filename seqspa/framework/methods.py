@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from seqspa.framework.perception import PREDICTIONS
+from seqspa.framework.perception import DEFAULT_PREDICTOR, PREDICTIONS, PREDICTORS
 
 __all__ = [
     "ABLATION_METHODS",
@@ -39,6 +39,10 @@ class MethodConfig:
     # moved on at its finite-difference velocity) or "none" (at rest at the latest observation, METHOD
     # 7.3's static case); obstacles are static unless "bezier"
     prediction: str = "bezier"
+    # the predictor behind prediction="bezier" (seqspa.framework.perception.PREDICTORS): "bezier" (the
+    # Bezier QP predictor) or "multi_model" (issue 19's online model selection); the default is
+    # perception.DEFAULT_PREDICTOR
+    predictor: str = DEFAULT_PREDICTOR
     all_pregrasps: bool = True  # plan to every surviving pregrasp (else the best-f one only)
     control_rate_hz: float | None = None  # fixed replanning rate, Hz (no-prediction modes); None: triggers
     prediction_error_threshold_m: float = 0.02  # epsilon_p of the prediction-error trigger, m
@@ -68,6 +72,8 @@ class MethodConfig:
     def __post_init__(self) -> None:
         if self.prediction not in PREDICTIONS:
             raise ValueError(f"MethodConfig.prediction must be one of {PREDICTIONS}, got {self.prediction!r}")
+        if self.predictor not in PREDICTORS:
+            raise ValueError(f"MethodConfig.predictor must be one of {PREDICTORS}, got {self.predictor!r}")
         if not self.use_prediction and self.control_rate_hz is None:
             raise ValueError(
                 f"MethodConfig.control_rate_hz must be set with prediction={self.prediction!r}: without "

@@ -1,6 +1,8 @@
 """What the loop knows about the world: the camera's observations and the predictions made from them.
 
-One :class:`~seqspa.prediction.BezierPredictor` per moving body (the target, belt and external boxes);
+One predictor per moving body (the target, belt and external boxes): a
+:class:`~seqspa.prediction.BezierPredictor`, or a :class:`~seqspa.prediction.MultiModelPredictor` with
+``predictor="multi_model"`` (:data:`PREDICTORS`; :data:`DEFAULT_PREDICTOR` is the loop's default);
 static boxes at their latest observed pose. What the planner is given for the target depends on the
 method's ``prediction`` (:data:`PREDICTIONS`):
 
@@ -26,10 +28,17 @@ from numpy.typing import NDArray
 from seqspa.prediction.observations import ObservationGate, ObservationGateSettings
 from seqspa.se3 import rot_z, yaw_of
 
-__all__ = ["PREDICTIONS", "Perception", "predicted_pose", "predicted_poses"]
+__all__ = ["DEFAULT_PREDICTOR", "PREDICTIONS", "PREDICTORS", "Perception", "predicted_pose", "predicted_poses"]
 
 PREDICTIONS = ("bezier", "constant_velocity", "none")
 """The target models a method can plan to (see the module docstring)."""
+
+PREDICTORS = ("bezier", "multi_model")
+"""The predictors behind ``prediction="bezier"``: the Bezier QP predictor (METHOD 6) or the
+multi-model predictor (issue 19: online selection among Bezier, a segmented line and two turn models)."""
+
+DEFAULT_PREDICTOR = "bezier"
+"""The loop's predictor (``MethodConfig.predictor``'s default); "multi_model" switches every method."""
 
 
 def predicted_poses(motion, observed_rotation: NDArray[np.float64], times) -> NDArray[np.float64]:
@@ -58,13 +67,19 @@ def predicted_pose(motion, observed_rotation: NDArray[np.float64], t: float) -> 
 class Perception:
     """Predictors fed by the camera: the target and every moving obstacle; static boxes as observed."""
 
-    def __init__(self, prediction: str = "bezier") -> None:
-        from seqspa.prediction import BezierPredictor
+    def __init__(self, prediction: str = "bezier", predictor: str = DEFAULT_PREDICTOR) -> None:
+        from seqspa import prediction as pred
 
         if prediction not in PREDICTIONS:
             raise ValueError(f"Perception prediction must be one of {PREDICTIONS}, got {prediction!r}")
-        self._make = BezierPredictor
+        if predictor not in PREDICTORS:
+            raise ValueError(f"Perception predictor must be one of {PREDICTORS}, got {predictor!r}")
+        self._make: Any = pred.BezierPredictor if predictor == "bezier" else pred.MultiModelPredictor
+        self._update_all: Any = (
+            pred.update_bezier_predictors if predictor == "bezier" else pred.update_multi_model_predictors
+        )
         self.prediction = prediction
+        self.predictor = predictor
         self.predictors: dict[str, Any] = {}
         self.latest: dict[str, Any] = {}  # name -> newest Observation
         self.previous: dict[str, Any] = {}  # name -> the one before
@@ -74,8 +89,6 @@ class Perception:
 
     def update(self, observations: Sequence[Any]) -> list:
         """Feed new observations; returns the target's (stamp, position) pairs among them."""
-        from seqspa.prediction import update_bezier_predictors
-
         target_updates = []
         moving: list[tuple[Any, Any]] = []  # (predictor, observation) of the moving bodies
         for obs in observations:
@@ -98,7 +111,7 @@ class Perception:
             if obs.name == "target":
                 target_updates.append((obs.stamp_s, obs.position))
         if moving:  # every moving body's predictor in one C++ call
-            update_bezier_predictors(
+            self._update_all(
                 [predictor for predictor, _ in moving],
                 [obs.stamp_s for _, obs in moving],
                 [obs.position for _, obs in moving],
