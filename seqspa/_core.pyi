@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BezierPredictor', 'BezierPredictorSettings', 'BodyMotion', 'Candidate', 'GraspStages', 'ObservationGateSettings', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'PregraspBoxes', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost', 'solve_dense_qp', 'update_bezier_predictors']
+__all__: list[str] = ['BezierPredictor', 'BezierPredictorSettings', 'BodyMotion', 'Candidate', 'GraspStages', 'MultiModelPredictor', 'MultiModelPredictorSettings', 'ObservationGateSettings', 'Obstacle', 'PlanResult', 'Planner', 'PlannerSettings', 'PregraspBoxes', 'RobotModel', 'RobotSpec', 'SeqspaError', 'SphereLayout', 'TrajectoryCost', 'collision_cost', 'solve_dense_qp', 'update_bezier_predictors', 'update_multi_model_predictors']
 class SeqspaError(ValueError):
     pass
 class SphereLayout:
@@ -1022,6 +1022,150 @@ class BezierPredictor:
     @property
     def ready(self) -> bool:
         ...
+class MultiModelPredictorSettings:
+    """
+    Mirror of seqspa.prediction.MultiModelPredictorSettings.
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def agile_jerk_psd(self) -> float:
+        """
+        agile turn: white jerk, m^2/s^5
+        """
+    @agile_jerk_psd.setter
+    def agile_jerk_psd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def default_model(self) -> int:
+        """
+        model used before any score
+        """
+    @default_model.setter
+    def default_model(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def initial_accel_std_mps2(self) -> float:
+        """
+        prior acceleration std, m/s^2
+        """
+    @initial_accel_std_mps2.setter
+    def initial_accel_std_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def initial_speed_std_mps(self) -> float:
+        """
+        prior velocity std, m/s
+        """
+    @initial_speed_std_mps.setter
+    def initial_speed_std_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def line_break_threshold(self) -> float:
+        """
+        line: residual drop / noise variance
+        """
+    @line_break_threshold.setter
+    def line_break_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def line_min_segment(self) -> int:
+        """
+        line: observations each side of a change
+        """
+    @line_min_segment.setter
+    def line_min_segment(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def line_window(self) -> int:
+        """
+        line: observations fitted at most
+        """
+    @line_window.setter
+    def line_window(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_turn_rate_radps(self) -> float:
+        """
+        turn rate bound, rad/s
+        """
+    @max_turn_rate_radps.setter
+    def max_turn_rate_radps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def position_noise_m(self) -> float:
+        """
+        Kalman measurement noise std, m
+        """
+    @position_noise_m.setter
+    def position_noise_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def score_forgetting(self) -> float:
+        """
+        score forgetting factor in [0, 1)
+        """
+    @score_forgetting.setter
+    def score_forgetting(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def score_window_s(self) -> float:
+        """
+        oldest prediction scored, s
+        """
+    @score_window_s.setter
+    def score_window_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def turn_jerk_psd(self) -> float:
+        """
+        turn: white jerk, m^2/s^5
+        """
+    @turn_jerk_psd.setter
+    def turn_jerk_psd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def warm_observations(self) -> int:
+        """
+        observations before a prediction is scored
+        """
+    @warm_observations.setter
+    def warm_observations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class MultiModelPredictor:
+    """
+    The multi-model predictor's core for one body (issue 19).
+    """
+    def __init__(self, settings: MultiModelPredictorSettings, bezier: BezierPredictorSettings, gate: ObservationGateSettings) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        forget the observations, the scores and the Motion
+        """
+    def static_yaw(self) -> float:
+        """
+        yaw of the not-ready static Motion, rad (NaN if none)
+        """
+    def update(self, t: typing.SupportsFloat | typing.SupportsIndex, position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], yaw: typing.SupportsFloat | typing.SupportsIndex, has_yaw: bool) -> tuple[tuple, int]:
+        """
+        add (t s, position (3,) m, yaw rad, has_yaw), rescore and refit: (BezierPredictor.update's tuple for the selected model's Motion, selected model index)
+        """
+    @property
+    def model(self) -> int:
+        """
+        the selected model's index
+        """
+    @property
+    def n_observations(self) -> int:
+        ...
+    @property
+    def ready(self) -> bool:
+        ...
+    @property
+    def scores(self) -> typing.Annotated[list[float], "FixedSize(4)"]:
+        """
+        each model's score, m (NaN: none yet)
+        """
 def collision_cost(robot: RobotModel, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, obstacles: collections.abc.Sequence[Obstacle]) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]]:
     """
     (J_c(q), dJ_c/dq) of one configuration with the obstacles at time t
@@ -1033,4 +1177,8 @@ def solve_dense_qp(H: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[
 def update_bezier_predictors(predictors: collections.abc.Sequence[BezierPredictor], times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], yaws: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], has_yaw: collections.abc.Sequence[bool]) -> list:
     """
     update predictors[k] with observation k (times (k,) s, positions (k, 3) m, yaws (k,) rad); one BezierPredictor.update tuple each
+    """
+def update_multi_model_predictors(predictors: collections.abc.Sequence[MultiModelPredictor], times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], yaws: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], has_yaw: collections.abc.Sequence[bool]) -> list:
+    """
+    update predictors[k] with observation k (times (k,) s, positions (k, 3) m, yaws (k,) rad); one MultiModelPredictor.update tuple each
     """

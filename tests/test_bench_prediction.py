@@ -16,6 +16,9 @@ REQUIRED = (
     "kalman_err_1p5s_linear_m",
     "bezier_err_1p5s_varying_m",
     "kalman_err_1p5s_varying_m",
+    "multi_model_err_1p5s_wander_m",
+    "default_update_ms_median",
+    "worst_error_ratio_to_best",
 )
 
 
@@ -32,9 +35,14 @@ def test_benchmark_writes_finite_fields(tmp_path, capsys):
                     value = result[f"{name}_err_{tag}_{family}_{suffix}"]
                     assert math.isfinite(value) and value >= 0.0
             assert math.isfinite(result[f"ratio_bezier_kalman_err_{tag}_{family}"])
+            assert result[f"ratio_default_best_err_{tag}_{family}"] <= result["worst_error_ratio_to_best"]
     assert result["bezier_status_counts"].get("updated", 0) == result["bezier_updates"] > 0
     table = capsys.readouterr().out
     assert "bezier" in table and "update time" in table and "ratio" in table
+    assert "multi_model" in table and "best-of-three" in table
+    assert result["default_predictor"] == bench.DEFAULT_PREDICTOR == "multi_model"
+    assert result["default_update_ms_median"] == result["multi_model_update_ms_median"]
+    assert "wander" in bench.FAMILIES
 
 
 def test_benchmark_is_deterministic_in_its_errors():

@@ -79,8 +79,12 @@ def test_selects_a_turn_model_on_a_circle_and_a_straight_model_on_a_line(seed):
     assert circle.model in ("turn", "turn_agile"), circle.scores
     assert line.model in ("line", "bezier"), line.scores
     circle_scores, line_scores = circle.scores, line.scores
-    assert min(circle_scores["turn"], circle_scores["turn_agile"]) < 0.7 * circle_scores["line"]  # scores include the 2 mm noise
-    assert min(line_scores["line"], line_scores["bezier"]) < min(line_scores["turn"], line_scores["turn_agile"])
+    assert (
+        min(circle_scores["turn"], circle_scores["turn_agile"]) < 0.7 * circle_scores["line"]
+    )  # scores include the 2 mm noise
+    assert min(line_scores["line"], line_scores["bezier"]) < min(
+        line_scores["turn"], line_scores["turn_agile"]
+    )
 
 
 def test_before_the_first_score_the_default_model_is_used():

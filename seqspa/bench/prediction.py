@@ -46,8 +46,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from seqspa.sim.wander import WanderPath
-
 from seqspa.prediction import (
     BezierPredictor,
     BezierPredictorSettings,
@@ -56,6 +54,7 @@ from seqspa.prediction import (
     MultiModelPredictor,
     PredictionStatus,
 )
+from seqspa.sim.wander import WanderPath
 
 FAMILIES = ("linear", "varying", "circular", "external", "wander")
 HORIZONS_S = (0.5, 1.5)
@@ -314,7 +313,9 @@ def format_table(result: dict[str, Any]) -> str:
         )
     ratio_t = result["bezier_update_ms_median"] / result["kalman_update_ms_median"]
     lines.append(f"  bezier:kalman median update time ratio {ratio_t:.1f}")
-    lines.append(f"  default ({result['default_predictor']}) median update {result['default_update_ms_median']:.3f} ms")
+    lines.append(
+        f"  default ({result['default_predictor']}) median update {result['default_update_ms_median']:.3f} ms"
+    )
     return "\n".join(lines)
 
 

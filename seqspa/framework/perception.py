@@ -28,7 +28,14 @@ from numpy.typing import NDArray
 from seqspa.prediction.observations import ObservationGate, ObservationGateSettings
 from seqspa.se3 import rot_z, yaw_of
 
-__all__ = ["DEFAULT_PREDICTOR", "PREDICTIONS", "PREDICTORS", "Perception", "predicted_pose", "predicted_poses"]
+__all__ = [
+    "DEFAULT_PREDICTOR",
+    "PREDICTIONS",
+    "PREDICTORS",
+    "Perception",
+    "predicted_pose",
+    "predicted_poses",
+]
 
 PREDICTIONS = ("bezier", "constant_velocity", "none")
 """The target models a method can plan to (see the module docstring)."""

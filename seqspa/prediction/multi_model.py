@@ -45,7 +45,12 @@ from seqspa.prediction.observations import PredictionStatus, UpdateResult, _pars
 
 _LOG = logging.getLogger("seqspa")
 
-__all__ = ["MULTI_MODEL_NAMES", "MultiModelPredictor", "MultiModelPredictorSettings", "update_multi_model_predictors"]
+__all__ = [
+    "MULTI_MODEL_NAMES",
+    "MultiModelPredictor",
+    "MultiModelPredictorSettings",
+    "update_multi_model_predictors",
+]
 
 MULTI_MODEL_NAMES = ("bezier", "line", "turn", "turn_agile")
 """The bank's models, in the C++ ``seqspa::MotionModel`` order."""
@@ -81,7 +86,9 @@ class MultiModelPredictorSettings:
     initial_speed_std_mps: float = 0.3  # prior std of each velocity component, m/s
     initial_accel_std_mps2: float = 1.0  # prior std of each acceleration component, m/s^2
     max_turn_rate_radps: float = 3.0  # bound on the turn models' turn rate, rad/s [R]
-    score_forgetting: float = 0.98  # score <- f score + (1 - f) error per update [R seed 1: 0.9 / 0.95 / 0.98]
+    score_forgetting: float = (
+        0.98  # score <- f score + (1 - f) error per update [R seed 1: 0.9 / 0.95 / 0.98]
+    )
     score_window_s: float = 1.5  # predictions up to this old are scored, s [R seed 1: the horizon]
     warm_observations: int = 20  # predictions from fewer observations are not scored [R seed 1: 10 / 20]
     default_model: str = "line"  # the model used before the first score [R seed 1: bezier / line]
@@ -104,7 +111,9 @@ class MultiModelPredictorSettings:
         ):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"MultiModelPredictorSettings.{name} must be a finite number > 0, got {value!r}")
+                raise ValueError(
+                    f"MultiModelPredictorSettings.{name} must be a finite number > 0, got {value!r}"
+                )
         if not 2 * self.line_min_segment <= self.line_window <= 64:
             raise ValueError(
                 "MultiModelPredictorSettings.line_window must be in [2 line_min_segment, 64], got "
@@ -112,7 +121,8 @@ class MultiModelPredictorSettings:
             )
         if not 0.0 <= self.score_forgetting < 1.0:
             raise ValueError(
-                f"MultiModelPredictorSettings.score_forgetting must be in [0, 1), got {self.score_forgetting!r}"
+                "MultiModelPredictorSettings.score_forgetting must be in [0, 1), got "
+                f"{self.score_forgetting!r}"
             )
         if self.default_model not in MULTI_MODEL_NAMES:
             raise ValueError(
@@ -208,7 +218,9 @@ class MultiModelPredictor:
     def _apply(self, out: Any, t: float, p: NDArray[np.float64]) -> UpdateResult:
         """The UpdateResult (and the new Motion) of the C++ update tuple ``out`` of observation (t, p)."""
         core, model = out
-        (code, error_m, cleared, outlier_restart, iterations, fallback, t_start, duration, t_observed) = core[:9]
+        (code, error_m, cleared, outlier_restart, iterations, fallback, t_start, duration, t_observed) = core[
+            :9
+        ]
         status = _STATUS_BY_CORE[code]
         if not status.accepted:
             _LOG.debug("MultiModelPredictor: observation at t=%s rejected (%s)", t, status.value)
@@ -225,7 +237,11 @@ class MultiModelPredictor:
             if self.settings.assume_static_until_ready:
                 yaw = self._core.static_yaw()
                 self._motion = Motion.static(
-                    p, t, yaw=None if math.isnan(yaw) else float(yaw), horizon_s=self.settings.bezier.horizon_s, degree=n
+                    p,
+                    t,
+                    yaw=None if math.isnan(yaw) else float(yaw),
+                    horizon_s=self.settings.bezier.horizon_s,
+                    degree=n,
                 )
             return UpdateResult(status, self._motion, error, cleared)
         yaw_ref, yaw_rate, residual_m, n_observations, points = core[9:]
@@ -281,5 +297,6 @@ def update_multi_model_predictors(
     yaw_values = np.array([math.nan if y is None else float(y) for y in yaws], dtype=np.float64)
     outs = _core.update_multi_model_predictors([pred._core for pred in predictors], t, p, yaw_values, has_yaw)
     return [
-        pred._apply(out, float(t[i]), p[i]) for i, (pred, out) in enumerate(zip(predictors, outs, strict=True))
+        pred._apply(out, float(t[i]), p[i])
+        for i, (pred, out) in enumerate(zip(predictors, outs, strict=True))
     ]
