@@ -118,6 +118,7 @@ if(SEQSPA_BUILD_TESTS)
     cpp/tests/test_grasp_stages.cpp
     cpp/tests/test_dense_qp.cpp
     cpp/tests/test_bezier_predictor.cpp
+    cpp/tests/test_multi_model_predictor.cpp
     cpp/tests/test_self_collision.cpp)
   target_link_libraries(seqspa_tests PRIVATE seqspa_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(seqspa_tests PRIVATE SEQSPA_TEST_URDF="${SEQSPA_TEST_URDF}")

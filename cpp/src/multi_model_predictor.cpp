@@ -27,7 +27,9 @@ struct BinomialTable {
   std::array<std::array<double, 10>, 10> value{};
   BinomialTable() {
     for (int n = 0; n < 10; ++n) {
-      for (int k = 0; k <= n; ++k) value[static_cast<std::size_t>(n)][static_cast<std::size_t>(k)] = binomial_of(n, k);
+      for (int k = 0; k <= n; ++k) {
+        value[static_cast<std::size_t>(n)][static_cast<std::size_t>(k)] = binomial_of(n, k);
+      }
     }
   }
 };
@@ -107,7 +109,8 @@ void MultiModelPredictor::AxisKalman<N>::filter(double t_new, const Vec3& p, dou
 }
 
 MultiModelPredictor::MultiModelPredictor(const MultiModelPredictorSettings& settings,
-                                         const BezierPredictorSettings& bezier, const ObservationGateSettings& gate)
+                                         const BezierPredictorSettings& bezier,
+                                         const ObservationGateSettings& gate)
     : settings_(settings), bezier_(bezier, gate), degree_(bezier.degree), horizon_s_(bezier.horizon_s) {
   const MultiModelPredictorSettings& s = settings_;
   require_positive(s.position_noise_m, "position_noise_m");
@@ -133,7 +136,9 @@ MultiModelPredictor::MultiModelPredictor(const MultiModelPredictorSettings& sett
     throw Error("MultiModelPredictorSettings.default_model must be in [0, " + std::to_string(kMotionModels) +
                 "), got " + std::to_string(s.default_model));
   }
-  if (degree_ > 9) throw Error("MultiModelPredictor: the Bezier degree must be <= 9, got " + std::to_string(degree_));
+  if (degree_ > 9) {
+    throw Error("MultiModelPredictor: the Bezier degree must be <= 9, got " + std::to_string(degree_));
+  }
   // Turn curves: samples at Chebyshev-Lobatto nodes, interpolated by a degree-n Bezier curve.
   const int n = degree_;
   Eigen::MatrixXd basis(n + 1, n + 1);
@@ -175,8 +180,8 @@ void MultiModelPredictor::reset() {
   restart();
 }
 
-void MultiModelPredictor::polynomial_curve(const Eigen::Matrix<double, 3, 3>& coefficients, int order, double t,
-                                           Curve& out) const {
+void MultiModelPredictor::polynomial_curve(const Eigen::Matrix<double, 3, 3>& coefficients, int order,
+                                           double t, Curve& out) const {
   // p(tau) = a0 + a1 tau [+ a2 tau^2] on [0, T]: c_i = sum_{k <= i} C(i, k) / C(n, k) a_k T^k
   const int n = degree_;
   const double T = horizon_s_;
@@ -406,7 +411,8 @@ std::vector<MultiModelUpdate> update_all(const std::vector<MultiModelPredictor*>
   const std::size_t k = predictors.size();
   if (static_cast<std::size_t>(times.size()) != k || static_cast<std::size_t>(positions.rows()) != k ||
       static_cast<std::size_t>(yaws.size()) != k || has_yaw.size() != k) {
-    throw Error("update_all: one time, position (3,), yaw and has_yaw per predictor (" + std::to_string(k) + ")");
+    throw Error("update_all: one time, position (3,), yaw and has_yaw per predictor (" + std::to_string(k) +
+                ")");
   }
   for (std::size_t i = 0; i < k; ++i) {
     if (predictors[i] == nullptr) throw Error("update_all: predictor " + std::to_string(i) + " is None");

@@ -50,7 +50,8 @@ class MultiModelPredictor {
  public:
   /// Throws Error for an invalid setting (named).
   explicit MultiModelPredictor(const MultiModelPredictorSettings& settings = {},
-                               const BezierPredictorSettings& bezier = {}, const ObservationGateSettings& gate = {});
+                               const BezierPredictorSettings& bezier = {},
+                               const ObservationGateSettings& gate = {});
 
   /// Add (t s, position m, yaw rad, whether yaw is observed), rescore and refit every model. Never throws
   /// for bad values (the Bezier model's gate rejects them; the status says why).
@@ -89,7 +90,8 @@ class MultiModelPredictor {
     Eigen::Matrix<double, N, N> cov = Eigen::Matrix<double, N, N>::Zero();
     double t = 0.0;
     int count = 0;
-    void filter(double t_new, const Vec3& p, double psd, double noise_var, const MultiModelPredictorSettings& s);
+    void filter(double t_new, const Vec3& p, double psd, double noise_var,
+                const MultiModelPredictorSettings& s);
   };
   /// A time's predictions of every model, kept to be scored.
   struct Entry {
@@ -101,7 +103,8 @@ class MultiModelPredictor {
   void score(double t, const Vec3& p);
   /// kLine: add (t, p) to the window, detect a speed change, and fit the line at t.
   void fit_line(double t, const Vec3& p, Curve& out);
-  void polynomial_curve(const Eigen::Matrix<double, 3, 3>& coefficients, int order, double t, Curve& out) const;
+  void polynomial_curve(const Eigen::Matrix<double, 3, 3>& coefficients, int order, double t,
+                        Curve& out) const;
   void turn_curve(const Eigen::Matrix<double, 3, 3>& state, double t, Curve& out) const;
   void bezier_curve(const BezierUpdate& u, double t, Curve& out) const;
 
