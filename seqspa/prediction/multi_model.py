@@ -78,17 +78,15 @@ class MultiModelPredictorSettings:
     """
 
     position_noise_m: float = 0.002  # measurement noise std per axis, m (the simulator's, METHOD 6.6)
-    line_window: int = 30  # line: observations fitted at most (1.5 s at 20 Hz) [R seed 1]
+    line_window: int = 30  # line: observations fitted at most (1.5 s at 20 Hz) [R seed 1: only 30 tried]
     line_min_segment: int = 5  # line: observations on each side of a speed change [R seed 1: 4 / 5]
     line_break_threshold: float = 30.0  # line: RSS drop / noise variance that is a change [R seed 1: 15 / 30]
     turn_jerk_psd: float = 1e-5  # turn's constant-acceleration filter: white jerk, m^2/s^5
     agile_jerk_psd: float = 1e-4  # turn_agile's filter: white jerk, m^2/s^5 [R seed 1: 1e-5 / 1e-4]
     initial_speed_std_mps: float = 0.3  # prior std of each velocity component, m/s
     initial_accel_std_mps2: float = 1.0  # prior std of each acceleration component, m/s^2
-    max_turn_rate_radps: float = 3.0  # bound on the turn models' turn rate, rad/s [R]
-    score_forgetting: float = (
-        0.98  # score <- f score + (1 - f) error per update [R seed 1: 0.9 / 0.95 / 0.98]
-    )
+    max_turn_rate_radps: float = 3.0  # bound on the turn models' turn rate, rad/s [R, untuned: a safety clip]
+    score_forgetting: float = 0.98  # score <- f score + (1 - f) error, per update [R seed 1: 0.9/0.95/0.98]
     score_window_s: float = 1.5  # predictions up to this old are scored, s [R seed 1: the horizon]
     warm_observations: int = 20  # predictions from fewer observations are not scored [R seed 1: 10 / 20]
     default_model: str = "line"  # the model used before the first score [R seed 1: bezier / line]
