@@ -52,7 +52,8 @@ add_library(seqspa_core STATIC
   cpp/src/planner_checks.cpp
   cpp/src/dense_qp.cpp
   cpp/src/observation_gate.cpp
-  cpp/src/bezier_predictor.cpp)
+  cpp/src/bezier_predictor.cpp
+  cpp/src/multi_model_predictor.cpp)
 target_include_directories(seqspa_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(seqspa_core PUBLIC pinocchio::pinocchio coal::coal Eigen3::Eigen Threads::Threads)
 target_compile_options(seqspa_core PRIVATE -Wall -Wextra)
@@ -117,6 +118,7 @@ if(SEQSPA_BUILD_TESTS)
     cpp/tests/test_grasp_stages.cpp
     cpp/tests/test_dense_qp.cpp
     cpp/tests/test_bezier_predictor.cpp
+    cpp/tests/test_multi_model_predictor.cpp
     cpp/tests/test_self_collision.cpp)
   target_link_libraries(seqspa_tests PRIVATE seqspa_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(seqspa_tests PRIVATE SEQSPA_TEST_URDF="${SEQSPA_TEST_URDF}")
