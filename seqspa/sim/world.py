@@ -36,6 +36,7 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -54,6 +55,9 @@ from seqspa.sim.pybullet_utils import (
     silenced_output,
 )
 from seqspa.sim.self_contact import SelfContactMonitor
+
+if TYPE_CHECKING:
+    from seqspa.sim.depth_observations import DepthObservations
 
 log = logging.getLogger("seqspa")
 
@@ -150,7 +154,7 @@ class World(PybulletSession):
         self._arm_memo: tuple[int, NDArray[np.float64], NDArray[np.float64]] | None = None
         self._target_memo: tuple[int, NDArray[np.float64]] | None = None
         self._quaternions: dict[float, tuple[float, ...]] = {}  # yaw (rad) -> xyzw
-        self._cameras: list[Camera] = []
+        self._cameras: list[Camera | DepthObservations] = []
         self.contact_log: list[Contact] = []
         p.setGravity(0.0, 0.0, -s.gravity_m_s2, physicsClientId=c)
         p.setTimeStep(s.time_step_s, physicsClientId=c)
@@ -338,12 +342,20 @@ class World(PybulletSession):
             quat = self._quaternions[yaw] = tuple(self._p.getQuaternionFromEuler([0.0, 0.0, yaw]))
         return quat
 
-    def attach_camera(self, camera: Camera) -> None:
+    def observed_bodies(self) -> dict[str, tuple[int, str, NDArray[np.float64]]]:
+        """name -> (pybullet body id, kind, box half sizes (3,) m) of the target and every obstacle:
+        what a segmenting camera tells apart (:mod:`seqspa.sim.depth_observations`)."""
+        bodies = {"target": (self._target, "target", np.asarray(self.target_half_extents, dtype=np.float64))}
+        for name, (body, obstacle) in self._obstacles.items():
+            bodies[name] = (body, obstacle.kind, np.asarray(obstacle.half_extents, dtype=np.float64))
+        return bodies
+
+    def attach_camera(self, camera: Camera | DepthObservations) -> None:
         """Let ``camera`` capture true states whenever a frame is due (checked every physics step)."""
         self._cameras.append(camera)
         self._capture(camera)
 
-    def _capture(self, camera: Camera) -> None:
+    def _capture(self, camera: Camera | DepthObservations) -> None:
         while camera.next_capture_s <= self.time + 1e-9:
             camera.capture(self.time, self.true_states())
 

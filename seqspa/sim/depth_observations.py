@@ -1,0 +1,170 @@
+"""An observation source from the simulated RGB-D camera: poses estimated from depth, not true ones.
+
+:class:`DepthObservations` stands where :class:`seqspa.sim.observations.Camera` stands (the world
+calls :meth:`~DepthObservations.capture` when a frame is due, the loop calls
+:meth:`~DepthObservations.poll`). Each frame it renders the world (:mod:`seqspa.sim.depth_camera`),
+splits the valid pixels by the segmentation mask (body ids: what an instance-segmenting detector
+would hand over) and estimates every body's pose from its own points
+(:class:`seqspa.perception.PoseTracker`): the target registered to its mesh, each obstacle box to a
+box of its known size (an oriented box fit of known size, by the same point-to-plane ICP). A body
+lost that frame (too few points, a bad fit) yields no observation: the loop sees a missing frame
+(:mod:`seqspa.framework.staleness`). Found ones become :class:`~seqspa.sim.observations.Observation`
+objects with the camera's latency; sizes are the known ones, as the noisy-truth camera reports them.
+
+Every frame is logged (:attr:`DepthObservations.log`: truth, estimate, fit, the loop's stage) for the
+error tables of :mod:`seqspa.bench.depth_perception`; the log never feeds the loop.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import cache
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from seqspa.perception import PoseEstimatorSettings, PoseTracker, SurfaceModel
+from seqspa.sim.depth_camera import DepthCamera, DepthCameraSettings
+from seqspa.sim.observations import BodyState, Observation
+
+__all__ = ["DepthObservations", "FrameRecord"]
+
+
+@dataclass(frozen=True)
+class FrameRecord:
+    """One body in one frame, for the error tables (never read by the loop).
+
+    Attributes:
+        frame: frame index; stamp_s: capture time, s; stage: the loop's stage then ("" before any).
+        name, kind: the body's; true_pose: (4, 4) its true pose at capture.
+        estimate: (4, 4) the estimated pose, or None (lost).
+        n_points: its valid pixels; rms_m, inlier_fraction: the best fit's (nan without a fit).
+    """
+
+    frame: int
+    stamp_s: float
+    stage: str
+    name: str
+    kind: str
+    true_pose: NDArray[np.float64]
+    estimate: NDArray[np.float64] | None
+    n_points: int
+    rms_m: float
+    inlier_fraction: float
+
+
+@cache
+def _mesh_surface(name: str, digest: str, vertices: bytes, faces: bytes) -> SurfaceModel:
+    """An object's surface model (one per object and mesh, kept for the process)."""
+    v = np.frombuffer(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.frombuffer(faces, dtype=np.int64).reshape(-1, 3)
+    return SurfaceModel.from_mesh(v, f)
+
+
+class DepthObservations:
+    """Poses of the target and the obstacles estimated from the world's rendered depth.
+
+    Args:
+        world: the episode's :class:`~seqspa.sim.world.World` (its client and body ids are rendered).
+        settings: the camera (default: Kinect-class, :class:`DepthCameraSettings`).
+        seed: depth-noise seed (the episode seed) when ``settings.seed`` is None.
+        estimator: the pose estimator's settings.
+    """
+
+    def __init__(
+        self,
+        world: Any,
+        settings: DepthCameraSettings | None = None,
+        seed: int = 0,
+        estimator: PoseEstimatorSettings | None = None,
+    ) -> None:
+        self.camera = DepthCamera(settings, seed)
+        self.settings = self.camera.settings
+        self._world = world
+        model = world.object_model
+        surface = _mesh_surface(
+            model.name,
+            model.digest,
+            np.ascontiguousarray(model.vertices, dtype=np.float64).tobytes(),
+            np.ascontiguousarray(model.faces, dtype=np.int64).tobytes(),
+        )
+        self._bodies = world.observed_bodies()  # name -> (body id, kind, half extents)
+        self._trackers = {
+            name: PoseTracker(surface if kind == "target" else SurfaceModel.box(half), estimator)
+            for name, (_, kind, half) in self._bodies.items()
+        }
+        self._eye = np.asarray(self.settings.eye, dtype=np.float64)
+        self._frame = 0
+        self._stage = ""
+        self._pending: deque[Observation] = deque()
+        self._latest: dict[str, Observation] = {}
+        self.log: list[FrameRecord] = []
+
+    @property
+    def next_capture_s(self) -> float:
+        """Nominal time of the next frame, s."""
+        return self._frame / self.settings.rate_hz
+
+    def note_stage(self, stage: str, t: float) -> None:
+        """The loop enters ``stage`` at t (s) (logged with the frames; never changes the estimates)."""
+        self._stage = str(stage)
+
+    def capture(self, t: float, states: Mapping[str, BodyState]) -> None:
+        """Render frame k at time t (s) and estimate every body; ``states`` (the truth) is only logged."""
+        frame = self.camera.render(self._world.client, self._frame, t)
+        points, ids = frame.points([body for body, _, _ in self._bodies.values()])
+        for name in sorted(self._bodies):
+            body, kind, half = self._bodies[name]
+            body_points = points[ids == body]
+            estimate = self._trackers[name].update(body_points, t, self._eye)
+            fit = None if estimate is None else estimate.fit
+            state = states.get(name)
+            true_pose = np.eye(4)
+            if state is not None:
+                true_pose[:3, :3], true_pose[:3, 3] = state.rotation, state.position
+            self.log.append(
+                FrameRecord(
+                    self._frame,
+                    float(t),
+                    self._stage,
+                    name,
+                    kind,
+                    true_pose,
+                    None if estimate is None else estimate.pose.copy(),
+                    len(body_points),
+                    float("nan") if fit is None else fit.rms_m,
+                    float("nan") if fit is None else fit.inlier_fraction,
+                )
+            )
+            if estimate is None:
+                continue
+            self._pending.append(
+                Observation(
+                    name=name,
+                    kind=kind,
+                    frame=self._frame,
+                    stamp_s=float(t),
+                    available_s=float(t) + self.settings.latency_s,
+                    position=estimate.pose[:3, 3].copy(),
+                    rotation=estimate.pose[:3, :3].copy(),
+                    half_extents=np.asarray(half, dtype=np.float64).copy(),
+                )
+            )
+        self._frame += 1
+
+    def poll(self, t_now: float) -> list[Observation]:
+        """Every observation that became available by t_now (s) since the last poll, oldest first."""
+        out = []
+        while self._pending and self._pending[0].available_s <= t_now + 1e-9:
+            observation = self._pending.popleft()
+            self._latest[observation.name] = observation
+            out.append(observation)
+        return out
+
+    def latest(self, t_now: float) -> dict[str, Observation]:
+        """The newest available observation of each body seen so far (polls first)."""
+        self.poll(t_now)
+        return dict(self._latest)
