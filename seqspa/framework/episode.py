@@ -98,13 +98,16 @@ def run_episode(
         The :class:`EpisodeResult`.
     """
     from seqspa.sim.arm import PybulletArm
+    from seqspa.sim.depth_observations import DepthObservations
     from seqspa.sim.observations import Camera
     from seqspa.sim.world import World
 
     seed = spec.seed if seed is None else int(seed)
     pictures = trace is not None and trace.frame_size is not None  # only pictures need visual meshes
     with World(spec, robot=robot_model(), visual_shapes=pictures) as world:
-        camera = Camera(seed=seed)
+        camera: Camera | DepthObservations = Camera(seed=seed)
+        if settings is not None and settings.perception == "depth":
+            camera = DepthObservations(world, settings.depth_camera, seed)
         world.attach_camera(camera)
         arm: RobotInterface = PybulletArm(world)
         observations: ObservationSource = camera

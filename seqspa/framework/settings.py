@@ -6,8 +6,12 @@ from dataclasses import dataclass, field
 
 from seqspa.control.tracking import TrackingSettings
 from seqspa.framework.faults import FaultSettings
+from seqspa.sim.depth_camera import DepthCameraSettings
 
-__all__ = ["EpisodeSettings"]
+__all__ = ["PERCEPTIONS", "EpisodeSettings"]
+
+PERCEPTIONS = ("noisy_truth", "depth")
+"""The observation sources an episode can use (:attr:`EpisodeSettings.perception`)."""
 
 
 @dataclass(frozen=True)
@@ -47,6 +51,12 @@ class EpisodeSettings:
     faults: FaultSettings = field(
         default_factory=FaultSettings
     )  # injected faults (off), seqspa.framework.faults
+    # the observation source: "noisy_truth" (true poses + Gaussian noise, seqspa.sim.observations) or
+    # "depth" (the RGB-D camera + ICP pose estimates, seqspa.sim.depth_observations)
+    perception: str = "noisy_truth"
+    depth_camera: DepthCameraSettings = field(
+        default_factory=DepthCameraSettings
+    )  # the depth source's camera (used with perception="depth")
 
     def __post_init__(self) -> None:
         if self.charge_planning_time not in ("measured", "fixed"):
@@ -58,5 +68,9 @@ class EpisodeSettings:
             raise ValueError("EpisodeSettings.fixed_planning_time_s must be >= 0")
         if not 1e-3 <= self.post_check_step_s <= 1.0:
             raise ValueError("EpisodeSettings.post_check_step_s must be in [0.001, 1] s")
+        if self.perception not in PERCEPTIONS:
+            raise ValueError(
+                f"EpisodeSettings.perception must be one of {PERCEPTIONS}, got {self.perception!r}"
+            )
         if not self.stale_observation_s > 0.0:
             raise ValueError("EpisodeSettings.stale_observation_s must be > 0")

@@ -4,11 +4,18 @@
 and the segmentation mask, as a detector's instance masks would give) and back-projects pixels to
 world points (:meth:`DepthFrame.points`). The defaults (:class:`DepthCameraSettings`) are a
 Kinect-class sensor (Kinect v1: 57 x 43 deg field of view, 0.4-4 m) across the belt from the robot,
-about 1.4 m from the belt's centre line (r = 0.45 m) and looking down at it at about 35 deg, at
-320 x 240 pixels and 15 Hz. 640 x 480 costs ~130 ms a frame with ``ER_TINY_RENDERER`` on one core,
-320 x 240 ~35-65 ms (load-dependent; measured on conditions 1-5 in the collision-shape world the
-episodes use), and still puts 350-900 pixels on the target. 15 Hz (the noisy-truth camera: 20) keeps
-the rendering of an episode near its physics' cost.
+2.2 m from the belt's centre line (r = 0.45 m), 1.4 m up, looking down at about 45 deg, at 320 x 240
+pixels and 15 Hz.
+
+- **Pose**: measured on conditions 2, 4, 5 (18 episodes, 3 instants each): from (0, 2.1, 1.4) m the
+  camera sees the target, the belt boxes, the external boxes and the static boxes (also those behind
+  the robot) with >= 40 pixels in every sample; from 1.4 m away and 0.9 m up (a closer, sharper view)
+  the external boxes were out of view in half of them (heights up to 0.8 m, |x| up to 0.8 m) and the
+  loop then brakes on a stale moving obstacle.
+- **Resolution and rate**: 640 x 480 costs ~130 ms a frame with ``ER_TINY_RENDERER`` on one core,
+  320 x 240 35-65 ms (load-dependent; the collision-shape world the episodes use), which still puts
+  ~250 pixels on the target; at 15 Hz (the noisy-truth camera: 20) an episode with the depth source
+  takes 2-4 times the wall time of one with the noisy-truth camera.
 
 Depth noise (Nguyen, Izadi & Lovell 2012; Khoshelham & Elberink 2012): the true depth z (m, along the
 optical axis) gets N(0, sigma(z)^2) with sigma(z) = ``noise_base_m`` + ``noise_quadratic_m`` (z -
@@ -48,8 +55,8 @@ class DepthCameraSettings:
     cy_px: float | None = None  # principal point y, pixels from the top edge (None: height / 2)
     near_m: float = 0.4  # nearest measured depth, m (closer: no return)
     far_m: float = 4.0  # farthest measured depth, m (farther: no return)
-    eye: tuple[float, float, float] = (0.0, 1.6, 0.9)  # camera centre in the world, m
-    look_at: tuple[float, float, float] = (0.0, 0.3, 0.05)  # a point on the optical axis, world, m
+    eye: tuple[float, float, float] = (0.0, 2.1, 1.4)  # camera centre in the world, m
+    look_at: tuple[float, float, float] = (0.0, 0.2, 0.2)  # a point on the optical axis, world, m
     up: tuple[float, float, float] = (0.0, 0.0, 1.0)  # the world direction shown as image up
     rate_hz: float = 15.0  # frames per second, Hz
     latency_s: float = 0.05  # capture to availability (exposure, transfer, estimation), s
