@@ -41,8 +41,9 @@ _STAGES = ("approach", "close")
 
 
 def run_depth_episode(spec, method: str, settings: EpisodeSettings):
-    """One episode with the depth source (as :func:`seqspa.framework.run_episode` builds it), and
-    the source's frame log: (EpisodeResult, list of FrameRecord)."""
+    """One episode with the depth source (as :func:`seqspa.framework.run_episode` builds it): the
+    EpisodeResult, the source's frame log (FrameRecord list), each body's yaw symmetry, and how many
+    observations of boxes out of view were moved on (coasted)."""
     from seqspa.framework.context import robot_model
     from seqspa.framework.episode import run_loop
     from seqspa.sim.arm import PybulletArm
@@ -54,7 +55,7 @@ def run_depth_episode(spec, method: str, settings: EpisodeSettings):
         world.attach_camera(source)
         result = run_loop(spec, method, PybulletArm(world), source, world, spec.seed, settings)
         symmetry = {name: tracker.model.symmetry for name, tracker in source._trackers.items()}
-        return result, source.log, symmetry
+        return result, source.log, symmetry, source.coasted
 
 
 def _yaw(pose: np.ndarray) -> float:
@@ -89,7 +90,7 @@ def depth_episode_row(
 
     spec = make_episode(condition, object_name, trial)
     depth = dataclasses.replace(settings, perception="depth")
-    result, log, symmetry = run_depth_episode(spec, method, depth)
+    result, log, symmetry, coasted = run_depth_episode(spec, method, depth)
     truth = run_episode(spec, method, settings=dataclasses.replace(settings, perception="noisy_truth"))
     target = [r for r in log if r.name == "target"]
     frames = {stage: [r for r in target if r.stage == stage] for stage in _STAGES}
@@ -106,10 +107,16 @@ def depth_episode_row(
         **{f"{stage}_frames": len(frames[stage]) for stage in _STAGES},
         **{f"{stage}_lost": sum(r.estimate is None for r in frames[stage]) for stage in _STAGES},
         "target_errors": errors.get("target", {"position_mm": [], "yaw_deg": []}),
-        "obstacle_errors": {
-            name: {"kind": kinds[name], **cell} for name, cell in errors.items() if name != "target"
+        "obstacles": {
+            name: {
+                "kind": kind,
+                "frames": sum(r.name == name for r in log),
+                **errors.get(name, {"position_mm": [], "yaw_deg": []}),
+            }
+            for name, kind in kinds.items()
+            if name != "target"
         },
-        "obstacle_frames": {name: sum(r.name == name for r in log) for name in kinds if name != "target"},
+        "coasted": coasted,
         "depth_success": bool(result.success),
         "depth_failure": result.failure,
         "truth_success": bool(truth.success),
@@ -145,23 +152,17 @@ def summarize(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The cells: per object, per condition, per (object, condition), all, and the obstacles per kind."""
     objects = sorted({r["object"] for r in rows}, key=lambda n: (n not in OBJECT_NAMES, n))
     conditions = sorted({r["condition"] for r in rows})
-    obstacles: dict[str, dict[str, list[float]]] = {}
-    obstacle_frames: dict[str, list[int]] = {}
-    for r in rows:
-        for name, cell in r["obstacle_errors"].items():
-            pooled = obstacles.setdefault(cell["kind"], {"position_mm": [], "yaw_deg": []})
-            pooled["position_mm"] += cell["position_mm"]
-            pooled["yaw_deg"] += cell["yaw_deg"]
-            counts = obstacle_frames.setdefault(cell["kind"], [0, 0])
-            counts[0] += r["obstacle_frames"][name]
-            counts[1] += len(cell["position_mm"])
-    kinds = {}
-    for kind, pooled in sorted(obstacles.items()):
-        frames, found = obstacle_frames[kind]
-        position, yaw = _stats(pooled["position_mm"]), _stats(pooled["yaw_deg"])
+    kinds: dict[str, dict[str, Any]] = {}
+    for kind in sorted({o["kind"] for r in rows for o in r["obstacles"].values()}):
+        cells = [o for r in rows for o in r["obstacles"].values() if o["kind"] == kind]
+        frames = sum(o["frames"] for o in cells)
+        position = _stats([v for o in cells for v in o["position_mm"]])
+        yaw = _stats([v for o in cells for v in o["yaw_deg"]])
         kinds[kind] = {
+            "boxes": len(cells),
+            "never_found": sum(not o["position_mm"] for o in cells),
             "frames": frames,
-            "lost_fraction": 1.0 - found / max(1, frames),
+            "lost_fraction": 1.0 - sum(len(o["position_mm"]) for o in cells) / max(1, frames),
             "position_mean_mm": position[0],
             "position_p90_mm": position[1],
             "yaw_mean_deg": yaw[0],
@@ -201,7 +202,8 @@ def tables(summary: dict[str, Any]) -> str:
             f"| {label} | {c['episodes']} | {c['frames']} | {_fmt(c['position_mean_mm'])} "
             f"| {_fmt(c['position_p90_mm'])} | {_fmt(c['yaw_mean_deg'], 2)} | {_fmt(c['yaw_p90_deg'], 2)} "
             f"| {_pct(c['lost_fraction'])} | {_pct(c['approach_lost_fraction'])} "
-            f"| {_pct(c['close_lost_fraction'])} | {_pct(c['depth_success'])} | {_pct(c['truth_success'])} |\n"
+            f"| {_pct(c['close_lost_fraction'])} | {_pct(c['depth_success'])} "
+            f"| {_pct(c['truth_success'])} |\n"
         )
 
     text = "Target, per object\n\n" + head.format("object")
@@ -210,11 +212,12 @@ def tables(summary: dict[str, Any]) -> str:
     text += "\nTarget, per condition\n\n" + head.format("condition")
     text += "".join(line(name, c) for name, c in summary["conditions"].items())
     text += "\nObstacle boxes, per kind\n\n"
-    text += "| kind | frames | lost | pos mean mm | pos p90 mm | yaw mean deg | yaw p90 deg |\n"
-    text += "|---|---|---|---|---|---|---|\n"
+    text += "| kind | boxes | never found | frames | lost | pos mean mm | pos p90 mm | yaw mean deg "
+    text += "| yaw p90 deg |\n|---|---|---|---|---|---|---|---|---|\n"
     for kind, c in summary["obstacles"].items():
         text += (
-            f"| {kind} | {c['frames']} | {_pct(c['lost_fraction'])} | {_fmt(c['position_mean_mm'])} "
+            f"| {kind} | {c['boxes']} | {c['never_found']} | {c['frames']} | {_pct(c['lost_fraction'])} "
+            f"| {_fmt(c['position_mean_mm'])} "
             f"| {_fmt(c['position_p90_mm'])} | {_fmt(c['yaw_mean_deg'], 2)} | {_fmt(c['yaw_p90_deg'], 2)} |\n"
         )
     return text

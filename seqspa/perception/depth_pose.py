@@ -6,8 +6,9 @@ point-to-plane, four degrees of freedom):
 - **seeded** by the previous estimate moved on at the estimated velocity (low-passed finite
   differences) while the body was found within ``reacquire_after_s``;
 - otherwise (the first frame, after a long loss, or when the seeded fit fails) from **hypotheses**:
-  the points' centroid pushed away from the camera by the model's half depth, at ``yaw_hypotheses``
-  yaws spread over the shape's symmetry period (a cylinder: one), the best fit kept.
+  the points' centroid pushed away from the camera by the model's half depth, at the centroid's height
+  and with the model's top at the highest point, at ``yaw_hypotheses`` yaws spread over the shape's
+  symmetry period (a cylinder: one), the best fit kept.
 
 The body is **lost** that frame (no estimate) when it has fewer than ``min_points`` points (occluded by
 the gripper or arm, out of view) or the best fit is bad (an inlier share below ``min_inlier_fraction``
@@ -17,6 +18,7 @@ or a residual above ``max_rms_m``). The tilt of the estimate is the seed's (upri
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -102,17 +104,34 @@ class PoseTracker:
         self.yaw_rate = 0.0  # rad/s
         self.lost_frames = 0  # frames lost in a row
 
-    def _good(self, fit: IcpFit) -> bool:
-        s = self.settings
+    @staticmethod
+    def _good(fit: IcpFit, s: PoseEstimatorSettings) -> bool:
         return fit.inlier_fraction >= s.min_inlier_fraction and fit.rms_m <= s.max_rms_m
 
-    def update(self, points: ArrayLike, stamp_s: float, view_point: ArrayLike) -> PoseEstimate | None:
+    def update(
+        self, points: ArrayLike, stamp_s: float, view_point: ArrayLike, noise_m: float = 0.0
+    ) -> PoseEstimate | None:
         """The estimate from this frame's points (n, 3) m captured at stamp_s (s) by a camera at
-        view_point (3,) m; None when the body is lost this frame."""
+        view_point (3,) m whose depth noise there is noise_m (m, standard deviation); None when the
+        body is lost this frame.
+
+        The gates scale with the noise: the inlier distance and the fine gate are at least 3
+        noise_m, the largest residual accepted at least 1.5 noise_m (a far body's points scatter
+        more; a near one keeps the settings' values)."""
         s = self.settings
+        if noise_m > 0.0:
+            icp = dataclasses.replace(
+                s.icp,
+                inlier_m=max(s.icp.inlier_m, 3.0 * noise_m),
+                fine_gate_m=max(s.icp.fine_gate_m, 3.0 * noise_m),
+                coarse_gate_m=max(s.icp.coarse_gate_m, 3.0 * noise_m),
+                huber_m=max(s.icp.huber_m, noise_m),
+            )
+            s = dataclasses.replace(s, icp=icp, max_rms_m=max(s.max_rms_m, 1.5 * noise_m))
         p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         if len(p) < s.min_points:
-            return self._lose()
+            self.lost_frames += 1
+            return None
         if len(p) > s.max_points:
             p = p[:: int(math.ceil(len(p) / s.max_points))]
         eye = np.asarray(view_point, dtype=np.float64).reshape(3)
@@ -125,39 +144,43 @@ class PoseTracker:
             seed[:3, 3] += self.velocity * dt
             seed[:3, :3] = _rot_z(self.yaw_rate * dt) @ seed[:3, :3]
             best = register(p, self.model, seed, eye, s.icp)
-            seeded = self._good(best)
+            seeded = self._good(best, s)
         if not seeded:
-            for fit in self._hypotheses(p, eye):
+            for fit in self._hypotheses(p, eye, s):
                 if best is None or _score(fit) > _score(best):
                     best = fit
         assert best is not None
-        if not self._good(best):
-            return self._lose()
+        if not self._good(best, s):
+            self.lost_frames += 1
+            return None
         return self._accept(PoseEstimate(best.pose, float(stamp_s), best, seeded))
 
-    def _hypotheses(self, p: NDArray[np.float64], eye: NDArray[np.float64]) -> list[IcpFit]:
-        """Fits from the centroid pushed back from the camera, at yaws over the symmetry period."""
-        s = self.settings
+    def _hypotheses(
+        self, p: NDArray[np.float64], eye: NDArray[np.float64], s: PoseEstimatorSettings
+    ) -> list[IcpFit]:
+        """Fits from the points' centroid pushed back from the camera, at its height and at the
+        height that puts the model's top at the highest point (a tall box seen over an occluder shows
+        its top only), each at yaws over the symmetry period."""
         centroid = p.mean(axis=0)
         away = centroid - eye
         away[2] = 0.0
         norm = float(np.linalg.norm(away))
         if norm > 1e-9:
             centroid = centroid + away / norm * 0.5 * float(np.median(np.abs(self.model.points[:, :2])))
+        top = float(np.max(p[:, 2]) - np.max(self.model.points @ self.initial_rotation.T[:, 2]))
         symmetry = self.model.symmetry
         count = 1 if symmetry == 0 else s.yaw_hypotheses
         period = 2.0 * math.pi / max(1, symmetry)
         fits = []
-        for k in range(count):
-            seed = np.eye(4)
-            seed[:3, :3] = _rot_z(period * k / count) @ self.initial_rotation
-            seed[:3, 3] = centroid
-            fits.append(register(p, self.model, seed, eye, s.icp))
+        for height in (float(centroid[2]), top):
+            for k in range(count):
+                seed = np.eye(4)
+                seed[:3, :3] = _rot_z(period * k / count) @ self.initial_rotation
+                seed[:3, 3] = [centroid[0], centroid[1], height]
+                fits.append(register(p, self.model, seed, eye, s.icp))
+            if abs(top - float(centroid[2])) < 0.5 * s.icp.coarse_gate_m:
+                break  # the same start
         return fits
-
-    def _lose(self) -> None:
-        self.lost_frames += 1
-        return None
 
     def _accept(self, estimate: PoseEstimate) -> PoseEstimate:
         last, a = self.last, self.settings.velocity_smoothing

@@ -5,7 +5,9 @@ belt; the tilt of the initial pose is kept).
 Each iteration takes the points into the body frame under the current pose, pairs each with the
 nearest of its k nearest model samples whose normal faces the camera (the back of the body is never
 seen), drops pairs farther than the iteration's gate, and solves the linearised point-to-plane least
-squares with Huber weights and a small damping (a cylinder's yaw, unobservable, stays where it was).
+squares with Huber weights and a small damping. A shape symmetric under every yaw (a cylinder:
+``SurfaceModel.symmetry == 0``) keeps the initial yaw: it is not observable, and letting the facets
+of its mesh pull it around would make the loop's yaw prediction turn the grasp with it.
 """
 
 from __future__ import annotations
@@ -120,8 +122,12 @@ def register(
         jacobian = np.column_stack([normal[:, 1] * src[:, 0] - normal[:, 0] * src[:, 1], normal])
         residual = np.einsum("ij,ij->i", normal, src - dst)
         weight = np.minimum(1.0, s.huber_m / np.maximum(np.abs(residual), 1e-12))
+        if model.symmetry == 0:  # a yaw-symmetric shape: its yaw is not observable, it is kept
+            jacobian[:, 0] = 0.0
         normal_matrix = jacobian.T @ (weight[:, None] * jacobian)
         normal_matrix += s.damping * max(float(np.trace(normal_matrix)), 1e-12) * np.eye(4)
+        if model.symmetry == 0:
+            normal_matrix[0, 0] = 1.0
         step = -np.linalg.solve(normal_matrix, jacobian.T @ (weight * residual))
         c, sn = math.cos(step[0]), math.sin(step[0])
         delta_rotation = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])

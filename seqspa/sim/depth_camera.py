@@ -64,6 +64,10 @@ class DepthCameraSettings:
     noise_quadratic_m: float = 0.0019  # its growth: sigma += this x (z - 0.4 m)^2 / m^2, m
     disparity_step_per_m: float = 2.85e-3  # quantisation step of 1/z, 1/m (0: none)
     seed: int | None = None  # noise seed (None: the episode seed)
+    # a moving box (belt, external) lost where it is predicted to be leaving the image is reported
+    # moved on at its last estimated velocity until it is seen again (False: not reported; the loop
+    # then brakes on it as stale), seqspa.sim.depth_observations
+    coast_out_of_view: bool = True
 
     def __post_init__(self) -> None:
         for name in ("width_px", "height_px"):
@@ -125,9 +129,33 @@ class DepthCameraSettings:
         down = np.cross(forward, right)
         return np.column_stack([right, down, forward])
 
+    def project(self, point: NDArray[np.float64]) -> tuple[float, float, float]:
+        """Image coordinates (u, v) in pixels and depth z (m) of a world point (3,) m."""
+        fx, fy, cx, cy = self.intrinsics()
+        x, y, z = self.rotation().T @ (np.asarray(point, dtype=np.float64) - np.asarray(self.eye))
+        if z <= 1e-9:
+            return math.nan, math.nan, float(z)
+        return float(fx * x / z + cx), float(fy * y / z + cy), float(z)
+
+    def in_view(self, point: NDArray[np.float64], radius_m: float = 0.0) -> bool:
+        """Whether a ball of radius_m (m) about a world point (3,) m lies wholly in the image and
+        the depth range."""
+        u, v, z = self.project(point)
+        if not (self.near_m <= z - radius_m and z + radius_m <= self.far_m):
+            return False
+        fx, fy, _, _ = self.intrinsics()
+        ru, rv = fx * radius_m / z, fy * radius_m / z
+        return ru <= u <= self.width_px - ru and rv <= v <= self.height_px - rv
+
     def depth_sigma_m(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
         """The depth noise's standard deviation (same shape as z) at depths z, m."""
         return self.noise_base_m + self.noise_quadratic_m * (np.asarray(z) - 0.4) ** 2
+
+    def depth_error_m(self, z: float) -> float:
+        """The measured depth's total standard deviation at depth z (m): the Gaussian noise and the
+        quantisation (uniform over a step of ~ disparity_step z^2, so step / sqrt(12)), m."""
+        step = self.disparity_step_per_m * z * z
+        return float(math.hypot(float(self.depth_sigma_m(np.asarray(z))), step / math.sqrt(12.0)))
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,15 @@ lost that frame (too few points, a bad fit) yields no observation: the loop sees
 (:mod:`seqspa.framework.staleness`). Found ones become :class:`~seqspa.sim.observations.Observation`
 objects with the camera's latency; sizes are the known ones, as the noisy-truth camera reports them.
 
+Out of view is not hidden: a moving box (belt, external) lost while its last estimate moved on at its
+estimated velocity lies (with its model's radius) not wholly inside the image is reported at that
+moved-on pose until it is seen again (``DepthCameraSettings.coast_out_of_view``). Without that, an
+external box that drives out of the picture would be stale for ever, and the loop, which must not move
+on a stale moving obstacle, would wait until the time limit (measured: condition 5, the soup can,
+seed 0). The camera covers the belt and the arm's reach, so a box out of view is out of reach too; one
+that turns back is found again when it comes back into view. A box hidden inside the view (by the arm)
+is lost: the loop brakes on it as on any missing frame.
+
 Every frame is logged (:attr:`DepthObservations.log`: truth, estimate, fit, the loop's stage) for the
 error tables of :mod:`seqspa.bench.depth_perception`; the log never feeds the loop.
 """
@@ -31,6 +40,8 @@ from seqspa.sim.depth_camera import DepthCamera, DepthCameraSettings
 from seqspa.sim.observations import BodyState, Observation
 
 __all__ = ["DepthObservations", "FrameRecord"]
+
+_COASTED_KINDS = ("belt", "external")  # moving boxes, reported moved on once they leave the view
 
 
 @dataclass(frozen=True)
@@ -102,6 +113,7 @@ class DepthObservations:
         self._pending: deque[Observation] = deque()
         self._latest: dict[str, Observation] = {}
         self.log: list[FrameRecord] = []
+        self.coasted = 0  # observations of boxes moved on out of view so far
 
     @property
     def next_capture_s(self) -> float:
@@ -119,7 +131,12 @@ class DepthObservations:
         for name in sorted(self._bodies):
             body, kind, half = self._bodies[name]
             body_points = points[ids == body]
-            estimate = self._trackers[name].update(body_points, t, self._eye)
+            noise = 0.0
+            if len(body_points):
+                noise = self.settings.depth_error_m(
+                    float(np.median(np.linalg.norm(body_points - self._eye, axis=1)))
+                )
+            estimate = self._trackers[name].update(body_points, t, self._eye, noise)
             fit = None if estimate is None else estimate.fit
             state = states.get(name)
             true_pose = np.eye(4)
@@ -139,7 +156,10 @@ class DepthObservations:
                     float("nan") if fit is None else fit.inlier_fraction,
                 )
             )
-            if estimate is None:
+            pose = None if estimate is None else estimate.pose
+            if pose is None and kind in _COASTED_KINDS and self.settings.coast_out_of_view:
+                pose = self._coasted(name, t)
+            if pose is None:
                 continue
             self._pending.append(
                 Observation(
@@ -148,12 +168,27 @@ class DepthObservations:
                     frame=self._frame,
                     stamp_s=float(t),
                     available_s=float(t) + self.settings.latency_s,
-                    position=estimate.pose[:3, 3].copy(),
-                    rotation=estimate.pose[:3, :3].copy(),
+                    position=pose[:3, 3].copy(),
+                    rotation=pose[:3, :3].copy(),
                     half_extents=np.asarray(half, dtype=np.float64).copy(),
                 )
             )
         self._frame += 1
+
+    def _coasted(self, name: str, t: float) -> NDArray[np.float64] | None:
+        """A lost moving box's last estimate moved on at its estimated velocity to t (s), when that
+        puts it (a ball of its model's radius) not wholly in the image: it is leaving or has left the
+        view, not hidden in it; None otherwise."""
+        tracker = self._trackers[name]
+        last = tracker.last
+        if last is None:
+            return None
+        pose = last.pose.copy()
+        pose[:3, 3] += tracker.velocity * (t - last.stamp_s)
+        if self.settings.in_view(pose[:3, 3], tracker.model.radius_m):
+            return None
+        self.coasted += 1
+        return pose
 
     def poll(self, t_now: float) -> list[Observation]:
         """Every observation that became available by t_now (s) since the last poll, oldest first."""
