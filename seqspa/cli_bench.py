@@ -75,7 +75,9 @@ def bench_run(args: argparse.Namespace) -> int:
     }
     try:
         settings = EpisodeSettings(
-            charge_planning_time="fixed" if args.deterministic else "measured", time_limit_s=args.time_limit
+            charge_planning_time="fixed" if args.deterministic else "measured",
+            time_limit_s=args.time_limit,
+            perception=args.perception,
         )
         if faults:
             from seqspa.bench.fault_campaign import run_fault_campaign
@@ -189,6 +191,12 @@ def add_bench_commands(commands) -> None:
         "--deterministic", action="store_true", help="charge a fixed planning time (reproducible rows)"
     )
     run.add_argument("--time-limit", type=float, default=None, help="episode time limit, s (default 30)")
+    run.add_argument(
+        "--perception",
+        choices=("noisy_truth", "depth"),
+        default="noisy_truth",
+        help="observation source: true poses + noise, or the RGB-D camera's estimates",
+    )
     run.add_argument(
         "--belt-yaw-deg", type=float, default=None, help="linear belt's direction about the base z axis, deg"
     )

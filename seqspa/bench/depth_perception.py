@@ -42,8 +42,9 @@ _STAGES = ("approach", "close")
 
 def run_depth_episode(spec, method: str, settings: EpisodeSettings):
     """One episode with the depth source (as :func:`seqspa.framework.run_episode` builds it): the
-    EpisodeResult, the source's frame log (FrameRecord list), each body's yaw symmetry, and how many
-    observations of boxes out of view were moved on (coasted)."""
+    EpisodeResult, the source's frame log (FrameRecord list), each body's yaw symmetry, and counts:
+    observations of boxes out of view moved on (coasted), frames, and the measured wall time per frame
+    of rendering and of estimation, ms."""
     from seqspa.framework.context import robot_model
     from seqspa.framework.episode import run_loop
     from seqspa.sim.arm import PybulletArm
@@ -55,7 +56,12 @@ def run_depth_episode(spec, method: str, settings: EpisodeSettings):
         world.attach_camera(source)
         result = run_loop(spec, method, PybulletArm(world), source, world, spec.seed, settings)
         symmetry = {name: tracker.model.symmetry for name, tracker in source._trackers.items()}
-        return result, source.log, symmetry, source.coasted
+        timing = {
+            "frames": source.frames,
+            "render_ms_per_frame": 1e3 * source.render_s / max(1, source.frames),
+            "estimate_ms_per_frame": 1e3 * source.estimate_s / max(1, source.frames),
+        }
+        return result, source.log, symmetry, {"coasted": source.coasted, **timing}
 
 
 def _yaw(pose: np.ndarray) -> float:
@@ -90,7 +96,7 @@ def depth_episode_row(
 
     spec = make_episode(condition, object_name, trial)
     depth = dataclasses.replace(settings, perception="depth")
-    result, log, symmetry, coasted = run_depth_episode(spec, method, depth)
+    result, log, symmetry, counts = run_depth_episode(spec, method, depth)
     truth = run_episode(spec, method, settings=dataclasses.replace(settings, perception="noisy_truth"))
     target = [r for r in log if r.name == "target"]
     frames = {stage: [r for r in target if r.stage == stage] for stage in _STAGES}
@@ -116,7 +122,9 @@ def depth_episode_row(
             for name, kind in kinds.items()
             if name != "target"
         },
-        "coasted": coasted,
+        "coasted": counts["coasted"],
+        "render_ms_per_frame": counts["render_ms_per_frame"],
+        "estimate_ms_per_frame": counts["estimate_ms_per_frame"],
         "depth_success": bool(result.success),
         "depth_failure": result.failure,
         "truth_success": bool(truth.success),
@@ -143,6 +151,9 @@ def _cell(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         n = sum(r[f"{stage}_frames"] for r in rows)
         cell[f"{stage}_frames"] = n
         cell[f"{stage}_lost_fraction"] = sum(r[f"{stage}_lost"] for r in rows) / n if n else math.nan
+    for name in ("render_ms_per_frame", "estimate_ms_per_frame"):
+        values = [r[name] for r in rows if name in r]
+        cell[name] = float(np.mean(values)) if values else math.nan
     cell["depth_success"] = sum(r["depth_success"] for r in rows) / max(1, len(rows))
     cell["truth_success"] = sum(r["truth_success"] for r in rows) / max(1, len(rows))
     return cell
@@ -209,6 +220,11 @@ def tables(summary: dict[str, Any]) -> str:
     text = "Target, per object\n\n" + head.format("object")
     text += "".join(line(name, c) for name, c in summary["objects"].items())
     text += line("**all**", summary["all"])
+    render = _fmt(summary["all"].get("render_ms_per_frame", math.nan))
+    estimate = _fmt(summary["all"].get("estimate_ms_per_frame", math.nan))
+    text += (
+        f"\nWall time per frame (mean over episodes): rendering {render} ms, pose estimation {estimate} ms\n"
+    )
     text += "\nTarget, per condition\n\n" + head.format("condition")
     text += "".join(line(name, c) for name, c in summary["conditions"].items())
     text += "\nObstacle boxes, per kind\n\n"

@@ -26,6 +26,7 @@ error tables of :mod:`seqspa.bench.depth_perception`; the log never feeds the lo
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -114,6 +115,8 @@ class DepthObservations:
         self._latest: dict[str, Observation] = {}
         self.log: list[FrameRecord] = []
         self.coasted = 0  # observations of boxes moved on out of view so far
+        self.render_s = 0.0  # wall time spent rendering so far, s (measured, never decides anything)
+        self.estimate_s = 0.0  # wall time spent estimating poses so far, s (likewise)
 
     @property
     def next_capture_s(self) -> float:
@@ -126,7 +129,10 @@ class DepthObservations:
 
     def capture(self, t: float, states: Mapping[str, BodyState]) -> None:
         """Render frame k at time t (s) and estimate every body; ``states`` (the truth) is only logged."""
+        started = time.perf_counter()
         frame = self.camera.render(self._world.client, self._frame, t)
+        rendered = time.perf_counter()
+        self.render_s += rendered - started
         points, ids = frame.points([body for body, _, _ in self._bodies.values()])
         for name in sorted(self._bodies):
             body, kind, half = self._bodies[name]
@@ -174,6 +180,12 @@ class DepthObservations:
                 )
             )
         self._frame += 1
+        self.estimate_s += time.perf_counter() - rendered
+
+    @property
+    def frames(self) -> int:
+        """Frames captured so far."""
+        return self._frame
 
     def _coasted(self, name: str, t: float) -> NDArray[np.float64] | None:
         """A lost moving box's last estimate moved on at its estimated velocity to t (s), when that
