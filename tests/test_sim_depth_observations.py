@@ -33,7 +33,11 @@ def test_estimates_of_the_target_and_the_boxes_arrive_after_the_latency_near_the
             continue
         assert np.linalg.norm(observation.position - truth[name].position) < 0.02  # moved <= 1 cm since
     assert np.linalg.norm(newest["static_0"].position - truth["static_0"].position) < 5e-3
-    assert np.allclose(newest["belt_0"].half_extents, truth["belt_0"].half_extents)
+    hx, hy, hz = truth["belt_0"].half_extents  # 2.8 x 2.7 cm: nearly square, reported square
+    assert abs(hx - hy) < source.settings.square_ambiguous_boxes_m
+    assert np.allclose(newest["belt_0"].half_extents, [max(hx, hy), max(hx, hy), hz])
+    assert source.symmetry["belt_0"] == 4
+    assert np.allclose(newest["target"].half_extents, truth["target"].half_extents)
     assert len(source.log) == 4 * source._frame
 
 

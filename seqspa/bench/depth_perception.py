@@ -55,7 +55,7 @@ def run_depth_episode(spec, method: str, settings: EpisodeSettings):
         source = DepthObservations(world, settings.depth_camera, spec.seed)
         world.attach_camera(source)
         result = run_loop(spec, method, PybulletArm(world), source, world, spec.seed, settings)
-        symmetry = {name: tracker.model.symmetry for name, tracker in source._trackers.items()}
+        symmetry = dict(source.symmetry)
         timing = {
             "frames": source.frames,
             "render_ms_per_frame": 1e3 * source.render_s / max(1, source.frames),

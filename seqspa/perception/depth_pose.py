@@ -203,6 +203,6 @@ def _yaw(pose: NDArray[np.float64]) -> float:
     return math.atan2(float(pose[1, 0]), float(pose[0, 0]))
 
 
-def _score(fit: IcpFit) -> tuple[float, float]:
-    """Higher is better: the inlier share (to 1 %), then the smaller residual."""
-    return (round(fit.inlier_fraction, 2), -fit.rms_m)
+def _score(fit: IcpFit) -> float:
+    """Higher is better: the smaller truncated mean square residual (:attr:`IcpFit.cost_m2`)."""
+    return -fit.cost_m2

@@ -57,6 +57,9 @@ class IcpFit:
         rms_m: root mean square point-to-plane residual of the inliers, m (inf: none).
         inlier_fraction: share of the points within ``inlier_m`` of the model (0..1).
         n_points: points given.  iterations: iterations run.
+        cost_m2: truncated mean square residual over all points: an inlier's point-to-plane residual
+            squared, ``inlier_m`` squared for any other point, m^2 (lower is better; it ranks fits of
+            the same points from different starts).
     """
 
     pose: NDArray[np.float64]
@@ -64,6 +67,7 @@ class IcpFit:
     inlier_fraction: float
     n_points: int
     iterations: int
+    cost_m2: float = math.inf
 
 
 def _pairs(
@@ -156,7 +160,9 @@ def _quality(
     pose = np.eye(4)
     pose[:3, :3], pose[:3, 3] = rotation, position
     if not np.any(inlier):
-        return IcpFit(pose, math.inf, 0.0, len(p), iterations)
+        return IcpFit(pose, math.inf, 0.0, len(p), iterations, s.inlier_m**2)
     plane = np.einsum("ij,ij->i", model.normals[index[inlier]], local[inlier] - model.points[index[inlier]])
+    squares = np.minimum(plane**2, s.inlier_m**2)
+    cost = float((np.sum(squares) + s.inlier_m**2 * (len(p) - len(plane))) / len(p))
     rms = float(np.sqrt(np.mean(plane**2)))
-    return IcpFit(pose, rms, float(np.mean(inlier)), len(p), iterations)
+    return IcpFit(pose, rms, float(np.mean(inlier)), len(p), iterations, cost)

@@ -68,6 +68,11 @@ class DepthCameraSettings:
     # moved on at its last estimated velocity until it is seen again (False: not reported; the loop
     # then brakes on it as stale), seqspa.sim.depth_observations
     coast_out_of_view: bool = True
+    # an obstacle box whose footprint half sides differ by less than this is reported with a square
+    # footprint of the larger side: its yaw modulo 90 deg is not observable at the camera's noise
+    # (measured: a 5.8 x 7.6 cm belt box at 2.2 m fit as well turned 90 deg), so the box that the
+    # planner avoids covers both readings, m (0: never)
+    square_ambiguous_boxes_m: float = 0.01
 
     def __post_init__(self) -> None:
         for name in ("width_px", "height_px"):
@@ -106,7 +111,13 @@ class DepthCameraSettings:
             )
         if not (math.isfinite(self.rate_hz) and self.rate_hz > 0.0):
             raise ValueError(f"DepthCameraSettings.rate_hz must be > 0, got {self.rate_hz}")
-        for name in ("latency_s", "noise_base_m", "noise_quadratic_m", "disparity_step_per_m"):
+        for name in (
+            "latency_s",
+            "noise_base_m",
+            "noise_quadratic_m",
+            "disparity_step_per_m",
+            "square_ambiguous_boxes_m",
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"DepthCameraSettings.{name} must be finite and >= 0, got {value}")

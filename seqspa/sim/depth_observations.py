@@ -9,7 +9,10 @@ would hand over) and estimates every body's pose from its own points
 box of its known size (an oriented box fit of known size, by the same point-to-plane ICP). A body
 lost that frame (too few points, a bad fit) yields no observation: the loop sees a missing frame
 (:mod:`seqspa.framework.staleness`). Found ones become :class:`~seqspa.sim.observations.Observation`
-objects with the camera's latency; sizes are the known ones, as the noisy-truth camera reports them.
+objects with the camera's latency; sizes are the known ones, as the noisy-truth camera reports them,
+but for an obstacle box of a nearly square footprint (half sides within
+``DepthCameraSettings.square_ambiguous_boxes_m``), reported with the square of its larger side: which
+of its sides is which is not observable at the camera's noise, and the square covers both.
 
 Out of view is not hidden: a moving box (belt, external) lost while its last estimate moved on at its
 estimated velocity lies (with its model's radius) not wholly inside the image is reported at that
@@ -108,6 +111,15 @@ class DepthObservations:
             name: PoseTracker(surface if kind == "target" else SurfaceModel.box(half), estimator)
             for name, (_, kind, half) in self._bodies.items()
         }
+        self._reported_half = {
+            name: self._reported(kind, half) for name, (_, kind, half) in self._bodies.items()
+        }
+        self.symmetry = {  # the yaw symmetry of each body as reported (a squared box: 4-fold)
+            name: 4
+            if not np.array_equal(self._reported_half[name], half)
+            else self._trackers[name].model.symmetry
+            for name, (_, _, half) in self._bodies.items()
+        }
         self._eye = np.asarray(self.settings.eye, dtype=np.float64)
         self._frame = 0
         self._stage = ""
@@ -176,11 +188,25 @@ class DepthObservations:
                     available_s=float(t) + self.settings.latency_s,
                     position=pose[:3, 3].copy(),
                     rotation=pose[:3, :3].copy(),
-                    half_extents=np.asarray(half, dtype=np.float64).copy(),
+                    half_extents=self._reported_half[name].copy(),
                 )
             )
         self._frame += 1
         self.estimate_s += time.perf_counter() - rendered
+
+    def _reported(self, kind: str, half: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The half sizes (3,) m an obstacle box is reported with: its own, or a square footprint of
+        its larger side when the two differ by less than ``square_ambiguous_boxes_m``."""
+        half = np.asarray(half, dtype=np.float64)
+        if kind == "target" or abs(half[0] - half[1]) >= self.settings.square_ambiguous_boxes_m:
+            return half.copy()
+        side = max(half[0], half[1])
+        return np.array([side, side, half[2]])
+
+    @property
+    def trackers(self) -> dict[str, PoseTracker]:
+        """name -> the body's pose tracker (its surface model, last estimate, lost frames)."""
+        return dict(self._trackers)
 
     @property
     def frames(self) -> int:
