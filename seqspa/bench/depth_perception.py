@@ -112,6 +112,10 @@ def depth_episode_row(
         "lost_frames": sum(r.estimate is None for r in target),
         **{f"{stage}_frames": len(frames[stage]) for stage in _STAGES},
         **{f"{stage}_lost": sum(r.estimate is None for r in frames[stage]) for stage in _STAGES},
+        "target_points_median": {  # the target's valid pixels per frame, by stage (occlusion)
+            stage: float(np.median([r.n_points for r in target if r.stage == stage]))
+            for stage in sorted({r.stage for r in target})
+        },
         "target_errors": errors.get("target", {"position_mm": [], "yaw_deg": []}),
         "obstacles": {
             name: {
