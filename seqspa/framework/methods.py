@@ -46,6 +46,12 @@ class MethodConfig:
     all_pregrasps: bool = True  # plan to every surviving pregrasp (else the best-f one only)
     control_rate_hz: float | None = None  # fixed replanning rate, Hz (no-prediction modes); None: triggers
     prediction_error_threshold_m: float = 0.02  # epsilon_p of the prediction-error trigger, m
+    # the planner turns the pregrasps with the target's predicted yaw rate only when the rate was fitted
+    # to at least this many observations and is at least this large (else the rotation is held): a
+    # 10-observation fit of a still target's yaw (1 deg noise) has a rate std of 0.04 rad/s, 22 of
+    # them 0.0125 (p99 0.033), and a meeting 3 s ahead multiplies it [R] (seed 1, conditions 1-7)
+    planning_yaw_min_observations: int = 20
+    planning_yaw_rate_min_radps: float = 0.04
     prediction_error_ticks: int = 2  # consecutive perception ticks above the threshold to replan
     min_replan_interval_s: float = 0.1  # least time between two trigger replans, s
     # a trigger replan meets the target no later than the plan it replaces + this (the planner's
@@ -89,6 +95,10 @@ class MethodConfig:
             raise ValueError(f"MethodConfig.control_rate_hz must be > 0 or None, got {self.control_rate_hz}")
         if not self.prediction_error_threshold_m > 0.0:
             raise ValueError("MethodConfig.prediction_error_threshold_m must be > 0")
+        if self.planning_yaw_min_observations < 0 or not self.planning_yaw_rate_min_radps >= 0.0:
+            raise ValueError(
+                "MethodConfig.planning_yaw_min_observations and planning_yaw_rate_min_radps must be >= 0"
+            )
         if not self.target_check_margin_m >= 0.0:
             raise ValueError("MethodConfig.target_check_margin_m must be >= 0")
         if not self.evasion_margin_m >= 0.0:

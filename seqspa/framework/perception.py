@@ -19,6 +19,7 @@ whatever the planner was given.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from typing import Any
 
@@ -69,6 +70,17 @@ def predicted_poses(motion, observed_rotation: NDArray[np.float64], times) -> ND
 def predicted_pose(motion, observed_rotation: NDArray[np.float64], t: float) -> NDArray[np.float64]:
     """A body's pose (4, 4) at t (s) (:func:`predicted_poses` at one time)."""
     return predicted_poses(motion, observed_rotation, [float(t)])[0]
+
+
+def planning_motion(motion, min_observations: int, min_yaw_rate_radps: float):
+    """The target's motion as the planner is given it: its yaw rate kept only when fitted to at least
+    ``min_observations`` observations and at least ``min_yaw_rate_radps`` (rad/s) in size; else 0, the
+    rotation held (a noisy rate times a meeting seconds ahead would turn every pregrasp)."""
+    if motion.yaw_ref is None or motion.yaw_rate == 0.0:
+        return motion
+    if motion.n_observations >= min_observations and abs(motion.yaw_rate) >= min_yaw_rate_radps:
+        return motion
+    return dataclasses.replace(motion, yaw_rate=0.0)
 
 
 class Perception:

@@ -22,6 +22,7 @@ from seqspa.framework.belt_model import linear_belt_box, posed_belt_box, ring_be
 from seqspa.framework.checks import box_obstacles
 from seqspa.framework.context import LoopContext, set_stage
 from seqspa.framework.grasp_stages import first_clear_candidate
+from seqspa.framework.perception import planning_motion
 from seqspa.framework.requests import ObservedBox, PlanningRequest, call_groups, method_calls
 from seqspa.framework.stage import PLANNING, Stage
 from seqspa.framework.state import LoopState, Plan, plan_for
@@ -129,7 +130,12 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
         tally.failures[tally.last_failure] += 1
         charge(ctx, st, t, wall0, None)
         return
-    motion = perception.motion("target", t_start)
+    config = ctx.config
+    motion = planning_motion(
+        perception.motion("target", t_start),
+        config.planning_yaw_min_observations,
+        config.planning_yaw_rate_min_radps,
+    )
     if ctx.controller is not None:  # a reactive baseline: the goal is the best-ranked pregrasp
         plan = plan_for(ranked.ranked[0], None, motion)
         tally.n_feasible += 1
