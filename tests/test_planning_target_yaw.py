@@ -126,3 +126,38 @@ def test_a_non_finite_yaw_is_refused() -> None:
 
     with pytest.raises(ValueError, match="yaw"):
         _core.BodyMotion(np.zeros((2, 3)), 0.0, 1.0, yaw_ref=math.nan)
+
+
+@pytest.mark.parametrize(
+    ("n_observations", "yaw_rate", "kept"),
+    [(10, 0.10, False), (22, 0.03, False), (22, -0.2, True), (20, 0.04, True), (19, 0.5, False)],
+)
+def test_the_loop_turns_the_pregrasps_only_with_a_significant_yaw_rate(
+    n_observations, yaw_rate, kept
+) -> None:
+    from seqspa.framework.methods import MethodConfig
+    from seqspa.framework.perception import planning_motion
+
+    config = MethodConfig("full")
+    motion = dataclasses.replace(
+        _turning_scene(yaw_rate)[1], n_observations=n_observations
+    )  # a fitted yaw rate, of so many observations
+    given = planning_motion(motion, config.planning_yaw_min_observations, config.planning_yaw_rate_min_radps)
+    assert given.yaw_rate == (yaw_rate if kept else 0.0)
+    assert given.yaw_ref == motion.yaw_ref
+    np.testing.assert_array_equal(given.control_points, motion.control_points)
+    no_yaw = _turning_scene(0.0)[0].target_motion
+    assert planning_motion(no_yaw, 20, 0.04) is no_yaw
+
+
+def test_the_corpus_replay_gates_the_recorded_yaw_like_the_loop() -> None:
+    from seqspa.bench.corpus import default_corpus
+    from seqspa.bench.corpus_replay import gated_yaw
+    from seqspa.framework.requests import load_requests
+
+    requests, _ = load_requests(default_corpus())
+    still = [r for r in requests if r.condition == 1]
+    assert all(gated_yaw(r).target_motion.yaw_rate == 0.0 for r in still)
+    turning = [gated_yaw(r) for r in requests if r.condition == 7]
+    assert sum(r.target_motion.yaw_rate != 0.0 for r in turning) > 0.8 * len(turning)
+    assert all(gated_yaw(r) is r for r in turning)  # idempotent

@@ -13,6 +13,7 @@ was chosen and the verifier accepts it, and a chosen trajectory it rejects is a 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import Counter
@@ -23,9 +24,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from seqspa.framework.grasp_stages import first_clear_candidate
+from seqspa.framework.methods import MethodConfig
+from seqspa.framework.perception import planning_motion
 from seqspa.framework.requests import PlanningRequest, call_groups
 
-__all__ = ["RequestOutcome", "replay_request", "toppra_duration", "summarize"]
+__all__ = ["RequestOutcome", "gated_yaw", "replay_request", "toppra_duration", "summarize"]
 
 
 @dataclass
@@ -82,6 +85,7 @@ def replay_request(
         duration_reference: trajectory -> time-optimal duration (s) of its path (None: skip).
     """
     out = RequestOutcome()
+    request = gated_yaw(request)
     q0 = request.q
     if pregrasp_filter is not None:
         start = time.perf_counter()
@@ -153,6 +157,17 @@ def replay_request(
     if duration_reference is not None:
         out.toppra_duration_s = duration_reference(trajectory)
     return out
+
+
+def gated_yaw(request: PlanningRequest) -> PlanningRequest:
+    """The request with the target's motion as the loop now gives it to the planner
+    (:func:`~seqspa.framework.perception.planning_motion`, the default method's thresholds): a request
+    recorded before the loop held an insignificant yaw rate gets it held here (recorded after: the same)."""
+    config = MethodConfig()
+    motion = planning_motion(
+        request.target_motion, config.planning_yaw_min_observations, config.planning_yaw_rate_min_radps
+    )
+    return request if motion is request.target_motion else dataclasses.replace(request, target_motion=motion)
 
 
 def toppra_duration(

@@ -45,8 +45,11 @@ PREDICTORS = ("bezier", "multi_model")
 """The predictors behind ``prediction="bezier"``: the Bezier QP predictor (METHOD 6) or the
 multi-model predictor (issue 19: online selection among Bezier, a segmented line and two turn models)."""
 
-DEFAULT_PREDICTOR = "bezier"
-"""The loop's predictor (``MethodConfig.predictor``'s default); "multi_model" switches every method."""
+DEFAULT_PREDICTOR = "multi_model"
+"""The loop's predictor (``MethodConfig.predictor``'s default). [R] "multi_model" since issue 19: on
+seed 1 (conditions 1-7, 4 trials per object, deterministic) 139 / 140 like "bezier", with shorter grasps
+(condition 7 4.32 vs 4.73 s); reported on seed 31 (conditions 4, 5, 7, 10 per object): 148 vs 149 of
+150, condition 7 50 / 50 in 4.29 vs 4.78 s."""
 
 
 def predicted_poses(motion, observed_rotation: NDArray[np.float64], times) -> NDArray[np.float64]:
