@@ -186,7 +186,7 @@ def test_the_multi_model_predictor_is_selected_by_name() -> None:
     from seqspa.framework.perception import DEFAULT_PREDICTOR, PREDICTORS
     from seqspa.prediction import BezierPredictor, MultiModelPredictor
 
-    assert DEFAULT_PREDICTOR == "bezier" and "multi_model" in PREDICTORS
+    assert DEFAULT_PREDICTOR == "multi_model" and "bezier" in PREDICTORS
     assert MethodConfig().predictor == DEFAULT_PREDICTOR
     perception = Perception("bezier", "multi_model")
     for k in range(30):  # 1.5 s of a target moving at VELOCITY, and a moving box
@@ -203,7 +203,8 @@ def test_the_multi_model_predictor_is_selected_by_name() -> None:
     motion = perception.motion("target", 1.45)
     assert motion.source.startswith("multi_model_")
     np.testing.assert_allclose(motion.velocity(1.6), VELOCITY, atol=0.01)
-    assert isinstance(Perception("bezier")._make(), BezierPredictor)
+    assert isinstance(Perception("bezier", "bezier")._make(), BezierPredictor)
+    assert isinstance(Perception("bezier")._make(), MultiModelPredictor)  # the default
     with pytest.raises(ValueError, match="predictor"):
         Perception("bezier", "oracle")
     with pytest.raises(ValueError, match="predictor"):

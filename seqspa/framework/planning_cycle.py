@@ -22,7 +22,7 @@ from seqspa.framework.belt_model import linear_belt_box, posed_belt_box, ring_be
 from seqspa.framework.checks import box_obstacles
 from seqspa.framework.context import LoopContext, set_stage
 from seqspa.framework.grasp_stages import first_clear_candidate
-from seqspa.framework.perception import planning_motion
+from seqspa.framework.perception import planning_motion, predicted_pose
 from seqspa.framework.requests import ObservedBox, PlanningRequest, call_groups, method_calls
 from seqspa.framework.stage import PLANNING, Stage
 from seqspa.framework.state import LoopState, Plan, plan_for
@@ -108,7 +108,14 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
     steps = max(1, math.ceil(r.estimate_s / ctx.h - 1e-9))
     t_start = t + steps * ctx.h
     q0, qd0, qdd0 = commanded_state(ctx, st, t_start)
-    T_WO = perception.target_pose(t_start)
+    config = ctx.config
+    # the target as planned to: its predicted pose, turning only with a significant yaw rate
+    motion = planning_motion(
+        perception.motion("target", t_start),
+        config.planning_yaw_min_observations,
+        config.planning_yaw_rate_min_radps,
+    )
+    T_WO = predicted_pose(motion, perception.latest["target"].rotation, t_start)
     boxes = perception.obstacles(t_start)
     if boxes:
         oriented = OrientedBoxes(
@@ -130,12 +137,6 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
         tally.failures[tally.last_failure] += 1
         charge(ctx, st, t, wall0, None)
         return
-    config = ctx.config
-    motion = planning_motion(
-        perception.motion("target", t_start),
-        config.planning_yaw_min_observations,
-        config.planning_yaw_rate_min_radps,
-    )
     if ctx.controller is not None:  # a reactive baseline: the goal is the best-ranked pregrasp
         plan = plan_for(ranked.ranked[0], None, motion)
         tally.n_feasible += 1
