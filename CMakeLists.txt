@@ -50,6 +50,7 @@ add_library(seqspa_core STATIC
   cpp/src/pregrasp_boxes.cpp
   cpp/src/planner.cpp
   cpp/src/planner_checks.cpp
+  cpp/src/planner_guesses.cpp
   cpp/src/dense_qp.cpp
   cpp/src/observation_gate.cpp
   cpp/src/bezier_predictor.cpp
