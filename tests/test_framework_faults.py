@@ -273,3 +273,19 @@ def test_a_lift_from_the_stretched_arm_is_still_checked_against_the_belt_boxes()
     result = run_episode(make_episode(5, "tomato_soup_can", 221249588), "full", settings=settings)
     assert result.faults["dropped"] > 0
     assert result.failure not in ("collision", "self_collision"), result.detail
+
+
+def test_a_box_reversing_beside_the_lift_is_evaded_with_the_multi_model_predictor():
+    """The fault campaign's last fault-caused collision (seed 23, condition 5, a planner fault moved the
+    first plan by 0.1 s): the external box reversed at 4.5 s, the Bezier prediction lagged it by 2-4 cm
+    and it touched the wrist at 4.73 s in LIFT. The multi-model predictor (the default) follows the
+    reversal; with the Bezier predictor the same episode still collides."""
+    from seqspa.bench.fault_campaign import FAULT_CLASSES
+    from seqspa.framework.methods import METHODS
+
+    settings = dataclasses.replace(FIXED, faults=FAULT_CLASSES["planner_raise"])
+    spec = make_episode(5, "sugar_box", 694226422)
+    result = run_episode(spec, "full", settings=settings)
+    assert result.failure not in ("collision", "self_collision"), result.detail
+    bezier = dataclasses.replace(METHODS["full"], predictor="bezier")
+    assert run_episode(spec, bezier, settings=settings).failure == "collision"
