@@ -26,10 +26,10 @@ Pose TargetState::pose_at(double t, double t_now) const {
   return X;
 }
 
-Vec6 TargetState::point_twist(const Vec3& point, double t) const {
+Vec6 TargetState::point_twist(const Vec3& lever, double t) const {
   const Vec3 omega(0.0, 0.0, yaw_rate());
   Vec6 twist;
-  twist << velocity_at(t) + omega.cross(point - motion.position(t)), omega;
+  twist << velocity_at(t) + omega.cross(lever), omega;
   return twist;
 }
 
@@ -75,11 +75,13 @@ bool try_meeting_time(const RobotModel& robot, RobotWorkspace& ws, const JointSt
                       Vec6& seed, int& branch, double best_score, const GoalCheck& goal_ok,
                       Intersection& candidate) {
   const double t = t_now + T;
-  const Pose pregrasp = target.pose_at(t, t_now) * object_T_tool;
+  const Pose world_T_object = target.pose_at(t, t_now);
+  const Pose pregrasp = world_T_object * object_T_tool;
   const auto away_from_singularity = [&](const Vec6& q) { return std::abs(std::sin(q[4])) >= s.min_abs_sin_wrist; };
   std::optional<Vec6> q = pick_ik(robot, pregrasp, seed, branch, away_from_singularity);
   if (!q) return false;
-  const Vec6 tool_twist = target.point_twist(pregrasp.translation(), t);  // the pregrasp's, turning with it
+  // the pregrasp's twist, turning with the target
+  const Vec6 tool_twist = target.point_twist(pregrasp.translation() - world_T_object.translation(), t);
   std::array<MinJerkAxis, kArmDof> primitives;
   Vec6 qd;
   const double v_cap = s.intersection_feasibility * s.max_velocity;

@@ -408,22 +408,7 @@ std::vector<MultiModelUpdate> update_all(const std::vector<MultiModelPredictor*>
                                          const Eigen::VectorXd& times,
                                          const Eigen::Matrix<double, Eigen::Dynamic, 3>& positions,
                                          const Eigen::VectorXd& yaws, const std::vector<bool>& has_yaw) {
-  const std::size_t k = predictors.size();
-  if (static_cast<std::size_t>(times.size()) != k || static_cast<std::size_t>(positions.rows()) != k ||
-      static_cast<std::size_t>(yaws.size()) != k || has_yaw.size() != k) {
-    throw Error("update_all: one time, position (3,), yaw and has_yaw per predictor (" + std::to_string(k) +
-                ")");
-  }
-  for (std::size_t i = 0; i < k; ++i) {
-    if (predictors[i] == nullptr) throw Error("update_all: predictor " + std::to_string(i) + " is None");
-  }
-  std::vector<MultiModelUpdate> out;
-  out.reserve(k);
-  for (std::size_t i = 0; i < k; ++i) {
-    const Eigen::Index r = static_cast<Eigen::Index>(i);
-    out.push_back(predictors[i]->update(times[r], positions.row(r).transpose(), yaws[r], has_yaw[i]));
-  }
-  return out;
+  return update_each(predictors, times, positions, yaws, has_yaw);
 }
 
 }  // namespace seqspa

@@ -393,6 +393,18 @@ def update_bezier_predictors(
     """
     from seqspa import _core
 
+    return update_each(_core.update_bezier_predictors, predictors, times, positions, yaws)
+
+
+def update_each(
+    core_update: Any,
+    predictors: Sequence[Any],
+    times: ArrayLike,
+    positions: ArrayLike,
+    yaws: Sequence[float | None],
+) -> list[UpdateResult]:
+    """One batch C++ update (``core_update(cores, t, p, yaw_values, has_yaw)``) of predictors with a
+    ``_core`` and an ``_apply``: the checks and conversions of :func:`update_bezier_predictors`."""
     k = len(predictors)
     t = np.asarray(times, dtype=np.float64).reshape(-1)
     p = np.asarray(positions, dtype=np.float64)
@@ -402,7 +414,7 @@ def update_bezier_predictors(
         )
     has_yaw = [y is not None for y in yaws]
     yaw_values = np.array([math.nan if y is None else float(y) for y in yaws], dtype=np.float64)
-    outs = _core.update_bezier_predictors([pred._core for pred in predictors], t, p, yaw_values, has_yaw)
+    outs = core_update([pred._core for pred in predictors], t, p, yaw_values, has_yaw)
     return [
         pred._apply(out, float(t[i]), p[i])
         for i, (pred, out) in enumerate(zip(predictors, outs, strict=True))

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from seqspa.prediction.bezier import BezierPredictorSettings, _core_settings
+from seqspa.prediction.bezier import BezierPredictorSettings, _core_settings, update_each
 from seqspa.prediction.motion import Motion
 from seqspa.prediction.observations import PredictionStatus, UpdateResult, _parse_observation
 
@@ -284,17 +284,4 @@ def update_multi_model_predictors(
     """
     from seqspa import _core
 
-    k = len(predictors)
-    t = np.asarray(times, dtype=np.float64).reshape(-1)
-    p = np.asarray(positions, dtype=np.float64)
-    if t.shape != (k,) or p.shape != (k, 3) or len(yaws) != k:
-        raise ValueError(
-            f"need k = {k} times, (k, 3) positions and k yaws, got {t.shape}, {p.shape} and {len(yaws)}"
-        )
-    has_yaw = [y is not None for y in yaws]
-    yaw_values = np.array([math.nan if y is None else float(y) for y in yaws], dtype=np.float64)
-    outs = _core.update_multi_model_predictors([pred._core for pred in predictors], t, p, yaw_values, has_yaw)
-    return [
-        pred._apply(out, float(t[i]), p[i])
-        for i, (pred, out) in enumerate(zip(predictors, outs, strict=True))
-    ]
+    return update_each(_core.update_multi_model_predictors, predictors, times, positions, yaws)

@@ -30,7 +30,6 @@ error tables of :mod:`seqspa.bench.depth_perception`; the log never feeds the lo
 from __future__ import annotations
 
 import time
-from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
@@ -41,7 +40,7 @@ from numpy.typing import NDArray
 
 from seqspa.perception import PoseEstimatorSettings, PoseTracker, SurfaceModel
 from seqspa.sim.depth_camera import DepthCamera, DepthCameraSettings
-from seqspa.sim.observations import BodyState, Observation
+from seqspa.sim.observations import BodyState, DelayedObservations, Observation
 
 __all__ = ["DepthObservations", "FrameRecord"]
 
@@ -79,7 +78,7 @@ def _mesh_surface(name: str, digest: str, vertices: bytes, faces: bytes) -> Surf
     return SurfaceModel.from_mesh(v, f)
 
 
-class DepthObservations:
+class DepthObservations(DelayedObservations):
     """Poses of the target and the obstacles estimated from the world's rendered depth.
 
     Args:
@@ -123,8 +122,7 @@ class DepthObservations:
         self._eye = np.asarray(self.settings.eye, dtype=np.float64)
         self._frame = 0
         self._stage = ""
-        self._pending: deque[Observation] = deque()
-        self._latest: dict[str, Observation] = {}
+        DelayedObservations.__init__(self)
         self.log: list[FrameRecord] = []
         self.coasted = 0  # observations of boxes moved on out of view so far
         self.render_s = 0.0  # wall time spent rendering so far, s (measured, never decides anything)
@@ -227,17 +225,3 @@ class DepthObservations:
             return None
         self.coasted += 1
         return pose
-
-    def poll(self, t_now: float) -> list[Observation]:
-        """Every observation that became available by t_now (s) since the last poll, oldest first."""
-        out = []
-        while self._pending and self._pending[0].available_s <= t_now + 1e-9:
-            observation = self._pending.popleft()
-            self._latest[observation.name] = observation
-            out.append(observation)
-        return out
-
-    def latest(self, t_now: float) -> dict[str, Observation]:
-        """The newest available observation of each body seen so far (polls first)."""
-        self.poll(t_now)
-        return dict(self._latest)

@@ -90,7 +90,29 @@ class Observation:
     half_extents: NDArray[np.float64]
 
 
-class Camera:
+class DelayedObservations:
+    """The queue of a camera's observations, each delivered once it is available (its latency)."""
+
+    def __init__(self) -> None:
+        self._pending: deque[Observation] = deque()
+        self._latest: dict[str, Observation] = {}
+
+    def poll(self, t_now: float) -> list[Observation]:
+        """Every observation that became available by t_now (s) since the last poll, oldest first."""
+        out = []
+        while self._pending and self._pending[0].available_s <= t_now + 1e-9:
+            observation = self._pending.popleft()
+            self._latest[observation.name] = observation
+            out.append(observation)
+        return out
+
+    def latest(self, t_now: float) -> dict[str, Observation]:
+        """The newest available observation of each body seen so far (polls first)."""
+        self.poll(t_now)
+        return dict(self._latest)
+
+
+class Camera(DelayedObservations):
     """A seeded camera: :meth:`capture` frames when :attr:`next_capture_s` is due, :meth:`poll` them.
 
     Args:
@@ -102,8 +124,7 @@ class Camera:
         self.settings = settings or ObservationSettings()
         self._seed = int(seed)
         self._frame = 0
-        self._pending: deque[Observation] = deque()
-        self._latest: dict[str, Observation] = {}
+        super().__init__()
 
     @property
     def next_capture_s(self) -> float:
@@ -130,17 +151,3 @@ class Camera:
                 )
             )
         self._frame += 1
-
-    def poll(self, t_now: float) -> list[Observation]:
-        """Every observation that became available by t_now (s) since the last poll, oldest first."""
-        out = []
-        while self._pending and self._pending[0].available_s <= t_now + 1e-9:
-            observation = self._pending.popleft()
-            self._latest[observation.name] = observation
-            out.append(observation)
-        return out
-
-    def latest(self, t_now: float) -> dict[str, Observation]:
-        """The newest available observation of each body seen so far (polls first)."""
-        self.poll(t_now)
-        return dict(self._latest)

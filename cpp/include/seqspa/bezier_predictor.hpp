@@ -110,6 +110,30 @@ class BezierPredictor {
   Eigen::Matrix<double, Eigen::Dynamic, 3> fit_positions_;
 };
 
+/// predictors[k]->update(times[k], positions.row(k), yaws[k], has_yaw[k]) for every k, in order: the
+/// batch update of any predictor with that update(). Throws Error when the sizes disagree or a
+/// predictor is null.
+template <typename Predictor>
+auto update_each(const std::vector<Predictor*>& predictors, const Eigen::VectorXd& times,
+                 const Eigen::Matrix<double, Eigen::Dynamic, 3>& positions, const Eigen::VectorXd& yaws,
+                 const std::vector<bool>& has_yaw) {
+  const std::size_t k = predictors.size();
+  if (static_cast<std::size_t>(times.size()) != k || static_cast<std::size_t>(positions.rows()) != k ||
+      static_cast<std::size_t>(yaws.size()) != k || has_yaw.size() != k) {
+    throw Error("update_all: one time, position (3,), yaw and has_yaw per predictor (" + std::to_string(k) + ")");
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    if (predictors[i] == nullptr) throw Error("update_all: predictor " + std::to_string(i) + " is None");
+  }
+  std::vector<decltype(predictors[0]->update(0.0, Vec3(), 0.0, false))> out;
+  out.reserve(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    const Eigen::Index r = static_cast<Eigen::Index>(i);
+    out.push_back(predictors[i]->update(times[r], positions.row(r).transpose(), yaws[r], has_yaw[i]));
+  }
+  return out;
+}
+
 /// Update many predictors at once: observation k goes to predictors[k] (in order). Sizes must agree.
 std::vector<BezierUpdate> update_all(const std::vector<BezierPredictor*>& predictors, const Eigen::VectorXd& times,
                                      const Eigen::Matrix<double, Eigen::Dynamic, 3>& positions,

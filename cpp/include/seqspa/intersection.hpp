@@ -32,9 +32,9 @@ struct TargetState {
   /// world_T_object at absolute time t (s): `rotation` (the pose at t_now, s) turned about world z
   /// by yaw_rate() (t - t_now), at the motion's position.
   Pose pose_at(double t, double t_now) const;
-  /// The twist (linear m/s, angular rad/s; world frame) of a point fixed to the target, at `point`
-  /// (m) and absolute time t (s): velocity_at(t) + w x (point - centre), w = yaw_rate() z.
-  Vec6 point_twist(const Vec3& point, double t) const;
+  /// The twist (linear m/s, angular rad/s; world frame) of a point fixed to the target at `lever`
+  /// (m) from its centre, at absolute time t (s): velocity_at(t) + w x lever, w = yaw_rate() z.
+  Vec6 point_twist(const Vec3& lever, double t) const;
 };
 
 struct Intersection {
