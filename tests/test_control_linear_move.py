@@ -43,3 +43,25 @@ def test_bad_moves_are_refused(p0, p1, duration, match):
         LinearMove.between(0.0, p0, p1, duration)
     with pytest.raises(ValueError):
         LinearMove.between(0.0, [0, 0], [0, 0, 1], 1.0)  # wrong shape
+
+
+def test_a_move_started_at_a_velocity_keeps_it_and_still_ends_at_rest_at_its_goal():
+    """An evasion begun while the arm brakes: position and velocity continuous at the start, the goal
+    reached at rest, zero acceleration at both ends, the velocity the derivative of the position."""
+    v0 = np.array([-0.4, 0.03, -0.3])
+    move = LinearMove.between(2.0, [0.1, 0.5, 0.3], [0.1, 0.4, 0.4], 0.5, v0)
+    np.testing.assert_allclose(move.position(2.0), [0.1, 0.5, 0.3])
+    np.testing.assert_allclose(move.velocity(2.0), v0)
+    np.testing.assert_allclose(move.position(2.5), [0.1, 0.4, 0.4], atol=1e-12)
+    np.testing.assert_allclose(move.velocity(2.5), 0.0, atol=1e-12)
+    h = 1e-6
+    for t in (2.0 + h, 2.5 - h):  # no acceleration step where the move begins or ends
+        acceleration = (move.velocity(t + h) - move.velocity(t - h)) / (2 * h)
+        np.testing.assert_allclose(acceleration, 0.0, atol=1e-3)
+    for t in np.linspace(2.01, 2.49, 9):
+        fd = (move.position(t + h) - move.position(t - h)) / (2 * h)
+        np.testing.assert_allclose(move.velocity(t), fd, atol=1e-7)
+    # it carries on along v0 before turning to the goal: the first stretch goes the way it was going
+    assert float(np.dot(move.position(2.05) - move.position(2.0), v0)) > 0.0
+    with pytest.raises(ValueError, match="finite"):
+        LinearMove.between(0.0, [0, 0, 0], [0, 0, 1], 1.0, [np.nan, 0.0, 0.0])

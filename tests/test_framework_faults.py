@@ -289,3 +289,28 @@ def test_a_box_reversing_beside_the_lift_is_evaded_with_the_multi_model_predicto
     assert result.failure not in ("collision", "self_collision"), result.detail
     bezier = dataclasses.replace(METHODS["full"], predictor="bezier")
     assert run_episode(spec, bezier, settings=settings).failure == "collision"
+
+
+@pytest.mark.parametrize(
+    ("fault", "condition", "object_name", "seed"),
+    [
+        ("outliers", 5, "bleach_cleanser", 603771689),
+        ("drop_obstacles", 5, "sugar_box", 1043160744),
+        ("drop_all", 5, "tomato_soup_can", 1243094220),
+    ],
+)
+def test_a_braking_or_blind_arm_steps_aside_from_a_box_predicted_to_hit_it(fault, condition, object_name, seed):
+    """Three of the fault campaign's collisions (seed 29): an emergency stop, then a moving box drove
+    into the arm. The bleach bottle's wrist was hit 0.26 s into the stop: the guard did not watch an arm
+    still braking, and every evasion it could have taken came within the check margin as soon as the
+    nominal did (it now ranks hit moves by their contact time first). The sugar box's palm was hit
+    0.6 s after a stale stop whose braking path the belt box's prediction crossed. The tomato can's
+    finger was hit 1 s after a stop with every frame lost, as predicted: the guard ran only on ticks
+    with a frame. Now each evades (or times out) and touches nothing."""
+    from seqspa.bench.fault_campaign import FAULT_CLASSES
+
+    settings = dataclasses.replace(FIXED, faults=FAULT_CLASSES[fault])
+    result = run_episode(make_episode(condition, object_name, seed), "full", settings=settings)
+    assert result.emergency_stops >= 1
+    assert result.evasions >= 1
+    assert result.failure not in ("collision", "self_collision"), result.detail

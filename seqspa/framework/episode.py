@@ -34,10 +34,12 @@ The loop, once per physics step (240 Hz, which is also the control rate of every
    The no-prediction methods switch to APPROACH when the TCP is within 1 cm and 3 deg of the current
    pregrasp and moving with the target within 0.05 m/s (METHOD 10.2); the others at the trajectory's end.
 5. **evade** (not in the paper; off for the reactive baselines, which have no obstacle model): in LIFT,
-   HOLD and RETREAT, and while resting in WAIT, a moving obstacle predicted to hit the arm makes
-   the TCP move to the nearest clear place instead (:mod:`seqspa.framework.evasion`); an abort's
-   retreat goes straight up unless that is in the way. In PREGRASP, besides the triggers of step 2, the
-   target's refitted prediction hitting the rest of the trajectory (2 ticks in a row) replans too.
+   HOLD and RETREAT, and in WAIT (resting, or braking after an emergency stop), a moving obstacle
+   predicted to hit the arm makes the TCP move to the nearest clear place instead
+   (:mod:`seqspa.framework.evasion`), also while no frame comes (on the predictions, every
+   :data:`BLIND_GUARD_PERIOD_S`); an abort's retreat goes straight up unless that is in the way. In
+   PREGRASP, besides the triggers of step 2, the target's refitted prediction hitting the rest of the
+   trajectory (2 ticks in a row) replans too.
 
 The pieces: the stages (:mod:`seqspa.framework.stage`) and one unit per stage
 (:mod:`seqspa.framework.stages`), the replan triggers (:mod:`~seqspa.framework.triggers`), a planning
@@ -72,7 +74,19 @@ from seqspa.framework.trace import EpisodeTrace
 from seqspa.framework.triggers import needs_plan, update_replan_triggers
 from seqspa.sim.conditions import EpisodeSpec
 
-__all__ = ["FAILURE_CAUSES", "STAGES", "EpisodeResult", "EpisodeSettings", "run_episode", "run_loop"]
+BLIND_GUARD_PERIOD_S = 0.05
+"""While no frame comes (all lost, or held back), the evasion guard still runs on the predictions at
+this period, s (the camera's frame interval)."""
+
+__all__ = [
+    "BLIND_GUARD_PERIOD_S",
+    "FAILURE_CAUSES",
+    "STAGES",
+    "EpisodeResult",
+    "EpisodeSettings",
+    "run_episode",
+    "run_loop",
+]
 
 
 def run_episode(
@@ -156,6 +170,7 @@ class _Loop:
         self.ctx, self.judge, self.trace = ctx, judge, trace
         s = ctx.settings
         self.state = LoopState(command=Command(ctx.arm.read().q.copy()))
+        self._guarded_s = -float("inf")  # when the evasion guard last ran, s
         self.state.replanning.estimate_s = (
             s.fixed_planning_time_s if ctx.deterministic else s.initial_planning_estimate_s
         )
@@ -216,7 +231,11 @@ class _Loop:
         ctx, st = self.ctx, self.state
         observations = ctx.observations.poll(t)
         updates = ctx.perception.update(observations)  # the target's
+        guarded = ctx.has_boxes and ctx.config.evade_obstacles and at_rest_or_moving(ctx, st, t)
         if not observations:  # (with the target lost, the obstacles' still drive the checks)
+            if guarded and t >= self._guarded_s + BLIND_GUARD_PERIOD_S - 1e-9:  # no frame: on the predictions
+                self._guarded_s = t
+                guard_cartesian_hold(ctx, st, t, self.judge.success_since)
             return
         if ctx.has_boxes:
             self.judge.note_clearance(st)
@@ -224,7 +243,8 @@ class _Loop:
             st.tally.obstacle_aborts += 1
             abort(ctx, st, t, "an obstacle's prediction hits the rest of the grasp")
             return
-        if ctx.has_boxes and ctx.config.evade_obstacles and at_rest_or_moving(ctx, st, t):
+        if guarded:
+            self._guarded_s = t
             guard_cartesian_hold(ctx, st, t, self.judge.success_since)
             if st.stage is not Stage.WAIT:
                 return

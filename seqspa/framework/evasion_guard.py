@@ -1,6 +1,7 @@
-"""The loop's evasion guard: in LIFT, HOLD and RETREAT, and while resting in WAIT, a moving obstacle
-predicted to hit the arm makes the TCP move to the nearest clear place (:mod:`evasion` gives the
-candidate places); an abort's retreat goes straight up unless that is in the way.
+"""The loop's evasion guard: in LIFT, HOLD and RETREAT, and in WAIT (at rest, or braking to rest after
+an emergency stop), a moving obstacle predicted to hit the arm makes the TCP move to the nearest clear
+place (:mod:`evasion` gives the candidate places); an abort's retreat goes straight up unless that is
+in the way. An evasion begun while the arm brakes starts at the TCP's velocity then.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from numpy.typing import NDArray
 
 from seqspa.control.linear_move import LinearMove
 from seqspa.control.tracking import CartesianTracker
-from seqspa.framework.checks import MOVING_BOXES, box_obstacles, boxes_hit, first_hit
+from seqspa.framework.checks import MOVING_BOXES, Configs, box_obstacles, boxes_hit, first_hit
 from seqspa.framework.context import LoopContext, set_stage
 from seqspa.framework.evasion import EVASION_DOWN_M, evasion_duration_s, evasive_positions
 from seqspa.framework.stage import HOLDING, MOVING, Stage
@@ -21,19 +22,22 @@ from seqspa.framework.state import LoopState
 
 _LOG = logging.getLogger("seqspa")
 
-__all__ = ["at_rest_or_moving", "clear_move", "guard_cartesian_hold", "move_configs"]
+__all__ = ["at_rest_or_moving", "braking_configs", "clear_move", "guard_cartesian_hold", "move_configs"]
 
 
 def at_rest_or_moving(ctx: LoopContext, st: LoopState, t: float) -> bool:
-    """Whether the TCP follows a straight move (LIFT, HOLD, RETREAT) or the arm rests (WAIT, not
-    braking), at t (s)."""
-    if st.stage in MOVING:
-        return True
-    if st.stage is not Stage.WAIT:
-        return False
+    """Whether the guard watches the arm at t (s): the TCP follows a straight move (LIFT, HOLD,
+    RETREAT), or the arm rests or brakes to rest (WAIT)."""
+    return st.stage in MOVING or st.stage is Stage.WAIT
+
+
+def braking_configs(ctx: LoopContext, st: LoopState, t: float, t_to: float) -> Configs:
+    """(time s, joints (6,) rad) of WAIT's arm from t to t_to (s), every ``post_check_step_s``: along
+    the emergency stop under way, then at rest (or at rest throughout)."""
+    times = np.arange(t, t_to + 1e-9, ctx.settings.post_check_step_s)
     if st.command.brake is None:
-        return True
-    return not np.any(st.command.braking_state(t, ctx.acceleration_limit)[1])  # the stop has ended
+        return [(float(tc), st.command.q) for tc in times]
+    return [(float(tc), st.command.braking_state(float(tc), ctx.acceleration_limit)[0]) for tc in times]
 
 
 MAX_IK_STEP_RAD = 0.5
@@ -79,16 +83,22 @@ def clear_move(
     seed: NDArray[np.float64],
     pose,
     min_z: float,
+    nominal_configs: Configs | None = None,
+    velocity: NDArray[np.float64] | None = None,
 ) -> LinearMove | None:
     """``nominal`` if its rest, held until window_end (s), stays clear of the moving obstacles'
     predictions; else the nearest evasive move (:func:`evasive_positions` around its goal, none
     below min_z, m) clear of every box by ``evasion_margin_m`` and of the arm itself; with none,
     the one hit last (later than nominal); None if no move is better. IK from the joints seed
-    (6,), rad, at the orientation of pose (4, 4)."""
+    (6,), rad, at the orientation of pose (4, 4). ``nominal_configs``: the arm's predicted path if
+    it is not the nominal move's (a stop under way); ``velocity``: the TCP's (3,) m/s, where the
+    evasive moves start (default at rest)."""
     moving = box_obstacles(ctx, t, kinds=MOVING_BOXES)
     # a nominal move that leaves the workspace (a lift from the stretched arm) is still checked: the
     # arm stays where it can no longer follow it
-    configs = move_configs(ctx, nominal, t, max(window_end, nominal.t_end_s), seed, pose, hold=True)
+    configs = nominal_configs
+    if configs is None:
+        configs = move_configs(ctx, nominal, t, max(window_end, nominal.t_end_s), seed, pose, hold=True)
     # (the margin an evasive move keeps: a box predicted nearer than that after a speed step is
     # often already on its way in)
     if not moving or (
@@ -96,7 +106,7 @@ def clear_move(
     ):
         return nominal
     every = box_obstacles(ctx, t)
-    best, best_hit = None, -math.inf if configs is None else first_hit(ctx, configs, every)
+    best, best_hit = None, (-math.inf, -math.inf) if configs is None else _hit_times(ctx, configs, every)
     p_now = nominal.position(t)
     spec, along = ctx.spec, None
     if spec.path == "linear" and not spec.belt_canonical:  # along a user's belt, level
@@ -106,7 +116,7 @@ def clear_move(
         if goal[2] < min_z - 1e-9:
             continue
         duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))
-        move = LinearMove.between(t, p_now, goal, duration)
+        move = LinearMove.between(t, p_now, goal, duration, velocity)
         configs = move_configs(ctx, move, t, max(window_end, move.t_end_s), seed, pose)
         if configs is None or not all(ctx.robot.self_clear(q) for _, q in configs):
             continue  # out of reach, or the arm would fold into itself on the way
@@ -114,25 +124,38 @@ def clear_move(
             _LOG.debug("t=%.3f: %s evades to %s", t, st.stage, np.round(goal, 3))
             st.tally.evasions += 1
             return move
-        hit = first_hit(ctx, configs, every)
+        hit = _hit_times(ctx, configs, every)
         if hit > best_hit:
             best, best_hit = move, hit
     if best is not None:
-        _LOG.debug("t=%.3f: %s evades to %s, hit later (%.3f s)", t, st.stage, np.round(best.p1, 3), best_hit)
+        _LOG.debug(
+            "t=%.3f: %s evades to %s, hit later (%.3f s)", t, st.stage, np.round(best.p1, 3), best_hit[0]
+        )
         st.tally.evasions += 1
     return best
 
 
+def _hit_times(ctx: LoopContext, configs: Configs, obstacles) -> tuple[float, float]:
+    """When configs first touch an obstacle's prediction (s: margin 0), and first come within the
+    check margin (s): the order in which moves that are all hit are ranked (later contact first)."""
+    return first_hit(ctx, configs, obstacles, 0.0), first_hit(ctx, configs, obstacles)
+
+
 def guard_cartesian_hold(ctx: LoopContext, st: LoopState, t: float, success_since: float | None) -> None:
-    """LIFT / HOLD / RETREAT, and WAIT at rest: when a moving obstacle's prediction hits the rest
-    of the TCP's move (LIFT / HOLD: until the success window that began at success_since (s, None:
-    not yet) ends; else for the next ``rest_horizon_s``), move to the nearest clear place instead
-    (WAIT: as a new RETREAT)."""
+    """LIFT / HOLD / RETREAT, and WAIT: when a moving obstacle's prediction hits the rest of the
+    TCP's move (LIFT / HOLD: until the success window that began at success_since (s, None: not yet)
+    ends; else for the next ``rest_horizon_s``; WAIT: the stop under way, then the rest), move to the
+    nearest clear place instead (WAIT: as a new RETREAT, from the braking arm's TCP velocity)."""
     s, cart = ctx.settings, st.cartesian
-    if st.stage is Stage.WAIT:  # at rest: a move that stays where it is
-        pose = ctx.robot.fk(st.command.q)
-        nominal = LinearMove.between(t, pose[:3, 3], pose[:3, 3], s.post_check_step_s)
+    nominal_configs, velocity = None, None
+    if st.stage is Stage.WAIT:  # at rest: a move that stays where it is (after the stop, if braking)
         seed, window_end = st.command.q, t + s.rest_horizon_s
+        if st.command.brake is not None:
+            seed, qd, _ = st.command.braking_state(t, ctx.acceleration_limit)
+            velocity = (ctx.robot.jacobian(seed) @ qd)[:3]
+        pose = ctx.robot.fk(seed)
+        nominal = LinearMove.between(t, pose[:3, 3], pose[:3, 3], s.post_check_step_s)
+        nominal_configs = braking_configs(ctx, st, t, window_end)
     else:
         nominal, seed, pose = cart.move, cart.tracker.q_cmd, cart.start_pose
         if st.stage in HOLDING:
@@ -145,12 +168,12 @@ def guard_cartesian_hold(ctx: LoopContext, st: LoopState, t: float, success_sinc
     if st.stage in HOLDING:
         assert cart.start_pose is not None
         min_z = min(min_z, float(cart.start_pose[2, 3]) + s.lift_height_m - EVASION_DOWN_M)
-    move = clear_move(ctx, st, t, nominal, window_end, seed, pose, min_z)
+    move = clear_move(ctx, st, t, nominal, window_end, seed, pose, min_z, nominal_configs, velocity)
     if move is None or move is nominal:
         return
     cart.move = move
     if st.stage is Stage.WAIT:
-        cart.tracker = CartesianTracker(ctx.robot, st.command.q, s.tracking)
+        cart.tracker = CartesianTracker(ctx.robot, seed, s.tracking)
         cart.start_pose = pose
         st.command.brake = None
         st.replanning.pending = None  # planned from a start the box is about to reach
