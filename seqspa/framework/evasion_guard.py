@@ -118,15 +118,21 @@ def clear_move(
         duration = evasion_duration_s(float(np.linalg.norm(goal - p_now)))
         move = LinearMove.between(t, p_now, goal, duration, velocity)
         configs = move_configs(ctx, move, t, max(window_end, move.t_end_s), seed, pose)
-        if configs is None or not all(ctx.robot.self_clear(q) for _, q in configs):
-            continue  # out of reach, or the arm would fold into itself on the way
-        if not boxes_hit(ctx, configs, every, ctx.config.evasion_margin_m):
+        if configs is None:
+            continue  # out of reach
+        # (the boxes first: one C++ call; the arm's own clearance, a call per sample, only for a move
+        # that would be taken)
+        clear = not boxes_hit(ctx, configs, every, ctx.config.evasion_margin_m)
+        hit = best_hit if clear else _hit_times(ctx, configs, every)
+        if not clear and not hit > best_hit:
+            continue
+        if not all(ctx.robot.self_clear(q) for _, q in configs):
+            continue  # the arm would fold into itself on the way
+        if clear:
             _LOG.debug("t=%.3f: %s evades to %s", t, st.stage, np.round(goal, 3))
             st.tally.evasions += 1
             return move
-        hit = _hit_times(ctx, configs, every)
-        if hit > best_hit:
-            best, best_hit = move, hit
+        best, best_hit = move, hit
     if best is not None:
         _LOG.debug(
             "t=%.3f: %s evades to %s, hit later (%.3f s)", t, st.stage, np.round(best.p1, 3), best_hit[0]
