@@ -65,3 +65,10 @@ def test_a_move_started_at_a_velocity_keeps_it_and_still_ends_at_rest_at_its_goa
     assert float(np.dot(move.position(2.05) - move.position(2.0), v0)) > 0.0
     with pytest.raises(ValueError, match="finite"):
         LinearMove.between(0.0, [0, 0, 0], [0, 0, 1], 1.0, [np.nan, 0.0, 0.0])
+
+
+def test_positions_at_many_times_are_the_positions_one_by_one():
+    move = LinearMove.between(1.0, [0.1, 0.5, 0.3], [0.2, 0.4, 0.4], 0.6, [-0.3, 0.1, 0.2])
+    times = np.linspace(0.8, 1.9, 23)  # before, during and after the move
+    expected = np.array([move.position(float(t)) for t in times])
+    np.testing.assert_allclose(move.positions(times), expected, rtol=0.0, atol=1e-15)

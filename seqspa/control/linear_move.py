@@ -59,6 +59,14 @@ class LinearMove:
         s = (t - self.t0_s) / self.duration_s
         return self.p0 + (self.p1 - self.p0) * min_jerk_ramp(s) + self.v0 * (self.duration_s * _carry(s))
 
+    def positions(self, times: ArrayLike) -> NDArray[np.float64]:
+        """p(t) (n, 3), m, at each of the n times (s): :meth:`position` for many times at once."""
+        s = (np.asarray(times, dtype=np.float64).reshape(-1) - self.t0_s) / self.duration_s
+        u = np.clip(s, 0.0, 1.0)
+        carry = np.where((s > 0.0) & (s < 1.0), u * (1.0 + u * u * (-6.0 + u * (8.0 - 3.0 * u))), 0.0)
+        ramp = min_jerk_ramp(u)
+        return self.p0 + np.outer(ramp, self.p1 - self.p0) + np.outer(self.duration_s * carry, self.v0)
+
     def velocity(self, t: float) -> NDArray[np.float64]:
         """dp/dt (3,) at t, m/s (zero before and after the move)."""
         s = (t - self.t0_s) / self.duration_s

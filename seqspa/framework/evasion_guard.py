@@ -12,6 +12,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from seqspa.arrays import joint_vector, pose_matrix
 from seqspa.control.linear_move import LinearMove
 from seqspa.control.tracking import CartesianTracker
 from seqspa.framework.checks import MOVING_BOXES, Configs, box_obstacles, boxes_hit, first_hit
@@ -56,12 +57,12 @@ def move_configs(
     jumps to another IK branch (``hold``: the arm is taken to stay at the last reachable
     configuration instead, as the tracker does at the edge of the workspace)."""
     out: list[tuple[float, NDArray[np.float64]]] = []
-    q = seed
-    X = np.array(pose, dtype=np.float64)
+    q, X = joint_vector(seed, "seed"), pose_matrix(pose).copy()  # (checked once: IK unchecked below)
     times = np.arange(t_from, t_to + 1e-9, ctx.settings.post_check_step_s)
+    positions = move.positions(times)
     for i, tc in enumerate(times):
-        X[:3, 3] = move.position(float(tc))
-        q_next = ctx.robot.ik_nearest(X, seed=q)
+        X[:3, 3] = positions[i]
+        q_next = ctx.robot.ik_nearest_checked_inputs(X, q)
         if q_next is None or np.max(np.abs(q_next - q)) > MAX_IK_STEP_RAD:
             if i == 0:
                 q_next = np.asarray(seed, dtype=np.float64)
