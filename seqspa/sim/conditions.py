@@ -54,7 +54,7 @@ from __future__ import annotations
 import math
 import zlib
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -185,12 +185,13 @@ class EpisodeSpec:
         """|x| of the linear belt's ends in the belt frame (world x on the default belt), m."""
         return self.belt_length_m / 2
 
-    @property
+    @cached_property
     def belt(self) -> BeltPose:
-        """The linear belt's pose with its centre resolved (:meth:`BeltPose.resolved`)."""
+        """The linear belt's pose with its centre resolved (:meth:`BeltPose.resolved`; computed once:
+        the loop and the world ask at every step)."""
         return self.belt_pose.resolved(self.belt_radius_m)
 
-    @property
+    @cached_property
     def belt_canonical(self) -> bool:
         """Whether the belt is the default one (along x at y = r, top at z = 0)."""
         return self.belt_pose.is_canonical(self.belt_radius_m)
