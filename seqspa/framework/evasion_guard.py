@@ -90,7 +90,8 @@ def clear_move(
     """``nominal`` if its rest, held until window_end (s), stays clear of the moving obstacles'
     predictions; else the nearest evasive move (:func:`evasive_positions` around its goal, none
     below min_z, m) clear of every box by ``evasion_margin_m`` and of the arm itself; with none,
-    the one hit last (later than nominal); None if no move is better. IK from the joints seed
+    the one hit last, later than nominal (:func:`_hit_times`: the predicted contact first, then the
+    check margin); None if no move is better. IK from the joints seed
     (6,), rad, at the orientation of pose (4, 4). ``nominal_configs``: the arm's predicted path if
     it is not the nominal move's (a stop under way); ``velocity``: the TCP's (3,) m/s, where the
     evasive moves start (default at rest)."""
