@@ -88,10 +88,36 @@ def test_a_bad_fit_is_lost_too():
     assert tracker.update(cloud[:10], 0.1, EYE) is None and tracker.lost_frames == 2
 
 
+def test_a_seeded_fit_that_turns_implausibly_fast_is_lost_and_the_old_yaw_kept():
+    """Points of a box turned 20 deg within one frame (1/15 s, 5.2 rad/s): the seeded fit follows
+    them, which no real body does that fast; the frame is lost, and the next frame of the box as
+    before is seeded from the estimate before the jump."""
+    model = SurfaceModel.box((0.045, 0.085, 0.02))
+    tracker = PoseTracker(model)
+    centre = np.array([0.05, 0.5, 0.02])
+    visible = model.points[model.points[:, 2] > 0.0]  # the top face, as seen from above
+
+    def cloud(yaw: float) -> np.ndarray:
+        return visible @ rot_z(yaw).T + centre
+
+    first = tracker.update(cloud(0.3), 0.0, EYE)
+    assert first is not None
+    assert tracker.update(cloud(0.3 + math.radians(20.0)), 1 / 15, EYE) is None
+    assert tracker.lost_frames == 1
+    again = tracker.update(cloud(0.3), 2 / 15, EYE)
+    assert again is not None and again.seeded
+    yaw = math.atan2(again.pose[1, 0], again.pose[0, 0])
+    assert yaw_error(yaw, 0.3, model.symmetry) < math.radians(2.0)
+    slow = PoseTracker(model, PoseEstimatorSettings(max_yaw_rate_radps=20.0))  # a gate above 5.2 rad/s
+    assert slow.update(cloud(0.3), 0.0, EYE) is not None
+    assert slow.update(cloud(0.3 + math.radians(20.0)), 1 / 15, EYE) is not None
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [
         {"min_points": 2},
+        {"max_yaw_rate_radps": 0.0},
         {"max_points": 10},
         {"min_inlier_fraction": 1.5},
         {"max_rms_m": 0.0},

@@ -11,9 +11,12 @@ point-to-plane, four degrees of freedom):
   symmetry period (a cylinder: one), the best fit kept.
 
 The body is **lost** that frame (no estimate) when it has fewer than ``min_points`` points (occluded by
-the gripper or arm, out of view) or the best fit is bad (an inlier share below ``min_inlier_fraction``
-or a residual above ``max_rms_m``). The tilt of the estimate is the seed's (upright by default:
-``initial_rotation``).
+the gripper or arm, out of view), the best fit is bad (an inlier share below ``min_inlier_fraction``
+or a residual above ``max_rms_m``), or a seeded fit turned faster than ``max_yaw_rate_radps`` from its
+seed: with part of a box hidden, point-to-plane ICP can slide its yaw to another good fit of the
+visible faces (a sugar box turned 57 deg in one frame, then was tracked 85 deg off, and the grasp
+missed); the next frame is seeded from the last estimate again. The tilt of the estimate is the seed's
+(upright by default: ``initial_rotation``).
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ class PoseEstimatorSettings:
     max_points: int = 600  # at most this many points (an evenly strided subset) are registered
     yaw_hypotheses: int = 8  # initial yaws tried over the shape's symmetry period (first frame)
     reacquire_after_s: float = 0.5  # lost this long: start again from hypotheses, s
+    max_yaw_rate_radps: float = 3.0  # a seeded fit turning faster than this from its seed: lost, rad/s
     velocity_smoothing: float = 0.5  # weight of the newest finite-difference velocity (0..1]
     icp: IcpSettings = field(default_factory=IcpSettings)  # the registration
 
@@ -54,6 +58,8 @@ class PoseEstimatorSettings:
             raise ValueError("PoseEstimatorSettings.min_inlier_fraction must be in [0, 1]")
         if not (math.isfinite(self.max_rms_m) and self.max_rms_m > 0.0):
             raise ValueError("PoseEstimatorSettings.max_rms_m must be finite and > 0")
+        if not self.max_yaw_rate_radps > 0.0:
+            raise ValueError("PoseEstimatorSettings.max_yaw_rate_radps must be > 0")
         if not self.reacquire_after_s >= 0.0:
             raise ValueError("PoseEstimatorSettings.reacquire_after_s must be >= 0")
         if not 0.0 < self.velocity_smoothing <= 1.0:
@@ -145,6 +151,9 @@ class PoseTracker:
             seed[:3, :3] = _rot_z(self.yaw_rate * dt) @ seed[:3, :3]
             best = register(p, self.model, seed, eye, s.icp)
             seeded = self._good(best, s)
+            if seeded and abs(_turn(best.pose, seed)) > s.max_yaw_rate_radps * max(dt, 1e-3):
+                self.lost_frames += 1  # implausibly fast: slid to another fit of the visible faces
+                return None
         if not seeded:
             for fit in self._hypotheses(p, eye, s):
                 if best is None or _score(fit) > _score(best):
@@ -190,8 +199,7 @@ class PoseTracker:
                 v = (estimate.pose[:3, 3] - last.pose[:3, 3]) / dt
                 v[2] = 0.0
                 self.velocity = a * v + (1.0 - a) * self.velocity
-                turn = _yaw(estimate.pose) - _yaw(last.pose)
-                turn = (turn + math.pi) % (2.0 * math.pi) - math.pi
+                turn = _turn(estimate.pose, last.pose)
                 self.yaw_rate = a * turn / dt + (1.0 - a) * self.yaw_rate
         else:
             self.velocity, self.yaw_rate = np.zeros(3), 0.0
@@ -201,6 +209,11 @@ class PoseTracker:
 
 def _yaw(pose: NDArray[np.float64]) -> float:
     return math.atan2(float(pose[1, 0]), float(pose[0, 0]))
+
+
+def _turn(pose: NDArray[np.float64], seed: NDArray[np.float64]) -> float:
+    """The yaw (rad, in [-pi, pi)) by which pose is turned from seed."""
+    return (_yaw(pose) - _yaw(seed) + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _score(fit: IcpFit) -> float:
