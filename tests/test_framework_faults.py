@@ -299,7 +299,9 @@ def test_a_box_reversing_beside_the_lift_is_evaded_with_the_multi_model_predicto
         ("drop_all", 5, "tomato_soup_can", 1243094220),
     ],
 )
-def test_a_braking_or_blind_arm_steps_aside_from_a_box_predicted_to_hit_it(fault, condition, object_name, seed):
+def test_a_braking_or_blind_arm_steps_aside_from_a_box_predicted_to_hit_it(
+    fault, condition, object_name, seed
+):
     """Three of the fault campaign's collisions (seed 29): an emergency stop, then a moving box drove
     into the arm. The bleach bottle's wrist was hit 0.26 s into the stop: the guard did not watch an arm
     still braking, and every evasion it could have taken came within the check margin as soon as the
