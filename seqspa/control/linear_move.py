@@ -8,6 +8,7 @@ it, so the position and the velocity are continuous and the move still ends at r
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,9 +63,7 @@ class LinearMove:
     def positions(self, times: ArrayLike) -> NDArray[np.float64]:
         """p(t) (n, 3), m, at each of the n times (s): :meth:`position` for many times at once."""
         s = (np.asarray(times, dtype=np.float64).reshape(-1) - self.t0_s) / self.duration_s
-        u = np.clip(s, 0.0, 1.0)
-        carry = np.where((s > 0.0) & (s < 1.0), u * (1.0 + u * u * (-6.0 + u * (8.0 - 3.0 * u))), 0.0)
-        ramp = min_jerk_ramp(u)
+        ramp, carry = min_jerk_ramp(s), _carry(s)
         return self.p0 + np.outer(ramp, self.p1 - self.p0) + np.outer(self.duration_s * carry, self.v0)
 
     def velocity(self, t: float) -> NDArray[np.float64]:
@@ -74,8 +73,12 @@ class LinearMove:
         return (self.p1 - self.p0) * rate + self.v0 * _carry_rate(s)
 
 
-def _carry(s: float) -> float:
-    """h(s) = s - 6 s^3 + 8 s^4 - 3 s^5 for s in [0, 1], else 0 (dimensionless)."""
+def _carry(s: Any) -> Any:
+    """h(s) = s - 6 s^3 + 8 s^4 - 3 s^5 for s in [0, 1], else 0 (dimensionless; a float, or an array of
+    them elementwise)."""
+    if np.ndim(s):
+        u = np.clip(np.asarray(s, dtype=np.float64), 0.0, 1.0)
+        return u * (1.0 + u * u * (-6.0 + u * (8.0 - 3.0 * u)))  # (h(0) = h(1) = 0: clipping is exact)
     if s <= 0.0 or s >= 1.0:
         return 0.0
     return s * (1.0 + s * s * (-6.0 + s * (8.0 - 3.0 * s)))

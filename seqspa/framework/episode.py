@@ -59,7 +59,7 @@ from __future__ import annotations
 
 from seqspa.framework.checks import plan_in_collision
 from seqspa.framework.context import LoopContext, make_context, robot_model
-from seqspa.framework.evasion_guard import at_rest_or_moving, guard_cartesian_hold
+from seqspa.framework.evasion_guard import GUARDED, guard_cartesian_hold
 from seqspa.framework.interfaces import ObservationSource, RobotInterface
 from seqspa.framework.judge import GroundTruth, OutcomeJudge
 from seqspa.framework.methods import MethodConfig, get_method
@@ -231,7 +231,7 @@ class _Loop:
         ctx, st = self.ctx, self.state
         observations = ctx.observations.poll(t)
         updates = ctx.perception.update(observations)  # the target's
-        guarded = ctx.has_boxes and ctx.config.evade_obstacles and at_rest_or_moving(ctx, st, t)
+        guarded = ctx.has_boxes and ctx.config.evade_obstacles and st.stage in GUARDED
         if not observations:  # (with the target lost, the obstacles' still drive the checks)
             if guarded and t >= self._guarded_s + BLIND_GUARD_PERIOD_S - 1e-9:  # no frame: on the predictions
                 self._guarded_s = t

@@ -23,13 +23,12 @@ from seqspa.framework.state import LoopState
 
 _LOG = logging.getLogger("seqspa")
 
-__all__ = ["at_rest_or_moving", "braking_configs", "clear_move", "guard_cartesian_hold", "move_configs"]
+__all__ = ["GUARDED", "braking_configs", "clear_move", "guard_cartesian_hold", "move_configs"]
 
 
-def at_rest_or_moving(ctx: LoopContext, st: LoopState, t: float) -> bool:
-    """Whether the guard watches the arm at t (s): the TCP follows a straight move (LIFT, HOLD,
-    RETREAT), or the arm rests or brakes to rest (WAIT)."""
-    return st.stage in MOVING or st.stage is Stage.WAIT
+GUARDED = MOVING | {Stage.WAIT}
+"""The stages in which the guard watches the arm: the TCP follows a straight move (LIFT, HOLD,
+RETREAT), or the arm rests or brakes to rest (WAIT)."""
 
 
 def braking_configs(ctx: LoopContext, st: LoopState, t: float, t_to: float) -> Configs:
@@ -65,7 +64,7 @@ def move_configs(
         q_next = ctx.robot.ik_nearest_checked_inputs(X, q)
         if q_next is None or np.max(np.abs(q_next - q)) > MAX_IK_STEP_RAD:
             if i == 0:
-                q_next = np.asarray(seed, dtype=np.float64)
+                q_next = q  # (the seed)
             elif hold:
                 return out + [(float(rest), q) for rest in times[i:]]
             else:

@@ -122,7 +122,7 @@ class DepthObservations(DelayedObservations):
         self._eye = np.asarray(self.settings.eye, dtype=np.float64)
         self._frame = 0
         self._stage = ""
-        DelayedObservations.__init__(self)
+        super().__init__()
         self.log: list[FrameRecord] = []
         self.coasted = 0  # observations of boxes moved on out of view so far
         self.render_s = 0.0  # wall time spent rendering so far, s (measured, never decides anything)
