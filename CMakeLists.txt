@@ -37,6 +37,7 @@ add_library(seqspa_core STATIC
   cpp/src/obb.cpp
   cpp/src/collision_model.cpp
   cpp/src/self_collision.cpp
+  cpp/src/pair_gap_table.cpp
   cpp/src/body_motion.cpp
   cpp/src/obstacles.cpp
   cpp/src/bspline.cpp
@@ -120,7 +121,8 @@ if(SEQSPA_BUILD_TESTS)
     cpp/tests/test_dense_qp.cpp
     cpp/tests/test_bezier_predictor.cpp
     cpp/tests/test_multi_model_predictor.cpp
-    cpp/tests/test_self_collision.cpp)
+    cpp/tests/test_self_collision.cpp
+    cpp/tests/test_pair_gap_table.cpp)
   target_link_libraries(seqspa_tests PRIVATE seqspa_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(seqspa_tests PRIVATE SEQSPA_TEST_URDF="${SEQSPA_TEST_URDF}")
   set_target_properties(seqspa_tests PROPERTIES BUILD_RPATH "${SEQSPA_RPATH}")

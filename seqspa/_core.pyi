@@ -151,7 +151,11 @@ class RobotModel:
         """
     def self_gap_bounds(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], enough_m: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        per checked self pair at q (rad): a lower bound of its distance, m, from the cheapest test that reaches enough_m (bounding spheres, OBBs, else hulls: the planner's goal check)
+        per checked self pair at q (rad): a lower bound of its distance, m, from the cheapest test that reaches enough_m (bounding spheres, the pair's distance table, OBBs, else hulls: the planner's goal check)
+        """
+    def tabulate_self_collision(self) -> None:
+        """
+        build the distance tables of the pairs two joints apart now (else at the first planning call)
         """
     def world_obbs(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple:
         """

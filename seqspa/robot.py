@@ -133,6 +133,7 @@ class Robot:
             _core.RobotModel(str(self.urdf_path), self.spec.to_core(), [])
             pairs = certified_pair_names(self)
         self._core = _core.RobotModel(str(self.urdf_path), self.spec.to_core(pairs), [])
+        self._core.tabulate_self_collision()  # (~1 s once per process, not in the first planning call)
         self.joint_names: tuple[str, ...] = tuple(self._core.joint_names)
         self.link_names: tuple[str, ...] = tuple(self._core.link_names)
         self.limits = JointLimits(

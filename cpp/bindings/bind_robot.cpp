@@ -195,16 +195,22 @@ void bind_robot(py::module_& m) {
           "self_gap_bounds",
           [](PyRobotModel& r, const RealVector& q, double enough_m) {
             if (!(std::isfinite(enough_m) && enough_m >= 0.0)) throw Error("enough_m must be finite and >= 0");
-            r.model().forward_kinematics(to_vec6(q), r.ws());
+            const Vec6 q6 = to_vec6(q);
+            r.model().forward_kinematics(q6, r.ws());
             const auto& self = r.model().self_collision();
             Eigen::VectorXd bounds(static_cast<Eigen::Index>(self.pairs().size()));
             for (Eigen::Index p = 0; p < bounds.size(); ++p)
-              bounds[p] = self.gap_bound(r.ws().data, static_cast<std::size_t>(p), enough_m);
+              bounds[p] = self.gap_bound(r.ws().data, static_cast<std::size_t>(p), enough_m, nullptr, &q6);
             return bounds;
           },
           py::arg("q"), py::arg("enough_m"),
           "per checked self pair at q (rad): a lower bound of its distance, m, from the cheapest test that "
-          "reaches enough_m (bounding spheres, OBBs, else hulls: the planner's goal check)")
+          "reaches enough_m (bounding spheres, the pair's distance table, OBBs, else hulls: the planner's "
+          "goal check)")
+      .def(
+          "tabulate_self_collision", [](const PyRobotModel& r) { r.model().self_collision().tabulate(); },
+          py::call_guard<py::gil_scoped_release>(),
+          "build the distance tables of the pairs two joints apart now (else at the first planning call)")
       .def_property_readonly(
           "obb_bodies",
           [](const PyRobotModel& r) {

@@ -127,6 +127,8 @@ double self_collision_cost(const RobotModel& robot, CollisionWorkspace& ws, cons
   Eigen::Index n = 0;
   for (std::size_t p = 0; p < self.pairs().size(); ++p) {
     if (self.sphere_gap(ws.robot.data, p) >= clearance_m) continue;  // (else one signed GJK, not two)
+    const PairGapTable* table = self.table(p);
+    if (table != nullptr && table->at(q) >= clearance_m) continue;
     const SelfDistance d = self.hull_distance(ws.robot.data, p);
     double derivative = 0.0;
     cost += clearance_penalty((clearance_m - d.distance) / clearance_m, derivative);

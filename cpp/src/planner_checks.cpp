@@ -45,7 +45,7 @@ double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vecto
   std::vector<std::pair<std::size_t, Vec6>> path;
   // (an IK branch that folds the arm into itself blocks the stage too; in_collision placed the joints)
   const auto hit = [&](const Vec6& q_k, double t_k) {
-    return in_collision(q_k, t_k, obstacles, inflation_m, ws) || self_blocked(ws);
+    return in_collision(q_k, t_k, obstacles, inflation_m, ws) || self_blocked(q_k, ws);
   };
   for (std::size_t k = 0; k < poses.size(); ++k) {
     std::optional<Vec6> solution = branch >= 0 ? robot_.ik().solve_in_branch(poses[k], branch, q) : std::nullopt;
@@ -109,17 +109,17 @@ GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector
       }
     }
   }
-  if (blocked || self_blocked(ws)) return GoalClearance::Blocked;  // (self: at this IK branch)
+  if (blocked || self_blocked(q, ws)) return GoalClearance::Blocked;  // (self: at this IK branch)
   if (arm_tight) return GoalClearance::Tight;
   return tool_tight ? GoalClearance::ToolTight : GoalClearance::Clear;
 }
 
 double Planner::self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws,
-                         const coal::DistanceRequest* warm) const {
+                         const coal::DistanceRequest* warm, const Vec6* q) const {
   const SelfCollisionModel& self = robot_.self_collision();
   const PlannerSettings& s = settings_;
   const double gap =
-      self.gap_bound(ws.data, pair, enough + s.self_collision_margin_m, warm) - s.self_collision_margin_m;
+      self.gap_bound(ws.data, pair, enough + s.self_collision_margin_m, warm, q) - s.self_collision_margin_m;
   if (!exact || gap >= s.validation_min_gap_m) return gap;
   return self.exact_distance(ws.data, robot_.collision_geometry(), pair) - s.self_collision_margin_m;
 }
@@ -134,11 +134,11 @@ bool Planner::self_touching(const Vec6& q, RobotWorkspace& ws) const {
   return false;
 }
 
-bool Planner::self_blocked(RobotWorkspace& ws) const {
+bool Planner::self_blocked(const Vec6& q, RobotWorkspace& ws) const {
   const SelfCollisionModel& self = robot_.self_collision();
   const double least = settings_.self_collision_margin_m + settings_.validation_min_gap_m;  // as validation
   for (std::size_t p = 0; p < self.pairs().size(); ++p) {
-    if (self.gap_bound(ws.data, p, least) < least) return true;
+    if (self.gap_bound(ws.data, p, least, nullptr, &q) < least) return true;
   }
   return false;
 }
@@ -223,9 +223,10 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
   const SelfCollisionModel& self = robot_.self_collision();
   const std::size_t n_pairs = self.pairs().size();
   std::vector<char> on_meshes(n_pairs, 0);
-  pinocchio::forwardKinematics(robot_.model(), ws.data, trajectory.evaluate(0.0).q);
+  const Vec6 q_start = trajectory.evaluate(0.0).q;
+  pinocchio::forwardKinematics(robot_.model(), ws.data, q_start);
   for (std::size_t p = 0; p < n_pairs; ++p) {
-    on_meshes[p] = self_gap(p, false, s.validation_min_gap_m, ws) < s.validation_min_gap_m;
+    on_meshes[p] = self_gap(p, false, s.validation_min_gap_m, ws, nullptr, &q_start) < s.validation_min_gap_m;
   }
   // Per pair, a lower bound of its gap carried from the sample that measured it (less the most it can
   // have closed since): a pair that cannot shorten the step is not measured again.
@@ -236,7 +237,8 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
     int m = static_cast<int>(t / dt);
     if ((m + 1) * dt <= t) ++m;  // t on a knot: the segment that starts there
     m = std::clamp(m, 0, trajectory.segments() - 1);
-    const double gap = clearance_bound(trajectory.evaluate(t).q, request.t_now + t, request.obstacles, ws);
+    const Vec6 q = trajectory.evaluate(t).q;
+    const double gap = clearance_bound(q, request.t_now + t, request.obstacles, ws);
     if (gap < 0.0) return PlanStatus::Collision;
     const Vec6 v_max = segment_joint_speed(m);
     double window = std::min(gap / (v_max.dot(lever_arm_) + obstacle_speed + 1e-9), s.validation_max_step_s);
@@ -244,10 +246,20 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
       carried[p] -= closing[p] * (t - t_previous);  // the last step stayed in the last sample's segment
       closing[p] = v_max.dot(self.pairs()[p].lever) + 1e-9;
       const double need = std::max(s.validation_min_gap_m, window * closing[p]);
-      if (carried[p] < need) {
-        carried[p] = self_gap(p, on_meshes[p] != 0, need, ws, &warm[p]);
-        if (carried[p] < s.validation_min_gap_m) return PlanStatus::SelfCollision;
+      if (carried[p] >= need) {
+        window = std::min(window, carried[p] / closing[p]);
+        continue;
       }
+      // a tabulated pair certifies the whole window at once: its two angles stay within the segment's
+      // speed bound times the window
+      const PairGapTable* table = self.table(p);
+      if (table != nullptr && table->within(q, window * v_max[table->joint_a()], window * v_max[table->joint_b()]) -
+                                      s.self_collision_margin_m >=
+                                  s.validation_min_gap_m) {
+        continue;
+      }
+      carried[p] = self_gap(p, on_meshes[p] != 0, need, ws, &warm[p], &q);
+      if (carried[p] < s.validation_min_gap_m) return PlanStatus::SelfCollision;
       window = std::min(window, carried[p] / closing[p]);
     }
     t_previous = t;

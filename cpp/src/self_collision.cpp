@@ -27,6 +27,17 @@ coal::DistanceRequest distance_request(bool signed_distance) {
 
 }  // namespace
 
+double hull_gap(const SelfCollisionBody& a, const pinocchio::SE3& Ma, const SelfCollisionBody& b,
+                const pinocchio::SE3& Mb, const coal::DistanceRequest* warm) {
+  // (a request per call or per caller: coal may write its guess into one)
+  const coal::DistanceRequest request = warm != nullptr ? *warm : distance_request(false);
+  coal::DistanceResult result;
+  const double hulls = coal::distance(a.hull.get(), to_coal(Ma), b.hull.get(), to_coal(Mb), request, result);
+  if (warm != nullptr) warm->updateGuess(result);
+  // (unsigned: an overlap gives <= 0; GJK stops within a relative kGjkTolerance, taken off)
+  return std::max(hulls, 0.0) * (1.0 - 10.0 * kGjkTolerance);
+}
+
 SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, const pinocchio::GeometryModel& geometry,
                                              const std::vector<BodyObb>& boxes,
                                              const std::vector<std::pair<std::string, std::string>>& pairs) {
@@ -69,8 +80,9 @@ SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, cons
     body.box = box->box;
   }
   const auto ordered = [&](std::size_t a, std::size_t b) {
-    SelfCollisionPair p =
-        out.bodies_[a].joint <= out.bodies_[b].joint ? SelfCollisionPair{a, b} : SelfCollisionPair{b, a};
+    SelfCollisionPair p;
+    p.near = out.bodies_[a].joint <= out.bodies_[b].joint ? a : b;
+    p.far = p.near == a ? b : a;
     const SelfCollisionBody& far = out.bodies_[p.far];
     double reach = far.center.norm() + far.radius;  // from the far link's own joint origin
     for (std::size_t k = far.joint; k > out.bodies_[p.near].joint && k >= 1; --k) {
@@ -86,6 +98,8 @@ SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, cons
         if (out.bodies_[p.far].joint >= out.bodies_[p.near].joint + 2) out.pairs_.push_back(p);
       }
     }
+    out.tables_ = std::make_shared<Tables>();
+    out.tables_->model = model;
     return out;
   }
   for (const auto& [first, second] : pairs) {
@@ -101,7 +115,19 @@ SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, cons
     }
     out.pairs_.push_back(p);
   }
+  out.tables_ = std::make_shared<Tables>();
+  out.tables_->model = model;
   return out;
+}
+
+const PairGapTable* SelfCollisionModel::table(std::size_t pair) const {
+  if (!tables_ || pair >= pairs_.size()) return nullptr;
+  std::call_once(tables_->once, [&] {
+    for (const SelfCollisionPair& p : pairs_) {
+      tables_->of_pair.push_back(PairGapTable::build(tables_->model, bodies_[p.near], bodies_[p.far], p.lever));
+    }
+  });
+  return tables_->of_pair[pair].get();
 }
 
 double SelfCollisionModel::sphere_gap(const pinocchio::Data& data, std::size_t pair) const {
@@ -121,22 +147,19 @@ coal::DistanceRequest SelfCollisionModel::warm_request() {
 }
 
 double SelfCollisionModel::gap_bound(const pinocchio::Data& data, std::size_t pair, double enough,
-                                     const coal::DistanceRequest* warm) const {
+                                     const coal::DistanceRequest* warm, const Vec6* q) const {
   const double sphere = sphere_gap(data, pair);
   if (sphere >= enough) return sphere;
+  const PairGapTable* table = q != nullptr ? this->table(pair) : nullptr;
+  const double tabulated = q != nullptr && table != nullptr ? table->at(*q) : -INFINITY;
+  if (tabulated >= enough) return tabulated;
   const SelfCollisionBody& a = bodies_[pairs_[pair].near];
   const SelfCollisionBody& b = bodies_[pairs_[pair].far];
   const pinocchio::SE3& Ma = data.oMi[a.joint];
   const pinocchio::SE3& Mb = data.oMi[b.joint];
   const double boxes = boxes_separation(placed_box(a.box, Ma), placed_box(b.box, Mb));
   if (boxes >= enough) return boxes;
-  // (a request per call or per caller: coal may write its guess into one)
-  const coal::DistanceRequest request = warm != nullptr ? *warm : distance_request(false);
-  coal::DistanceResult result;
-  const double hulls = coal::distance(a.hull.get(), to_coal(Ma), b.hull.get(), to_coal(Mb), request, result);
-  if (warm != nullptr) warm->updateGuess(result);
-  // (unsigned: an overlap gives <= 0; GJK stops within a relative kGjkTolerance, taken off)
-  return std::max({sphere, boxes, std::max(hulls, 0.0) * (1.0 - 10.0 * kGjkTolerance)});
+  return std::max({sphere, tabulated, boxes, hull_gap(a, Ma, b, Mb, warm)});
 }
 
 SelfDistance SelfCollisionModel::hull_distance(const pinocchio::Data& data, std::size_t pair) const {

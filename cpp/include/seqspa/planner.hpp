@@ -173,15 +173,15 @@ class Planner {
   /// placements in ws.data (SelfCollisionModel::gap_bound: the cheapest bound that reaches `enough`, m);
   /// with `exact`, the meshes' distance where that bound is below validation_min_gap_m.
   double self_gap(std::size_t pair, bool exact, double enough, RobotWorkspace& ws,
-                  const coal::DistanceRequest* warm = nullptr) const;
+                  const coal::DistanceRequest* warm = nullptr, const Vec6* q = nullptr) const;
 
   /// True when two checked links of the arm at q (rad) touch (their meshes, where the hulls do).
   bool self_touching(const Vec6& q, RobotWorkspace& ws) const;
 
-  /// True when the hulls of some checked pair of links at the joint placements in ws.data come within
+  /// True when the hulls of some checked pair of links at q (rad; its joint placements in ws.data) come within
   /// self_collision_margin_m + validation_min_gap_m, the least gap validation certifies (conservative
   /// where concave links' hulls overlap and their meshes do not).
-  bool self_blocked(RobotWorkspace& ws) const;
+  bool self_blocked(const Vec6& q, RobotWorkspace& ws) const;
 
   /// A lower bound (m) of the gap between the arm's OBBs grown by validation_margin_m at q and the
   /// obstacles at time t (bounding spheres first, then the separating-axis gap of the boxes), or -1

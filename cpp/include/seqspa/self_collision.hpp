@@ -7,6 +7,7 @@
 // which also drops the pairs that provably never touch) can replace that default.
 
 #include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,7 @@
 
 #include "seqspa/collision_model.hpp"
 #include "seqspa/obb.hpp"
+#include "seqspa/pair_gap_table.hpp"
 #include "seqspa/types.hpp"
 
 namespace seqspa {
@@ -44,6 +46,12 @@ struct SelfCollisionPair {
   Vec6 lever = Vec6::Zero();
 };
 
+/// A lower bound (m, >= 0) of the distance of two links' hulls at placements Ma and Mb (GJK; 0 where
+/// they overlap). With `warm` (a request of SelfCollisionModel::warm_request()), GJK starts from that
+/// request's last answer and leaves this one in it.
+double hull_gap(const SelfCollisionBody& a, const pinocchio::SE3& Ma, const SelfCollisionBody& b,
+                const pinocchio::SE3& Mb, const coal::DistanceRequest* warm = nullptr);
+
 /// Distance of a pair with its closest points (world frame, m).
 struct SelfDistance {
   double distance = 0.0;        ///< m; negative: penetration depth of the hulls
@@ -67,15 +75,22 @@ class SelfCollisionModel {
   const std::vector<SelfCollisionBody>& bodies() const { return bodies_; }
   const std::vector<SelfCollisionPair>& pairs() const { return pairs_; }
 
+  /// The distance table of a pair two revolute joints apart (PairGapTable), else nullptr. The tables
+  /// are built at the first call (about 1 s for the UR5's four, once per process; thread-safe).
+  const PairGapTable* table(std::size_t pair) const;
+  /// Builds the tables now (seqspa.Robot does, so that no planning call pays for them).
+  void tabulate() const { table(0); }
+
   /// Lower bound (m) of a pair's distance from the bounding spheres at the placements in `data`.
   double sphere_gap(const pinocchio::Data& data, std::size_t pair) const;
   /// A lower bound (m) of a pair's distance at the placements in `data`, from the cheapest test that
-  /// reaches `enough` (m): the bounding spheres', the OBBs' separating-axis gap, else the hulls' distance
-  /// (<= 0 where the hulls overlap).
+  /// reaches `enough` (m): the bounding spheres', the pair's table at `q` (the arm configuration of
+  /// `data`, rad; if given and the pair has one), the OBBs' separating-axis gap, else the hulls'
+  /// distance (<= 0 where the hulls overlap).
   /// With `warm` (a request of warm_request(), one per pair), GJK starts from that pair's last answer:
   /// fewer iterations along a trajectory.
   double gap_bound(const pinocchio::Data& data, std::size_t pair, double enough,
-                   const coal::DistanceRequest* warm = nullptr) const;
+                   const coal::DistanceRequest* warm = nullptr, const Vec6* q = nullptr) const;
   /// A distance request for gap_bound that carries GJK's last answer from call to call.
   static coal::DistanceRequest warm_request();
   /// Signed distance of the pair's hulls at the placements in `data`, with closest points: a lower
@@ -87,8 +102,15 @@ class SelfCollisionModel {
                         std::size_t pair) const;
 
  private:
+  struct Tables {  // built once, shared by the model's copies
+    std::once_flag once;
+    pinocchio::Model model;
+    std::vector<std::shared_ptr<const PairGapTable>> of_pair;
+  };
+
   std::vector<SelfCollisionBody> bodies_;
   std::vector<SelfCollisionPair> pairs_;
+  std::shared_ptr<Tables> tables_;
 };
 
 }  // namespace seqspa
