@@ -209,9 +209,16 @@ PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest
   // Gaps come from the bodies' bounding spheres, and from the exact separation of the boxes for a
   // body whose sphere comes within kSphereGapEnough of an obstacle; a gap below validation_min_gap_m
   // is not certified (the trajectory is rejected as colliding), which also bounds the samples.
+  const double duration = trajectory.duration();
+  // Most collisions come just before the meeting (the gripper closing in on the target's box): the
+  // knots of that stretch are checked first, from the end back, for a quick rejection.
+  for (int k = trajectory.segments(); k >= 0 && k * dt >= (1.0 - kEndFirstFraction) * duration; --k) {
+    const double t = std::min(k * dt, duration);
+    if (clearance_bound(trajectory.evaluate(t).q, request.t_now + t, request.obstacles, ws) < 0.0)
+      return PlanStatus::Collision;
+  }
   double obstacle_speed = 0.0;
   for (const auto& o : request.obstacles) obstacle_speed = std::max(obstacle_speed, o.motion.max_speed());
-  const double duration = trajectory.duration();
   const auto segment_joint_speed = [&](int m) {
     Vec6 v_max = Vec6::Zero();
     for (int i = m; i < m + 3; ++i) v_max = v_max.cwiseMax(((Q.col(i + 1) - Q.col(i)) / dt).cwiseAbs());

@@ -369,6 +369,27 @@ TEST(Planner, ValidationCertifiesGapsDownToTheMinimumBeyondTheMargin) {
   EXPECT_EQ(planner.validate(c.trajectory, request, c.intersection, ws), PlanStatus::Collision);
 }
 
+TEST(Planner, ValidationFindsABoxOnThePathNearItsEndAsWellAsMidway) {
+  const PlannerSettings s = deterministic_settings();
+  const Planner planner(robot(), s);
+  RobotWorkspace ws = robot().make_workspace();
+  PlanRequest request = simple_request(1);
+  const PlanResult free_plan = planner.plan(request);
+  ASSERT_GE(free_plan.best, 0);
+  const Candidate& c = free_plan.candidates[static_cast<std::size_t>(free_plan.best)];
+  const double duration = c.trajectory.duration();
+  // a small box where the wrist's last joint passes at a fraction of the duration (the end stretch is
+  // checked first)
+  for (const double fraction : {0.2, 0.5, 0.8, 0.95}) {
+    robot().forward_kinematics(c.trajectory.evaluate(fraction * duration).q, ws);
+    Obstacle box;
+    box.half_extents = Vec3::Constant(0.01);
+    box.motion = BodyMotion::fixed(ws.data.oMi[kArmDof].translation());
+    request.obstacles = {box};
+    EXPECT_EQ(planner.validate(c.trajectory, request, c.intersection, ws), PlanStatus::Collision) << fraction;
+  }
+}
+
 TEST(Planner, AGoalTightOnlyAtTheToolIsToolTightAndAnOverlappingToolIsToolBlocked) {
   const PlannerSettings s = deterministic_settings();
   const Planner planner(robot(), s);

@@ -164,8 +164,13 @@ class Planner {
   /// the sphere's gap; nearer, by the exact separation of the boxes, m.
   static constexpr double kSphereGapEnough = 0.02;
 
+  /// The validation's sweep first checks the knots of this last fraction of the trajectory, from its
+  /// end back [R]: on the request corpus 9 in 10 rejected trajectories collide there (mean at 0.89 of
+  /// the duration), the left finger against the target's box, after ~150 samples of the sweep.
+  static constexpr double kEndFirstFraction = 0.3;
+
   /// The independent validation of METHOD 9: limits, terminal accuracy, and an OBB sweep by
-  /// conservative advancement (each sample certifies the time its gap covers).
+  /// conservative advancement (each sample certifies the time its gap covers; knots near the end first).
   PlanStatus validate(const UniformBspline& trajectory, const PlanRequest& request,
                       const Intersection& intersection, RobotWorkspace& ws) const;
 
