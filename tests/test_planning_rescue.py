@@ -16,8 +16,9 @@ from seqspa.planning import Planner, PlannerSettings
 from seqspa.planning.verify import TrajectoryVerifier
 
 # Requests of the shipped seed-1 corpus (every 4th was searched): the loop's setting finds no valid
-# candidate without the rescue (352: one pregrasp, limit_violation; 668: two, both limit_violation).
-RESCUED = (352, 668)
+# candidate without the rescue (360: one pregrasp, limit_violation; 668: two, both limit_violation;
+# 676: four, two of them collisions).
+RESCUED = (360, 668, 676)
 SETTINGS = dataclasses.replace(corpus_settings()["corpus"], time_budget_s=0.0)  # deterministic
 
 

@@ -98,9 +98,6 @@ SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, cons
         if (out.bodies_[p.far].joint >= out.bodies_[p.near].joint + 2) out.pairs_.push_back(p);
       }
     }
-    out.tables_ = std::make_shared<Tables>();
-    out.tables_->model = model;
-    return out;
   }
   for (const auto& [first, second] : pairs) {
     const auto a = index.find(first), b = index.find(second);
@@ -115,7 +112,7 @@ SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, cons
     }
     out.pairs_.push_back(p);
   }
-  out.tables_ = std::make_shared<Tables>();
+  out.tables_ = std::make_shared<Tables>();  // (built at the first table() call)
   out.tables_->model = model;
   return out;
 }

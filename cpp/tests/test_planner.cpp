@@ -529,7 +529,9 @@ TEST(Planner, TheGraspStageCheckFollowsTheNearestIkSolutionAtEveryPose) {
 }
 
 TEST(Planner, AReplanKeepsTheArrivalOfThePlanItReplacesWhenItCan) {
-  const Planner planner(robot(), deterministic_settings());
+  PlannerSettings s = deterministic_settings();
+  s.intersection_time_weight = 10.0;  // (a preferred meeting well after the earliest feasible one)
+  const Planner planner(robot(), s);
   PlanRequest request = simple_request(1);
   const PlanResult free = planner.plan(request);
   ASSERT_EQ(free.best, 0);
@@ -541,7 +543,7 @@ TEST(Planner, AReplanKeepsTheArrivalOfThePlanItReplacesWhenItCan) {
   EXPECT_LE(kept.candidates[0].arrival_time, request.target.latest_arrival + 1e-9);
   EXPECT_GT(kept.candidates[0].intersection.score, free.candidates[0].intersection.score);
   // one that no meeting can keep changes nothing (every meeting is late alike)
-  request.target.latest_arrival = request.t_now + 0.5 * deterministic_settings().intersection_t_min_s;
+  request.target.latest_arrival = request.t_now + 0.5 * s.intersection_t_min_s;
   const PlanResult none_kept = planner.plan(request);
   EXPECT_TRUE(same_bits(none_kept.candidates[0].arrival_time, preferred));
   EXPECT_TRUE(same_bits(none_kept.candidates[0].trajectory.points(), free.candidates[0].trajectory.points()));

@@ -21,7 +21,7 @@ class PlannerSettings:
     intersection_t_max_s: float = 6.0  # latest meeting time tried, s
     intersection_step_s: float = 0.05  # step between tried meeting times, s
     intersection_coarse_steps: int = 4  # coarse pass: every this many steps; fine: coarse_steps - 1 each side
-    intersection_time_weight: float = 10.0  # rho in J(T) + rho T, (rad/s^3)^2 per s
+    intersection_time_weight: float = 45.0  # rho in J(T) + rho T, (rad/s^3)^2 per s [R] (README)
     intersection_feasibility: float = 0.8  # primitives must stay within this fraction of the limits
     min_abs_sin_wrist: float = 0.05  # |sin q5| below this is too near the wrist singularity
     intersection_ik_failures_to_stop: int = 5  # consecutive IK failures (after a success) end the search

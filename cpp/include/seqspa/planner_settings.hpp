@@ -11,7 +11,7 @@ struct PlannerSettings {
   double intersection_step_s = 0.05;        ///< step between tried meeting times, s
   int intersection_coarse_steps = 4;        ///< the coarse pass tries every this many steps, the fine pass
                                             ///< the coarse_steps - 1 on each side of its winner
-  double intersection_time_weight = 10.0;   ///< rho in J(T) + rho T, (rad/s^3)^2 per s
+  double intersection_time_weight = 45.0;   ///< rho in J(T) + rho T, (rad/s^3)^2 per s [R]
   double intersection_feasibility = 0.8;    ///< primitives must stay within this fraction of the limits
   double min_abs_sin_wrist = 0.05;          ///< |sin q5| below this is too near the wrist singularity
   int intersection_ik_failures_to_stop = 5; ///< consecutive IK failures (after a success) end the search
