@@ -472,6 +472,14 @@ class PlannerSettings:
     def max_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def min_abs_sin_elbow(self) -> float:
+        """
+        |sin q3| below this along APPROACH, CLOSE and LIFT blocks the stages: the elbow too near straight
+        """
+    @min_abs_sin_elbow.setter
+    def min_abs_sin_elbow(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def min_abs_sin_wrist(self) -> float:
         """
         |sin q5| below this is too near the wrist singularity

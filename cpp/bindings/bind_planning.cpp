@@ -156,6 +156,8 @@ void bind_planning(py::module_& m) {
       .def_readwrite("intersection_time_weight", &PlannerSettings::intersection_time_weight, "rho in J(T) + rho T, (rad/s^3)^2 per s")
       .def_readwrite("intersection_feasibility", &PlannerSettings::intersection_feasibility, "primitives must stay within this fraction of the limits")
       .def_readwrite("min_abs_sin_wrist", &PlannerSettings::min_abs_sin_wrist, "|sin q5| below this is too near the wrist singularity")
+      .def_readwrite("min_abs_sin_elbow", &PlannerSettings::min_abs_sin_elbow,
+                     "|sin q3| below this along APPROACH, CLOSE and LIFT blocks the stages: the elbow too near straight")
       .def_readwrite("intersection_ik_failures_to_stop", &PlannerSettings::intersection_ik_failures_to_stop, "consecutive IK failures (after a success) end the search")
       .def_readwrite("intersection_earliest", &PlannerSettings::intersection_earliest, "take the earliest feasible time instead of the best score")
       .def_readwrite("intersection_patience_s", &PlannerSettings::intersection_patience_s, "the coarse pass stops this long after the best time while the score rises, s")

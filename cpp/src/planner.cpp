@@ -79,6 +79,7 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
       {"intersection_time_weight", s.intersection_time_weight},
       {"intersection_feasibility", s.intersection_feasibility},
       {"min_abs_sin_wrist", s.min_abs_sin_wrist},
+      {"min_abs_sin_elbow", s.min_abs_sin_elbow},
       {"dls_damping", s.dls_damping},
       {"segment_duration_s", s.segment_duration_s},
       {"smoothness_weight", s.smoothness_weight},
@@ -113,9 +114,11 @@ Planner::Planner(const RobotModel& robot, const PlannerSettings& settings) : rob
   }
   require(s.intersection_patience_s >= 0, "PlannerSettings: intersection_patience_s must be >= 0");
   require(s.intersection_time_weight >= 0 && s.intersection_feasibility > 0 && s.min_abs_sin_wrist >= 0 &&
+              s.min_abs_sin_elbow >= 0 && s.min_abs_sin_elbow < 1 &&
               s.dls_damping >= 0 && s.intersection_ik_failures_to_stop >= 1,
           "PlannerSettings: need intersection_time_weight >= 0, intersection_feasibility > 0, "
-          "min_abs_sin_wrist >= 0, dls_damping >= 0, intersection_ik_failures_to_stop >= 1");
+          "min_abs_sin_wrist >= 0, min_abs_sin_elbow in [0, 1), dls_damping >= 0, "
+          "intersection_ik_failures_to_stop >= 1");
   require(s.gradient_tolerance >= 0 && s.relative_decrease_tolerance >= 0 && s.time_budget_s >= 0 &&
               s.limit_tolerance > 0,
           "PlannerSettings: tolerances and time_budget_s must be >= 0, limit_tolerance > 0");

@@ -44,8 +44,11 @@ double Planner::first_hit_along(const std::vector<Pose>& poses, const std::vecto
   // first, then every 4th, 2nd and the rest)
   std::vector<std::pair<std::size_t, Vec6>> path;
   // (an IK branch that folds the arm into itself blocks the stage too; in_collision placed the joints)
+  // (and so does one whose elbow comes within min_abs_sin_elbow of straight: at the reach's edge the
+  // tracker's DLS cannot follow the TCP path, and the arm swings off it)
   const auto hit = [&](const Vec6& q_k, double t_k) {
-    return in_collision(q_k, t_k, obstacles, inflation_m, ws) || self_blocked(q_k, ws);
+    return std::abs(std::sin(q_k[2])) < settings_.min_abs_sin_elbow ||
+           in_collision(q_k, t_k, obstacles, inflation_m, ws) || self_blocked(q_k, ws);
   };
   for (std::size_t k = 0; k < poses.size(); ++k) {
     std::optional<Vec6> solution = branch >= 0 ? robot_.ik().solve_in_branch(poses[k], branch, q) : std::nullopt;

@@ -261,8 +261,9 @@ class Planner:
     ) -> float:
         """Follow tool poses (k, 4, 4) at times (k,) s through IK (each the branch nearest the last,
         from seed (6,) rad; at an unreachable pose the arm stays at its last configuration): the first
-        time >= t_from (s) whose link OBBs, grown by inflation_m (m), overlap an obstacle; inf if none
-        does."""
+        time >= t_from (s) whose link OBBs, grown by inflation_m (m), overlap an obstacle, whose arm
+        comes within its self-collision margin, or whose elbow within ``min_abs_sin_elbow`` of
+        straight (|sin q3|); inf if none does."""
         return float(
             self._core.first_hit_along(
                 real_array(poses, "poses"),

@@ -24,6 +24,7 @@ class PlannerSettings:
     intersection_time_weight: float = 45.0  # rho in J(T) + rho T, (rad/s^3)^2 per s [R] (README)
     intersection_feasibility: float = 0.8  # primitives must stay within this fraction of the limits
     min_abs_sin_wrist: float = 0.05  # |sin q5| below this is too near the wrist singularity
+    min_abs_sin_elbow: float = 0.05  # |sin q3| below this along the grasp stages blocks them [R] (README)
     intersection_ik_failures_to_stop: int = 5  # consecutive IK failures (after a success) end the search
     intersection_earliest: bool = False  # take the earliest feasible time instead of the best score
     intersection_patience_s: float = 0.5  # coarse pass stops this long after the best time (score rising), s

@@ -203,9 +203,10 @@ class Planner {
   /// Follows tool poses (at `times`, s) through IK, each the branch nearest the previous solution
   /// (from `seed`; at an unreachable pose the arm is taken to stay at the last configuration it reached,
   /// and is checked there at that pose's time), and returns the first time >= t_from (s) at which
-  /// the link OBBs grown by inflation_m overlap an obstacle, or the arm comes within its self-collision
-  /// margin (self_blocked); inf if neither happens. With any_hit, some
-  /// time of a hit (not always the first; sooner found when one exists); inf all the same.
+  /// the link OBBs grown by inflation_m overlap an obstacle, the arm comes within its self-collision
+  /// margin (self_blocked) or its elbow within min_abs_sin_elbow of straight; inf if none happens.
+  /// With any_hit, some time of a hit (not always the first; sooner found when one exists); inf all
+  /// the same.
   double first_hit_along(const std::vector<Pose>& poses, const std::vector<double>& times, const Vec6& seed,
                          double t_from, const std::vector<Obstacle>& obstacles, double inflation_m,
                          RobotWorkspace& ws, bool any_hit = false) const;

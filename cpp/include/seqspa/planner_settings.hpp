@@ -14,6 +14,8 @@ struct PlannerSettings {
   double intersection_time_weight = 45.0;   ///< rho in J(T) + rho T, (rad/s^3)^2 per s [R]
   double intersection_feasibility = 0.8;    ///< primitives must stay within this fraction of the limits
   double min_abs_sin_wrist = 0.05;          ///< |sin q5| below this is too near the wrist singularity
+  double min_abs_sin_elbow = 0.05;          ///< |sin q3| below this along APPROACH, CLOSE, LIFT: the elbow
+                                            ///< too near straight (the reach's edge) for the tracker [R]
   int intersection_ik_failures_to_stop = 5; ///< consecutive IK failures (after a success) end the search
   bool intersection_earliest = false;       ///< take the earliest feasible time instead of the best score
   double intersection_patience_s = 0.5;     ///< the coarse pass stops this long after the best time while the score rises, s
