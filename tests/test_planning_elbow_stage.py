@@ -22,8 +22,10 @@ def test_a_path_through_the_straight_elbow_is_blocked_where_the_elbow_passes_the
     poses, times, qs = _straightening_path(robot)
     unchecked = Planner(robot, PlannerSettings(min_abs_sin_elbow=0.0))
     assert unchecked.first_hit_along(poses, times, qs[0], 0.0, []) == math.inf
-    checked = Planner(robot, PlannerSettings())  # min_abs_sin_elbow = 0.05
-    first = next(k for k, q in enumerate(qs) if abs(math.sin(q[2])) < 0.05)
+    bound = PlannerSettings().min_abs_sin_elbow
+    assert bound > 0.0
+    checked = Planner(robot, PlannerSettings())
+    first = next(k for k, q in enumerate(qs) if abs(math.sin(q[2])) < bound)
     assert checked.first_hit_along(poses, times, qs[0], 0.0, []) == pytest.approx(times[first])
     # a path that keeps its elbow bent is clear
     assert checked.first_hit_along(poses[:20], times[:20], qs[0], 0.0, []) == math.inf
