@@ -52,6 +52,8 @@ add_library(seqspa_core STATIC
   cpp/src/planner.cpp
   cpp/src/planner_checks.cpp
   cpp/src/planner_guesses.cpp
+  cpp/src/planner_settings.cpp
+  cpp/src/rrt_connect.cpp
   cpp/src/dense_qp.cpp
   cpp/src/observation_gate.cpp
   cpp/src/bezier_predictor.cpp
@@ -122,7 +124,10 @@ if(SEQSPA_BUILD_TESTS)
     cpp/tests/test_bezier_predictor.cpp
     cpp/tests/test_multi_model_predictor.cpp
     cpp/tests/test_self_collision.cpp
-    cpp/tests/test_pair_gap_table.cpp)
+    cpp/tests/test_pair_gap_table.cpp
+    cpp/tests/test_rrt_connect.cpp
+    cpp/tests/test_planner_sampled_guess.cpp
+    cpp/tests/test_planner_hull_gap.cpp)
   target_link_libraries(seqspa_tests PRIVATE seqspa_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(seqspa_tests PRIVATE SEQSPA_TEST_URDF="${SEQSPA_TEST_URDF}")
   set_target_properties(seqspa_tests PROPERTIES BUILD_RPATH "${SEQSPA_RPATH}")

@@ -536,6 +536,54 @@ class PlannerSettings:
     def rescue_max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def sampled_guess(self) -> bool:
+        """
+        the rescue of a collision first descends from a guess along an RRT-Connect path around the obstacles
+        """
+    @sampled_guess.setter
+    def sampled_guess(self, arg0: bool) -> None:
+        ...
+    @property
+    def sampled_guess_inflation_m(self) -> float:
+        """
+        its configurations keep the link OBBs this far from obstacles, m
+        """
+    @sampled_guess_inflation_m.setter
+    def sampled_guess_inflation_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sampled_guess_samples(self) -> int:
+        """
+        random samples of one search
+        """
+    @sampled_guess_samples.setter
+    def sampled_guess_samples(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sampled_guess_seed(self) -> int:
+        """
+        of the samples (each search starts from it)
+        """
+    @sampled_guess_seed.setter
+    def sampled_guess_seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sampled_guess_spread_rad(self) -> float:
+        """
+        it samples each joint this far beyond the start and goal, rad
+        """
+    @sampled_guess_spread_rad.setter
+    def sampled_guess_spread_rad(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sampled_guess_time_budget_s(self) -> float:
+        """
+        wall-clock cap of one search, s
+        """
+    @sampled_guess_time_budget_s.setter
+    def sampled_guess_time_budget_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def segment_duration_s(self) -> float:
         """
         target knot span, s
@@ -830,6 +878,10 @@ class Planner:
     """
     def __init__(self, robot: RobotModel, settings: PlannerSettings) -> None:
         ...
+    def clearance_bound(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t: typing.SupportsFloat | typing.SupportsIndex, obstacles: collections.abc.Sequence[Obstacle]) -> float:
+        """
+        The gap (m) the validation certifies between the arm's bodies grown by validation_margin_m and the obstacles at time t (OBBs, refined by the links' convex hulls), or -1 below validation_min_gap_m
+        """
     def first_hit(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 6]"], times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], obstacles: collections.abc.Sequence[Obstacle], inflation_m: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> float:
         """
         The first of times (k,) s at which the arm at qs (k,6) rad overlaps an obstacle (link OBBs grown by inflation_m), or inf

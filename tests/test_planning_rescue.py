@@ -17,8 +17,8 @@ from seqspa.planning.verify import TrajectoryVerifier
 
 # Requests of the shipped seed-1 corpus (every 4th was searched): the loop's setting finds no valid
 # candidate without the rescue (360: one pregrasp, limit_violation; 668: two, both limit_violation;
-# 676: four, two of them collisions).
-RESCUED = (360, 668, 676)
+# 772: seven, six of them stage_collision, one limit_violation).
+RESCUED = (360, 668, 772)
 SETTINGS = dataclasses.replace(corpus_settings()["corpus"], time_budget_s=0.0)  # deterministic
 
 

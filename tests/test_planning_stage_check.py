@@ -78,11 +78,12 @@ class _CheckAfterTheCall:
 def test_the_loop_chooses_as_early_as_with_the_check_after_the_call(with_boxes, robot) -> None:
     """Replayed as the loop answers them (zero time budget: deterministic), against the old way (check
     the feasible candidates after the call, call again with the skipped ones when all were rejected):
-    one call, a trajectory whenever the old way found one, never a later arrival (the old way could
-    skip an earlier clear candidate behind a rejected one), the same trajectory bit for bit in most
-    requests, and the chosen one's stages clear by the loop's Python check."""
+    one call, a trajectory whenever the old way found one, no later arrival (the old way could skip an
+    earlier clear candidate behind a rejected one) but where the old way's came from a rescue, the
+    same trajectory bit for bit in most requests, and the chosen one's stages clear by the loop's
+    Python check."""
     planner = Planner(robot, dataclasses.replace(corpus_settings()["corpus"], time_budget_s=0.0))
-    recalled = same = both = 0
+    recalled = same = both = later = 0
     replayed = with_boxes[::40]
     for r in replayed:
         inside = replay_request(r, planner, robot)
@@ -101,10 +102,18 @@ def test_the_loop_chooses_as_early_as_with_the_check_after_the_call(with_boxes, 
         assert hit == math.inf
         if after.chosen:
             both += 1
-            assert chosen.t_end <= after.trajectory.t_end + 1e-12
+            if chosen.t_end > after.trajectory.t_end + 1e-12:
+                # The old way's earlier one failed its optimization in the first call and was rescued
+                # in a later call that had no valid candidate; in one call a valid later candidate
+                # means no rescue (PlannerSettings.rescue_*): the one exception, and a rare one.
+                statuses = [c.status for c in _plan(planner, r, r.grasp_stage_check()).candidates]
+                assert after.calls > 1, r.index
+                assert statuses[after.pregrasp] in ("collision", "limit_violation", "self_collision"), r.index
+                later += 1
             same += chosen.t_end == after.trajectory.t_end and np.array_equal(
                 chosen.control_points, after.trajectory.control_points
             )
+    assert later <= max(1, 0.05 * both), (later, both)
     assert recalled > 0  # some requests needed a second call the old way
     assert same >= 0.8 * both, (same, both)
 

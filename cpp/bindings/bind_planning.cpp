@@ -188,6 +188,12 @@ void bind_planning(py::module_& m) {
       .def_readwrite("approach_guess_first", &PlannerSettings::approach_guess_first, "the approach-held guess is the first (else the last, after the lifted one)")
       .def_readwrite("approach_guess_backoff_m", &PlannerSettings::approach_guess_backoff_m, "how far back along the approach axis, m")
       .def_readwrite("approach_guess_lead_s", &PlannerSettings::approach_guess_lead_s, "that far ahead of the end (at most mid-time), s")
+      .def_readwrite("sampled_guess", &PlannerSettings::sampled_guess, "the rescue of a collision first descends from a guess along an RRT-Connect path around the obstacles")
+      .def_readwrite("sampled_guess_inflation_m", &PlannerSettings::sampled_guess_inflation_m, "its configurations keep the link OBBs this far from obstacles, m")
+      .def_readwrite("sampled_guess_spread_rad", &PlannerSettings::sampled_guess_spread_rad, "it samples each joint this far beyond the start and goal, rad")
+      .def_readwrite("sampled_guess_samples", &PlannerSettings::sampled_guess_samples, "random samples of one search")
+      .def_readwrite("sampled_guess_time_budget_s", &PlannerSettings::sampled_guess_time_budget_s, "wall-clock cap of one search, s")
+      .def_readwrite("sampled_guess_seed", &PlannerSettings::sampled_guess_seed, "of the samples (each search starts from it)")
       .def_readwrite("accept_valid_initial", &PlannerSettings::accept_valid_initial, "keep the initial spline when it has no collision, feasibility or joint-limit cost and validates")
       .def_readwrite("validation_margin_m", &PlannerSettings::validation_margin_m, "link OBBs grown by this much, m")
       .def_readwrite("validation_min_gap_m", &PlannerSettings::validation_min_gap_m, "least certified gap beyond the margin (closer: a collision), m")
@@ -365,6 +371,16 @@ void bind_planning(py::module_& m) {
           },
           py::arg("q"), py::arg("t"), py::arg("obstacles"), py::arg("inflation_m") = 0.0,
           "True when the link OBBs (grown by inflation_m) overlap an obstacle at time t")
+      .def(
+          "clearance_bound",
+          [](const PyPlanner& p, const RealVector& q, double t, const std::vector<Obstacle>& obstacles) {
+            RobotWorkspace ws = p.planner.robot().make_workspace();
+            return p.planner.clearance_bound(to_vec6(q, "q"), finite_time(t), obstacles, ws);
+          },
+          py::arg("q"), py::arg("t"), py::arg("obstacles"),
+          "The gap (m) the validation certifies between the arm's bodies grown by validation_margin_m "
+          "and the obstacles at time t (OBBs, refined by the links' convex hulls), or -1 below "
+          "validation_min_gap_m")
       .def(
           "first_hit",
           [](const PyPlanner& p, const Real<RowPoints>& qs, const RealVector& times,

@@ -82,15 +82,19 @@ GoalClearance Planner::goal_clearance(const Vec6& q, double t, const std::vector
   const auto excess = [](const Obb& box, const Vec3& x) {
     return ((box.rotation.transpose() * (x - box.center)).cwiseAbs() - box.half_extents).maxCoeff();
   };
+  // Blocked: a body nearer the box than the validation certifies (its OBB's gap, refined by its link's
+  // hull): every trajectory ends here, so none to this goal could validate.
+  const double margin = settings_.validation_margin_m, min_gap = settings_.validation_min_gap_m;
   bool blocked = false, arm_tight = false, tool_tight = false;
   for (const auto& obstacle : obstacles) {
     const Obb box = obstacle.at(t);
-    for (const auto& body : model.obbs()) {  // Blocked: a link OBB overlaps the box
+    for (std::size_t b = 0; b < model.obbs().size(); ++b) {
+      const BodyObb& body = model.obbs()[b];
       if (body.gripper && obstacle.ignore_gripper) continue;
       const auto& M = ws.data.oMi[body.joint];
       const Vec3 center = M.rotation() * body.box.center + M.translation();
-      if (excess(box, center) > body.box.half_extents.norm()) continue;
-      if (!boxes_overlap(placed_box(body.box, M, center), box, 0.0)) continue;
+      if (excess(box, center) > body.box.half_extents.norm() + margin + min_gap) continue;
+      if (body_gap(b, M, center, box) >= min_gap) continue;
       if (tool_fixed(body.joint)) return GoalClearance::ToolBlocked;
       blocked = true;
     }
@@ -153,7 +157,8 @@ double Planner::clearance_bound(const Vec6& q, double t, const std::vector<Obsta
   double gap = INFINITY;
   for (const auto& obstacle : obstacles) {
     const Obb box = obstacle.at(t);
-    for (const auto& body : robot_.collision().obbs()) {
+    for (std::size_t b = 0; b < robot_.collision().obbs().size(); ++b) {
+      const BodyObb& body = robot_.collision().obbs()[b];
       if (body.gripper && obstacle.ignore_gripper) continue;
       const auto& M = ws.data.oMi[body.joint];
       const Vec3 center = M.rotation() * body.box.center + M.translation();
@@ -164,12 +169,20 @@ double Planner::clearance_bound(const Vec6& q, double t, const std::vector<Obsta
         gap = std::min(gap, sphere_gap);
         continue;
       }
-      const double box_gap = boxes_separation(placed_box(body.box, M, center), box) - s.validation_margin_m;
+      const double box_gap = body_gap(b, M, center, box);
       if (box_gap < s.validation_min_gap_m) return -1.0;
       gap = std::min(gap, box_gap);
     }
   }
   return gap;
+}
+
+double Planner::body_gap(std::size_t body, const pinocchio::SE3& M, const Vec3& center, const Obb& box) const {
+  const BodyObb& obb = robot_.collision().obbs()[body];
+  const double boxes = boxes_separation(placed_box(obb.box, M, center), box) - settings_.validation_margin_m;
+  if (boxes >= settings_.validation_min_gap_m || hull_of_body_[body] < 0) return boxes;
+  const SelfCollisionBody& link = robot_.self_collision().bodies()[static_cast<std::size_t>(hull_of_body_[body])];
+  return std::max(boxes, hull_box_gap(link, M, box) - settings_.validation_margin_m);
 }
 
 PlanStatus Planner::validate(const UniformBspline& trajectory, const PlanRequest& request,

@@ -1,11 +1,12 @@
 // The optimizer's initial guesses besides the min-jerk spline: through a raised arm at mid-time, with
-// the tool held back along its approach axis, and a blend of either toward the plain spline that
-// keeps the planning limits.
+// the tool held back along its approach axis, along a sampled (RRT-Connect) path, and a blend of any
+// toward the plain spline that keeps the planning limits.
 #include <algorithm>
 #include <cmath>
 
 #include "seqspa/intersection.hpp"
 #include "seqspa/planner.hpp"
+#include "seqspa/rrt_connect.hpp"
 
 namespace seqspa {
 
@@ -71,6 +72,47 @@ Eigen::Matrix<double, kArmDof, Eigen::Dynamic> Planner::approach_knots(
     held.col(m) += (std::pow(u, a) * std::pow(1.0 - u, 3.0) / height) * dq;
   }
   return held;
+}
+
+std::optional<Eigen::Matrix<double, kArmDof, Eigen::Dynamic>> Planner::sampled_knots(
+    const PlanRequest& request, const Intersection& hit, const std::vector<Obstacle>& obstacles, int K,
+    RobotWorkspace& ws) const {
+  const PlannerSettings& s = settings_;
+  const Vec6& q0 = request.start.q;
+  const Vec6& q_goal = hit.q_goal;
+  // A configuration's time: the start's plus the duration times its share of the way (by joint-space
+  // distance to both ends), when the trajectory passes it at about that share.
+  const ConfigurationFree free = [&](const Vec6& q) {
+    const double to_start = (q - q0).norm(), to_goal = (q - q_goal).norm();
+    const double share = to_start + to_goal > 0 ? to_start / (to_start + to_goal) : 0.0;
+    if (std::abs(std::sin(q[2])) < s.min_abs_sin_elbow) return false;  // keep off the straight elbow
+    return !in_collision(q, request.t_now + share * hit.duration, obstacles, s.sampled_guess_inflation_m, ws) &&
+           !self_blocked(q, ws);  // (in_collision placed the joints)
+  };
+  const JointLimits& limits = robot_.limits();
+  const Vec6 spread = Vec6::Constant(s.sampled_guess_spread_rad);
+  const Vec6 lower = q0.cwiseMin(q_goal) - spread, upper = q0.cwiseMax(q_goal) + spread;
+  RrtSettings rrt;
+  rrt.max_samples = s.sampled_guess_samples;
+  rrt.time_budget_s = s.sampled_guess_time_budget_s;
+  rrt.seed = s.sampled_guess_seed;
+  const std::optional<std::vector<Vec6>> path =
+      rrt_connect(q0, q_goal, lower.cwiseMax(limits.lower), upper.cwiseMin(limits.upper), free, rrt);
+  if (!path || path->size() <= 2) return std::nullopt;  // none, or the straight line the plain guess is near
+  // The knots along the path at the min-jerk share of its length, 10 u^3 - 15 u^4 + 6 u^5 at u = m / K.
+  std::vector<double> length(path->size(), 0.0);
+  for (std::size_t i = 1; i < path->size(); ++i) length[i] = length[i - 1] + ((*path)[i] - (*path)[i - 1]).norm();
+  Eigen::Matrix<double, kArmDof, Eigen::Dynamic> knots(kArmDof, K + 1);
+  std::size_t edge = 1;
+  for (int m = 0; m <= K; ++m) {
+    const double u = static_cast<double>(m) / K;
+    const double at = length.back() * u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+    while (edge + 1 < path->size() && length[edge] < at) ++edge;
+    const double span = length[edge] - length[edge - 1];
+    const double w = span > 0 ? std::clamp((at - length[edge - 1]) / span, 0.0, 1.0) : 1.0;
+    knots.col(m) = (*path)[edge - 1] + w * ((*path)[edge] - (*path)[edge - 1]);
+  }
+  return knots;
 }
 
 }  // namespace seqspa

@@ -38,6 +38,15 @@ double hull_gap(const SelfCollisionBody& a, const pinocchio::SE3& Ma, const Self
   return std::max(hulls, 0.0) * (1.0 - 10.0 * kGjkTolerance);
 }
 
+double hull_box_gap(const SelfCollisionBody& a, const pinocchio::SE3& Ma, const Obb& box) {
+  const coal::Box shape(2.0 * box.half_extents);
+  const coal::DistanceRequest request = distance_request(false);
+  coal::DistanceResult result;
+  const double gap = coal::distance(a.hull.get(), to_coal(Ma), &shape,
+                                    coal::Transform3s(box.rotation, box.center), request, result);
+  return std::max(gap, 0.0) * (1.0 - 10.0 * kGjkTolerance);
+}
+
 SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, const pinocchio::GeometryModel& geometry,
                                              const std::vector<BodyObb>& boxes,
                                              const std::vector<std::pair<std::string, std::string>>& pairs) {

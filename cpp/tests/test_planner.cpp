@@ -390,7 +390,7 @@ TEST(Planner, ValidationFindsABoxOnThePathNearItsEndAsWellAsMidway) {
   }
 }
 
-TEST(Planner, AGoalTightOnlyAtTheToolIsToolTightAndAnOverlappingToolIsToolBlocked) {
+TEST(Planner, AGoalTightOnlyAtTheToolIsToolTightAndOneTheValidationRejectsIsToolBlocked) {
   const PlannerSettings s = deterministic_settings();
   const Planner planner(robot(), s);
   RobotWorkspace ws = robot().make_workspace();
@@ -398,6 +398,10 @@ TEST(Planner, AGoalTightOnlyAtTheToolIsToolTightAndAnOverlappingToolIsToolBlocke
   EXPECT_EQ(planner.goal_clearance(home(), 0.0, {near}, ws), GoalClearance::ToolTight);
   near.gripper_clearance_m = 0.001;  // ... not inside a 1 mm one
   EXPECT_EQ(planner.goal_clearance(home(), 0.0, {near}, ws), GoalClearance::Clear);
+  // nearer than the validation certifies (its margin plus min gap): no trajectory ending here validates
+  Obstacle touching = box_below_tool(0.5 * s.validation_min_gap_m, s);
+  EXPECT_EQ(planner.goal_clearance(home(), 0.0, {touching}, ws), GoalClearance::ToolBlocked);
+  EXPECT_LT(planner.clearance_bound(home(), 0.0, {touching}, ws), 0.0);  // as the validation sees it
   Obstacle through = box_below_tool(-0.03, s);  // 2.5 cm into the gripper's box
   EXPECT_EQ(planner.goal_clearance(home(), 0.0, {through}, ws), GoalClearance::ToolBlocked);
   through.ignore_gripper = true;  // the grasp target: the gripper may touch it

@@ -236,6 +236,14 @@ class Planner:
             )
         )
 
+    def clearance_bound(self, q: ArrayLike, t: float, obstacles: Sequence[Obstacle]) -> float:
+        """The gap (m) that the validation certifies beyond validation_margin_m between the arm at q
+        (rad) and the obstacles at time t (s): the OBBs' separation, refined by each link's convex hull
+        where the boxes come nearer than validation_min_gap_m; -1 below that (a collision)."""
+        return float(
+            self._core.clearance_bound(joint_vector(q, "q"), float(t), [o.to_core() for o in obstacles])
+        )
+
     def first_hit(
         self, qs: ArrayLike, times: ArrayLike, obstacles: Sequence[Obstacle], inflation_m: float = 0.0
     ) -> float:

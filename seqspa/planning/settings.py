@@ -61,6 +61,15 @@ class PlannerSettings:
     approach_guess_first: bool = False  # it is the first guess (else the last, after the lifted one)
     approach_guess_backoff_m: float = 0.1  # how far back along the pregrasp's approach axis, m
     approach_guess_lead_s: float = 1.0  # that far ahead of the end (at most mid-time), s
+    # the rescue of a collision first descends from a guess along an RRT-Connect path around the
+    # obstacles (each configuration checked at the time the trajectory would pass it); off: +0.1-0.2
+    # points of success for +6 % p90 on the corpus (README) [R]
+    sampled_guess: bool = False
+    sampled_guess_inflation_m: float = 0.01  # its configurations keep the link OBBs this far away, m
+    sampled_guess_spread_rad: float = 1.0  # it samples each joint this far beyond start and goal, rad
+    sampled_guess_samples: int = 150  # random samples of one search
+    sampled_guess_time_budget_s: float = 0.001  # wall-clock cap of one search, s
+    sampled_guess_seed: int = 0  # of the samples (each search starts from it)
     accept_valid_initial: bool = True  # keep the initial spline if no collision/limit cost and it validates
 
     # Validation (METHOD 9).

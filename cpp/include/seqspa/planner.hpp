@@ -149,6 +149,14 @@ class Planner {
       const Eigen::Matrix<double, kArmDof, Eigen::Dynamic>& knots, const Intersection& hit,
       RobotWorkspace& ws) const;
 
+  /// The knots (kArmDof x (K + 1)) of the sampled guess: an RRT-Connect path from the start to the
+  /// goal among `obstacles` (each configuration checked at the time the trajectory would pass it, link
+  /// OBBs grown by sampled_guess_inflation_m, the arm against itself), followed at the min-jerk pace;
+  /// nullopt when none was found or the straight line is free.
+  std::optional<Eigen::Matrix<double, kArmDof, Eigen::Dynamic>> sampled_knots(
+      const PlanRequest& request, const Intersection& hit, const std::vector<Obstacle>& obstacles, int K,
+      RobotWorkspace& ws) const;
+
   /// A copy of the request whose obstacles get distance offsets where the start's spheres lie inside
   /// their clearance; nullopt when none does.
   std::optional<PlanRequest> offset_start_clearance(const PlanRequest& request, CollisionWorkspace& ws) const;
@@ -188,9 +196,10 @@ class Planner {
   /// where concave links' hulls overlap and their meshes do not).
   bool self_blocked(const Vec6& q, RobotWorkspace& ws) const;
 
-  /// A lower bound (m) of the gap between the arm's OBBs grown by validation_margin_m at q and the
-  /// obstacles at time t (bounding spheres first, then the separating-axis gap of the boxes), or -1
-  /// when that gap is below validation_min_gap_m (the trajectory is rejected as in collision).
+  /// A lower bound (m) of the gap between the arm's bodies grown by validation_margin_m at q and the
+  /// obstacles at time t (bounding spheres first, then the separating-axis gap of the boxes, then the
+  /// link's convex hull where the boxes are nearer than validation_min_gap_m), or -1 when that gap is
+  /// below validation_min_gap_m (the trajectory is rejected as in collision).
   double clearance_bound(const Vec6& q, double t, const std::vector<Obstacle>& obstacles,
                          RobotWorkspace& ws) const;
 
@@ -225,8 +234,14 @@ class Planner {
   std::unique_ptr<PlannerWorkspace> take_workspace() const;
   void give_workspace(std::unique_ptr<PlannerWorkspace> ws) const;
 
+  /// The gap (m) beyond validation_margin_m of collision body `body` (index into the collision model's
+  /// OBBs, at placement M, its OBB's world centre `center`) to `box`: the OBBs' separating-axis gap,
+  /// or where that is below validation_min_gap_m, the link hull's distance (GJK), the larger.
+  double body_gap(std::size_t body, const pinocchio::SE3& M, const Vec3& center, const Obb& box) const;
+
   const RobotModel& robot_;
   PlannerSettings settings_;
+  std::vector<int> hull_of_body_;  ///< per collision-model OBB: its link's self-collision body (hull), or -1
   Vec6 lever_arm_;  ///< per joint: the farthest any collision body reaches from the joint origin, m
   mutable std::mutex pool_mutex_;
   mutable std::vector<std::unique_ptr<PlannerWorkspace>> pool_;  ///< at most one per thread ever used

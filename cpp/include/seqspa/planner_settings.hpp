@@ -55,6 +55,14 @@ struct PlannerSettings {
   bool approach_guess_first = false;  ///< it is the first guess (else the last, after the lifted one)
   double approach_guess_backoff_m = 0.1;  ///< how far back along the approach axis, m
   double approach_guess_lead_s = 1.0;     ///< that far ahead of the end (at most mid-time), s
+  bool sampled_guess = false;  ///< the rescue of a collision first descends from a guess along an
+                               ///< RRT-Connect path around the obstacles (Planner::sampled_knots); off:
+                               ///< +0.1-0.2 points of success for +6 % p90 on the corpus (README) [R]
+  double sampled_guess_inflation_m = 0.01;  ///< its configurations keep the link OBBs this far from obstacles, m
+  double sampled_guess_spread_rad = 1.0;    ///< it samples each joint this far beyond the start and goal, rad
+  int sampled_guess_samples = 150;          ///< random samples of one search
+  double sampled_guess_time_budget_s = 0.001;  ///< wall-clock cap of one search, s
+  int sampled_guess_seed = 0;               ///< of the samples (each search starts from it)
   bool accept_valid_initial = true;  ///< keep the initial spline (0 iterations) when it has no collision,
                                      ///< feasibility or joint-limit cost and passes validation
 
@@ -84,5 +92,8 @@ struct PlannerSettings {
   double rescue_feasibility_restart_factor = 30.0;
   int rescue_candidates = 1;
 };
+
+/// Throws Error naming the first field out of its range (or not finite).
+void check_planner_settings(const PlannerSettings& settings);
 
 }  // namespace seqspa

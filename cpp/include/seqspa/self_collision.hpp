@@ -52,6 +52,10 @@ struct SelfCollisionPair {
 double hull_gap(const SelfCollisionBody& a, const pinocchio::SE3& Ma, const SelfCollisionBody& b,
                 const pinocchio::SE3& Mb, const coal::DistanceRequest* warm = nullptr);
 
+/// A lower bound (m, >= 0) of the distance of link a's hull at placement Ma to a box in the world (GJK;
+/// 0 where they overlap): a lower bound of the link's mesh distance to it.
+double hull_box_gap(const SelfCollisionBody& a, const pinocchio::SE3& Ma, const Obb& box);
+
 /// Distance of a pair with its closest points (world frame, m).
 struct SelfDistance {
   double distance = 0.0;        ///< m; negative: penetration depth of the hulls
