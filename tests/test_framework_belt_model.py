@@ -93,3 +93,14 @@ def test_a_raised_turned_belt_is_in_the_grasp_stage_check(condition: int, trial:
     spec = make_episode(condition, "sugar_box", episode_seed(0, condition, "sugar_box", trial), belt=belt)
     result = run_episode(spec, "full", settings=EpisodeSettings(charge_planning_time="fixed"))
     assert result.success, (result.failure, result.detail)
+
+
+def test_the_default_belt_is_in_the_grasp_stage_check() -> None:
+    """Condition 6, bleach cleanser, seed 47, trial 5: since the validation certifies gaps by the links'
+    hulls, a replan met the target with the upper arm lying 6 mm above the default belt, and APPROACH
+    pressed it into the belt (t = 2.97 s). The default belt's slab is in that check now, as a posed one's."""
+    from seqspa.bench.campaign import episode_seed
+
+    spec = make_episode(6, "bleach_cleanser", episode_seed(47, 6, "bleach_cleanser", 5))
+    result = run_episode(spec, "full", settings=EpisodeSettings(charge_planning_time="fixed"))
+    assert result.success, (result.failure, result.detail)

@@ -201,14 +201,19 @@ def request_plan(ctx: LoopContext, st: LoopState, t: float) -> None:
 
 def grasp_stage_check(ctx: LoopContext, t_start: float, ranked: list, motion) -> GraspStageCheck:
     """What APPROACH, CLOSE and LIFT after each ranked pregrasp's trajectory must keep clear of: every
-    observed box along its prediction from t_start (s), and a user's posed belt (its slab, for the arm
-    links: the gripper reaches down to the belt's top by design); none: no check. The method's margin."""
+    observed box along its prediction from t_start (s), and a linear belt (its slab, for the arm links:
+    the gripper reaches down to the belt's top by design; a meeting may leave an upper arm lying just
+    above it, which the descent of APPROACH would press into it); none: no check. The method's margin."""
     plans = [plan_for(r, None, motion) for r in ranked]
     boxes = box_obstacles(ctx, t_start) if ctx.has_boxes else []
     spec = ctx.spec
-    if spec.path == "linear" and not spec.belt_canonical:  # raised or turned: the arm can reach its sides
+    if spec.path == "linear":
         s = ctx.settings
-        belt = posed_belt_box(spec.belt, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
+        belt = (
+            linear_belt_box(spec.belt_radius_m, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
+            if spec.belt_canonical
+            else posed_belt_box(spec.belt, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
+        )
         boxes.append(dataclasses.replace(belt, ignore_gripper=True))
     return GraspStageCheck.of(
         np.array([p.T_OG for p in plans]),
