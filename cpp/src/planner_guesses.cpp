@@ -1,6 +1,6 @@
 // The optimizer's initial guesses besides the min-jerk spline: through a raised arm at mid-time, with
-// the tool held back along its approach axis, along a sampled (RRT-Connect) path, and a blend of any
-// toward the plain spline that keeps the planning limits.
+// the tool held back along its approach axis, along a sampled (RRT-Connect) path, and a blend of the
+// first two toward the plain spline that keeps the planning limits.
 #include <algorithm>
 #include <cmath>
 

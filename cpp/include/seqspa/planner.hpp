@@ -151,7 +151,8 @@ class Planner {
 
   /// The knots (kArmDof x (K + 1)) of the sampled guess: an RRT-Connect path from the start to the
   /// goal among `obstacles` (each configuration checked at the time the trajectory would pass it, link
-  /// OBBs grown by sampled_guess_inflation_m, the arm against itself), followed at the min-jerk pace;
+  /// OBBs grown by sampled_guess_inflation_m, the arm against itself, the elbow min_abs_sin_elbow off
+  /// straight), followed at the min-jerk pace;
   /// nullopt when none was found or the straight line is free.
   std::optional<Eigen::Matrix<double, kArmDof, Eigen::Dynamic>> sampled_knots(
       const PlanRequest& request, const Intersection& hit, const std::vector<Obstacle>& obstacles, int K,
