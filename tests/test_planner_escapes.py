@@ -90,7 +90,8 @@ def test_the_lifted_guess_clears_a_post_the_straight_path_hits(robot, lifted):
     motion, obstacles = _belt_and_target(0.4576, -0.32, 0.042, 0.069, (0.025, 0.0485, 0.041))
     obstacles += [Obstacle.box(center, half, clearance_m=0.05) for center, half in POSTS]
     pregrasp = _pregrasp([[0, -1, 0], [-C20, 0, -S20], [S20, 0, -C20]], (0.0, -0.003, 0.075))
-    settings = PlannerSettings(time_budget_s=0.0, lifted_guess=lifted)
+    # (no rescue: its longer runs from the approach guess find a way round since the hull gaps)
+    settings = PlannerSettings(time_budget_s=0.0, lifted_guess=lifted, rescue_max_iterations=0)
     candidate = _plan(robot, settings, motion, _yaw(0.2187), pregrasp, obstacles)
     if lifted:
         _assert_verified(robot, candidate, obstacles)
