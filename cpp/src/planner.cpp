@@ -266,15 +266,17 @@ void Planner::optimize(const PlanRequest& request, Candidate& c, PlannerWorkspac
   };
   // The rescue of a collision starts from a path sampled around the obstacles: the guesses below
   // have been tried once already, and longer descents from them mostly end in the same minimum.
+  bool sampled_ok = false;
   if (rescue && s.sampled_guess && c.status == PlanStatus::Collision) {
     if (const auto sampled = sampled_knots(request, hit, ws.obstacles, K, ws.robot)) {
       // (not blended toward the plain spline: the limits are the optimizer's to meet, near it it collides)
       Eigen::VectorXd x_sampled = ws.cost.pack(fit_bspline(*sampled, request.start, goal, dt), hit.qdd_goal);
       descend(x_sampled);
-      if (c.status == PlanStatus::Ok) x = x_sampled;
+      sampled_ok = c.status == PlanStatus::Ok;
+      if (sampled_ok) x = std::move(x_sampled);
     }
   }
-  if (c.status != PlanStatus::Ok || !rescue) descend(x);
+  if (!sampled_ok) descend(x);
   const Eigen::VectorXd* reported = &x;
   Eigen::VectorXd x_first;
   const PlanStatus first_status = c.status;

@@ -25,26 +25,29 @@ coal::DistanceRequest distance_request(bool signed_distance) {
   return request;
 }
 
+/// GJK's distance of two convex shapes, a lower bound (m, >= 0; 0 where they overlap); with `warm`,
+/// from that request's last answer, leaving this one in it.
+double convex_gap(const coal::CollisionGeometry* a, const coal::Transform3s& Ta, const coal::CollisionGeometry* b,
+                  const coal::Transform3s& Tb, const coal::DistanceRequest* warm = nullptr) {
+  // (a request per call or per caller: coal may write its guess into one)
+  const coal::DistanceRequest request = warm != nullptr ? *warm : distance_request(false);
+  coal::DistanceResult result;
+  const double gap = coal::distance(a, Ta, b, Tb, request, result);
+  if (warm != nullptr) warm->updateGuess(result);
+  // (unsigned: an overlap gives <= 0; GJK stops within a relative kGjkTolerance, taken off)
+  return std::max(gap, 0.0) * (1.0 - 10.0 * kGjkTolerance);
+}
+
 }  // namespace
 
 double hull_gap(const SelfCollisionBody& a, const pinocchio::SE3& Ma, const SelfCollisionBody& b,
                 const pinocchio::SE3& Mb, const coal::DistanceRequest* warm) {
-  // (a request per call or per caller: coal may write its guess into one)
-  const coal::DistanceRequest request = warm != nullptr ? *warm : distance_request(false);
-  coal::DistanceResult result;
-  const double hulls = coal::distance(a.hull.get(), to_coal(Ma), b.hull.get(), to_coal(Mb), request, result);
-  if (warm != nullptr) warm->updateGuess(result);
-  // (unsigned: an overlap gives <= 0; GJK stops within a relative kGjkTolerance, taken off)
-  return std::max(hulls, 0.0) * (1.0 - 10.0 * kGjkTolerance);
+  return convex_gap(a.hull.get(), to_coal(Ma), b.hull.get(), to_coal(Mb), warm);
 }
 
 double hull_box_gap(const SelfCollisionBody& a, const pinocchio::SE3& Ma, const Obb& box) {
   const coal::Box shape(2.0 * box.half_extents);
-  const coal::DistanceRequest request = distance_request(false);
-  coal::DistanceResult result;
-  const double gap = coal::distance(a.hull.get(), to_coal(Ma), &shape,
-                                    coal::Transform3s(box.rotation, box.center), request, result);
-  return std::max(gap, 0.0) * (1.0 - 10.0 * kGjkTolerance);
+  return convex_gap(a.hull.get(), to_coal(Ma), &shape, coal::Transform3s(box.rotation, box.center));
 }
 
 SelfCollisionModel SelfCollisionModel::build(const pinocchio::Model& model, const pinocchio::GeometryModel& geometry,

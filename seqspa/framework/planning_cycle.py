@@ -26,6 +26,7 @@ from seqspa.framework.perception import planning_motion, predicted_pose
 from seqspa.framework.requests import ObservedBox, PlanningRequest, call_groups, method_calls
 from seqspa.framework.stage import PLANNING, Stage
 from seqspa.framework.state import LoopState, Plan, plan_for
+from seqspa.planning.obstacles import Obstacle
 from seqspa.planning.stage_check import GraspStageCheck
 
 __all__ = [
@@ -44,19 +45,21 @@ _LOG = logging.getLogger("seqspa")
 RING_LOOKAHEAD_S = (0.0, 1.5, 3.0)
 
 
+def linear_belt_slab(ctx: LoopContext) -> Obstacle:
+    """A linear condition's belt as a planner obstacle: the default one, or a user's posed one."""
+    s, spec = ctx.settings, ctx.spec
+    if spec.belt_canonical:
+        return linear_belt_box(spec.belt_radius_m, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
+    return posed_belt_box(spec.belt, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
+
+
 def planning_obstacles(ctx: LoopContext, t: float, q0: NDArray[np.float64]) -> list:
     """What the planner avoids from t (s) on, the arm starting at q0 (rad): the conveyor (for the
     ring, the chord boxes near the arm and the target's predicted path), the target and the
     observed boxes along their predictions (the wander condition: its table)."""
-    from seqspa.planning.obstacles import Obstacle
-
     s, spec, perception = ctx.settings, ctx.spec, ctx.perception
-    if spec.path == "linear" and not spec.belt_canonical:
-        obstacles = [posed_belt_box(spec.belt, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)]
-    elif spec.path == "linear":
-        obstacles = [
-            linear_belt_box(spec.belt_radius_m, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
-        ]
+    if spec.path == "linear":
+        obstacles = [linear_belt_slab(ctx)]
     elif spec.wander is not None:
         centre_xy, half_xy = spec.wander.table()
         obstacles = [table_box(centre_xy, half_xy, s.belt_clearance_m)]
@@ -206,15 +209,8 @@ def grasp_stage_check(ctx: LoopContext, t_start: float, ranked: list, motion) ->
     above it, which the descent of APPROACH would press into it); none: no check. The method's margin."""
     plans = [plan_for(r, None, motion) for r in ranked]
     boxes = box_obstacles(ctx, t_start) if ctx.has_boxes else []
-    spec = ctx.spec
-    if spec.path == "linear":
-        s = ctx.settings
-        belt = (
-            linear_belt_box(spec.belt_radius_m, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
-            if spec.belt_canonical
-            else posed_belt_box(spec.belt, s.belt_clearance_m, spec.belt_width_m, spec.belt_end_x_m)
-        )
-        boxes.append(dataclasses.replace(belt, ignore_gripper=True))
+    if ctx.spec.path == "linear":
+        boxes.append(dataclasses.replace(linear_belt_slab(ctx), ignore_gripper=True))
     return GraspStageCheck.of(
         np.array([p.T_OG for p in plans]),
         np.array([p.backoff_m for p in plans], dtype=np.float64),
